@@ -49,10 +49,10 @@ const COS: [f64; 9] = [
 /// ```
 #[inline]
 pub fn sin_cos_2pi(t: f64) -> (f64, f64) {
-    let r = t - t.round();
+    let r = t - round_half_even(t);
     let a = r.abs();
     let q4 = 4.0 * a;
-    let q = q4.round();
+    let q = round_half_even(q4);
     let f = q4 - q;
     let f2 = f * f;
     let mut s = SIN[8];
@@ -64,14 +64,30 @@ pub fn sin_cos_2pi(t: f64) -> (f64, f64) {
         c = c * f2 + COS[k];
     }
     let s = s * f;
-    let (sin, cos) = if q == 0.0 {
-        (s, c)
-    } else if q == 1.0 {
-        (c, -s)
+    // Quarter turns by selects, not branches: q is as random as u, and a mispredicted
+    // branch costs more than the polynomial.
+    let swap = q == 1.0;
+    let sin = if swap { c } else { s };
+    let cos = if swap { -s } else { c };
+    let sin = if q == 2.0 { -sin } else { sin };
+    let cos = if q == 2.0 { -cos } else { cos };
+    let sin = if r == 0.0 { 0.0 } else { sin.copysign(r) };
+    (sin, cos)
+}
+
+/// `x` rounded to the nearest integer, ties to even, for finite `x`.
+///
+/// By the add-and-subtract of `1.5·2⁵²` (exact for `|x| < 2⁵¹`), because `f64::round` is a
+/// libm call on the x86-64 baseline (SSE4.1's `roundsd` is not assumed); above `2⁵¹` every
+/// `f64` is within ½ of an integer and `f64::round_ties_even` is used.
+#[inline]
+pub fn round_half_even(x: f64) -> f64 {
+    const MAGIC: f64 = 6755399441055744.0; // 1.5 · 2⁵²
+    if x.abs() < 2251799813685248.0 {
+        (x + MAGIC) - MAGIC
     } else {
-        (-s, -c)
-    };
-    (sin.copysign(r) * if r == 0.0 { 0.0 } else { 1.0 }, cos)
+        x.round_ties_even()
+    }
 }
 
 #[cfg(test)]
@@ -91,6 +107,32 @@ mod tests {
             assert!((s * s + c * c - 1.0).abs() < 4.0 * f64::EPSILON);
         }
         assert!(worst < 1e-15, "worst {worst:e}");
+    }
+
+    #[test]
+    fn round_half_even_matches_std() {
+        let big = 2251799813685248.0;
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            1.5,
+            2.5,
+            -0.5,
+            -2.5,
+            0.49999999999999994,
+            1.0 - 1e-16,
+            3.7,
+            -3.7,
+            big - 0.5,
+            big,
+            big + 1.0,
+            1e300,
+            -1e300,
+            1e-300,
+        ] {
+            assert_eq!(round_half_even(x), x.round_ties_even(), "{x}");
+        }
     }
 
     #[test]
