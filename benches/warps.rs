@@ -37,6 +37,35 @@ fn bench_2d<W: Warp<U = DVec2>>(c: &mut Criterion, name: &str, w: &W) {
     });
 }
 
+/// Criterion's view of [`cpu_batch`]: one iteration draws a batch of [`BATCH`] points and
+/// warps them with [`Warp::sample_batch`]; the throughput line gives samples per second.
+fn bench_batch<W: Warp<U = DVec2>>(c: &mut Criterion, name: &str, w: &W)
+where
+    W::X: Copy + Default,
+{
+    let mut rng = batch_rng(SEED, 3);
+    let mut u = vec![DVec2::ZERO; BATCH];
+    let mut out = vec![
+        mclab::warp::Sampled {
+            x: W::X::default(),
+            pdf: 0.0
+        };
+        BATCH
+    ];
+    let mut g = c.benchmark_group("batch");
+    g.throughput(criterion::Throughput::Elements(BATCH as u64));
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            for v in u.iter_mut() {
+                *v = DVec2::new(uniform(&mut rng), uniform(&mut rng));
+            }
+            w.sample_batch(&u, &mut out);
+            black_box(&out);
+        })
+    });
+    g.finish();
+}
+
 fn bench_1d<W: Warp<U = f64>>(c: &mut Criterion, name: &str, w: &W) {
     let mut rng = batch_rng(SEED, 0);
     c.bench_function(name, |b| b.iter(|| black_box(w.sample(uniform(&mut rng)))));
@@ -76,6 +105,46 @@ fn cpu_2d<W: Warp<U = DVec2>>(name: &str, w: &W, pdf_of: fn(&W, DVec2) -> f64) {
         pdf_of(w, DVec2::new(uniform(&mut rng), uniform(&mut rng)))
     });
 }
+
+/// ns of CPU time per sample of `w` in batches of [`BATCH`]: the batch's points are drawn
+/// first (`u` from the stream, included in the time), then warped in one loop by
+/// [`Warp::sample_batch`], the way the estimators run (`estimator::run`).
+fn cpu_batch<W: Warp<U = DVec2>>(name: &str, w: &W, x0: fn(&W::X) -> f64)
+where
+    W::X: Copy + Default,
+{
+    let mut rng = batch_rng(SEED, 2);
+    let mut u = vec![DVec2::ZERO; BATCH];
+    let mut out = vec![
+        mclab::warp::Sampled {
+            x: W::X::default(),
+            pdf: 0.0
+        };
+        BATCH
+    ];
+    let batches = CPU_SAMPLES / BATCH as u64;
+    let Some(t0) = thread_cpu_seconds() else {
+        return;
+    };
+    let mut acc = 0.0;
+    for _ in 0..batches {
+        for v in u.iter_mut() {
+            *v = DVec2::new(uniform(&mut rng), uniform(&mut rng));
+        }
+        w.sample_batch(&u, &mut out);
+        acc += out.iter().map(|s| s.pdf + x0(&s.x)).sum::<f64>();
+    }
+    let t1 = thread_cpu_seconds().unwrap_or(t0);
+    black_box(acc);
+    println!(
+        "cpu-time {:<32} {:>8.2} ns/sample",
+        format!("{name} (batch)"),
+        (t1 - t0) * 1e9 / (batches * BATCH as u64) as f64
+    );
+}
+
+/// Points per batch of [`cpu_batch`].
+const BATCH: usize = 4096;
 
 /// Samples per CPU-time measurement (about 0.2–2 s of CPU for the slowest warps).
 const CPU_SAMPLES: u64 = 20_000_000;
@@ -122,10 +191,39 @@ fn cpu_table() {
         &CosinePowerLobe::new(10.0, DVec3::new(0.3, -0.2, 1.0)).unwrap(),
         pdf_plus_x,
     );
+    let x3 = |x: &DVec3| x.x;
+    let x2 = |x: &DVec2| x.x;
+    cpu_batch(
+        "uniform-disk-concentric",
+        &UniformDiskConcentric::new(1.0).unwrap(),
+        x2,
+    );
+    cpu_batch("cosine-hemisphere (Malley)", &CosineHemisphere, x3);
+    cpu_batch(
+        "cosine-hemisphere-inversion",
+        &CosineHemisphereInversion,
+        x3,
+    );
+    cpu_batch("uniform-cone 0.9", &UniformCone::new(0.9).unwrap(), x3);
+    cpu_batch(
+        "uniform-disk-polar",
+        &UniformDiskPolar::new(1.0).unwrap(),
+        x2,
+    );
+    cpu_batch("uniform-hemisphere", &UniformHemisphere, x3);
+    cpu_batch("uniform-sphere", &UniformSphere, x3);
 }
 
 fn benches(c: &mut Criterion) {
     cpu_table();
+    bench_batch(
+        c,
+        "uniform-disk-concentric",
+        &UniformDiskConcentric::new(1.0).unwrap(),
+    );
+    bench_batch(c, "cosine-hemisphere (Malley)", &CosineHemisphere);
+    bench_batch(c, "cosine-hemisphere-inversion", &CosineHemisphereInversion);
+    bench_batch(c, "uniform-cone 0.9", &UniformCone::new(0.9).unwrap());
     let mut rng = batch_rng(SEED, 0);
     c.bench_function("rng (two uniforms)", |b| {
         b.iter(|| black_box(DVec2::new(uniform(&mut rng), uniform(&mut rng))))

@@ -439,3 +439,27 @@ fn half_plane_indicator() {
     );
     assert!(rel < 1e-7, "{rel}");
 }
+
+/// A distribution on one category (an alias table with a single non-zero weight): nothing
+/// to test, so it passes (`X² = 0`, dof 0, p = 1) — and one sample in a category of
+/// probability zero still fails it (rule 4), as does a sampler that puts everything in
+/// the wrong category.
+#[test]
+fn one_live_category_passes_and_its_neighbours_fail() {
+    let layout = Layout::Discrete { n: 4 };
+    let p = [0.0, 1.0, 0.0, 0.0];
+    let at = |i: f64| DVec2::new(i, 0.0);
+    let right = vec![at(1.0); 1000];
+    let r = chi2_test(&layout, &right, &p, &options(ALPHA));
+    assert!(
+        r.passed && r.dof == 0 && r.p_value == 1.0,
+        "{}",
+        r.summary_line()
+    );
+    let mut one_off = right.clone();
+    one_off[500] = at(2.0);
+    let r = chi2_test(&layout, &one_off, &p, &options(ALPHA));
+    assert!(!r.passed, "{}", r.summary_line());
+    let wrong = vec![at(0.0); 1000];
+    assert!(!chi2_test(&layout, &wrong, &p, &options(ALPHA)).passed);
+}

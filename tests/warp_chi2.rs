@@ -29,9 +29,12 @@ const SEED: u64 = 0x5eed_c412;
 /// Samples per case of the family (10⁶, as issue 2 asks).
 const SAMPLES: u64 = 1_000_000;
 
-/// Chi-square tests in the family: 3 per 2D chart, 2 per 1D chart, 1 per discrete chart.
-/// Written before the run; `family_of_every_warp` checks the count and derives α from it.
-const FAMILY_TESTS: usize = 181;
+/// Tests in the family: per 2D chart 3 chi-square binnings and 2 trend tests (one per axis
+/// of more than two fine cells), per 1D chart 2 binnings and 1 trend, per discrete chart the
+/// categories and, with more than two, a trend. Written before the run (181 chi-square
+/// tests before the trend tests were added, session 2); `family_of_every_warp` checks the
+/// count and derives α from it.
+const FAMILY_TESTS: usize = 298;
 
 /// One case: a label, the warp, and its `--param` values.
 struct Case {
@@ -400,7 +403,8 @@ fn lobe_noncentrality(edges: &[f64], n: f64) -> f64 {
 
 /// The marginal cell count of [`Chart::layouts`] is the most powerful of the decimations of
 /// the fine rows against cos^1.01 vs cos^1 at `N = 10⁶` and the Šidák α of one `warp-test`
-/// (3 tests); recomputes the table in the doc comment of `Chart::layouts` (to 1e-3).
+/// (5 tests: 3 binnings, 2 trends); recomputes the table in the doc comment of
+/// `Chart::layouts` (to 1e-3).
 /// Would catch a change of the marginals (e.g. back to 16 cells) that loses power.
 #[test]
 fn marginal_cell_count_maximises_power() {
@@ -413,8 +417,9 @@ fn marginal_cell_count_maximises_power() {
     let fine = rows("grid");
     let chosen = rows("marginal-y");
     assert_eq!(chosen.len() - 1, MARGINAL_CELLS);
-    let alpha = sidak_alpha(FAMILY_ALPHA, 3);
-    println!("cos^1.01 vs cos^1, N = {SAMPLES}, α = {alpha:.4e} (Šidák over 3)");
+    let tests = tests_per_warp(lobe.as_ref(), SAMPLES);
+    let alpha = sidak_alpha(FAMILY_ALPHA, tests);
+    println!("cos^1.01 vs cos^1, N = {SAMPLES}, α = {alpha:.4e} (Šidák over {tests})");
     let mut best = (0.0, 0);
     for step in [16, 8, 4, 2, 1] {
         let edges: Vec<f64> = fine.iter().step_by(step).copied().collect();
@@ -433,12 +438,60 @@ fn marginal_cell_count_maximises_power() {
     let pw = power(chosen.len() - 1, lambda, alpha);
     assert_eq!(best.1, MARGINAL_CELLS, "most powerful decimation");
     assert!(
-        (lambda - 21.86).abs() < 0.01 && (pw - 0.888).abs() < 1e-3,
+        (lambda - 21.86).abs() < 0.01 && (pw - 0.857).abs() < 1e-3,
         "{lambda} {pw}"
     );
     // The Fisher-information bound λ ≤ N·δ²/(n + 1)² = 25 caps the power of any binning
     // with 3 or more cells below 0.95.
     assert!(power(4, 25.0, alpha) < 0.95);
+}
+
+/// Power of the trend test on the fine rows of `w = 1 − cos θ` (scores: row centres) against
+/// cos^1.01 sampled and cos^1 declared, at `N = 10⁶` and the Šidák α of one `warp-test`,
+/// from the exact row probabilities: `Z` is normal with mean `√N·Σ(c − c̄₀)p₁/σ₀` and
+/// standard deviation `σ₁/σ₀` (`σ²` the score variance under each density). Computed
+/// before any sample is drawn; the design asks ≥ 0.94 (the Fisher bound for any 1-dof test
+/// at this `N` is `λ = 25`, power 0.97).
+#[test]
+fn trend_test_power_against_cos_1_01() {
+    let lobe = warps::build("cosine-power-lobe", &params_of(&["exponent=1"])).unwrap();
+    let layouts = lobe.chart().layouts(SAMPLES);
+    let Layout::TwoD { y_edges, .. } = &layouts[0].1 else {
+        unreachable!()
+    };
+    let prob = |n1: f64, a: f64, b: f64| {
+        let f = |w: f64| ((n1 + 1.0) * (-w).ln_1p()).exp();
+        f(a) - f(b)
+    };
+    let rows: Vec<(f64, f64, f64)> = y_edges
+        .windows(2)
+        .map(|e| {
+            (
+                0.5 * (e[0] + e[1]),
+                prob(1.0, e[0], e[1]),
+                prob(1.01, e[0], e[1]),
+            )
+        })
+        .collect();
+    let mean = |k: usize| rows.iter().map(|r| r.0 * [r.1, r.2][k]).sum::<f64>();
+    let (c0, c1) = (mean(0), mean(1));
+    let var = |k: usize, c: f64| {
+        rows.iter()
+            .map(|r| (r.0 - c).powi(2) * [r.1, r.2][k])
+            .sum::<f64>()
+    };
+    let (s0, s1) = (var(0, c0).sqrt(), var(1, c1).sqrt());
+    let mu = (SAMPLES as f64).sqrt() * (c1 - c0) / s0;
+    let alpha = sidak_alpha(FAMILY_ALPHA, tests_per_warp(lobe.as_ref(), SAMPLES));
+    let normal = statrs::distribution::Normal::new(0.0, 1.0).unwrap();
+    let z = normal.inverse_cdf(1.0 - alpha / 2.0);
+    let sd = s1 / s0;
+    let power = normal.cdf((mu - z) / sd) + normal.cdf((-mu - z) / sd);
+    println!(
+        "trend-y, {} rows: E[Z] = {mu:.3}, sd {sd:.4}, z_crit = {z:.3} (α = {alpha:.3e}), power = {power:.4}",
+        rows.len()
+    );
+    assert!(power >= 0.94, "power {power}");
 }
 
 /// Mitsuba weakness (1), measured: the cone of `cos θmax = 0.7` on the chart `w ∈ [0, 1]`

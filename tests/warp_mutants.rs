@@ -9,7 +9,7 @@
 
 use glam::{DVec2, DVec3};
 use mclab::catalog::chart::Chart;
-use mclab::catalog::warp_test::{FAMILY_ALPHA, warp_test};
+use mclab::catalog::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use mclab::catalog::warps::{self, DynWarp};
 use mclab::cli::params::Params;
 use mclab::math::TWO_PI;
@@ -27,7 +27,7 @@ const SEED: u64 = 0x5eed_0bad;
 
 /// The test count of the family in `tests/warp_chi2.rs` (`FAMILY_TESTS` there): mutants are
 /// judged at its per-test level.
-const CHI2_FAMILY_TESTS: usize = 181;
+const CHI2_FAMILY_TESTS: usize = 298;
 
 /// The top of the ladder: 10⁷ with `--features slow-tests`, else 1 024 000 (every mutant
 /// documented as caught is caught by then; only the `n = 100` lobe runs to the top).
@@ -279,7 +279,7 @@ const DOCUMENTED: &[(&str, Option<u64>)] = &[
         Some(512_000),
     ),
     ("tabulated-1d CDF off by one bin (1..8)", Some(1_000)),
-    ("cos^1.01 declared cos^1", Some(256_000)),
+    ("cos^1.01 declared cos^1", Some(512_000)),
     ("cos^1.05 declared cos^1", Some(32_000)),
     ("cos^10.05 declared cos^10", Some(512_000)),
     ("cos^100.05 declared cos^100", None),
@@ -335,17 +335,17 @@ fn mutants_are_rejected_within_the_documented_count() {
 }
 
 /// Mitsuba weakness (2): a lobe sampled at exponent 1.01 and declared with exponent 1,
-/// judged by one `warp-test` (α = 0.01, Šidák over its 3 binnings) via the marginal in
-/// `w = 1 − cos θ`. The power at `N = 10⁶` is 0.888 (computed before the run:
-/// `marginal_cell_count_maximises_power` in tests/warp_chi2.rs; no binning exceeds 0.90),
-/// so the fixed seed may miss it there: measured, `SEED_LOBE` gives p = 0.0119 on the
-/// marginal at 10⁶ (α = 3.3e-3), a miss, printed and not asserted. Asserted at `N = 4·10⁶`,
-/// where `λ = 87` and the power exceeds 0.9999, with the correct lobe passing on the same
-/// seed at both counts.
+/// judged by one `warp-test` (α = 0.01, Šidák over its 5 tests: grid, two 4-cell marginals,
+/// two trend tests). Power at `N = 10⁶`, computed before the run from the exact row
+/// probabilities: 0.946 for the trend test in `w = 1 − cos θ`
+/// (`trend_test_power_against_cos_1_01` in tests/warp_chi2.rs), 0.857 for the best
+/// marginal. The seed is the one fixed when the marginal-only family missed this mutant at
+/// 10⁶ (p = 0.0119 against α = 3.3e-3); with the trend test, `trend-y` gives p = 7.7e-4
+/// against α = 2.0e-3 there: rejected at 10⁶ and at 4·10⁶, and the correct lobe passes on
+/// the same seed at both counts.
 #[test]
 fn cos_1_01_is_told_from_cos_1() {
     const SEED_LOBE: u64 = 0x5eed_1010;
-    let alpha = sidak_alpha(FAMILY_ALPHA, 3);
     let chart = chart_of("cosine-power-lobe", &["exponent=1"]);
     let wrong = warps::custom(
         Mismatch {
@@ -357,6 +357,7 @@ fn cos_1_01_is_told_from_cos_1() {
     );
     let right = warps::custom(lobe(1.0), info("cosine-power-lobe"), chart);
     for n in [1_000_000, 4_000_000] {
+        let alpha = sidak_alpha(FAMILY_ALPHA, tests_per_warp(right.as_ref(), n));
         let r = warp_test(wrong.as_ref(), BTreeMap::new(), n, SEED_LOBE, alpha);
         let c = warp_test(right.as_ref(), BTreeMap::new(), n, SEED_LOBE, alpha);
         for (name, rep) in [("cos^1.01", &r), ("cos^1", &c)] {
@@ -368,13 +369,8 @@ fn cos_1_01_is_told_from_cos_1() {
             }
         }
         assert!(c.passed, "the correct lobe is rejected at {n}");
-        if n == 4_000_000 {
-            let m = r
-                .binnings
-                .iter()
-                .find(|b| b.binning == "marginal-y")
-                .unwrap();
-            assert!(!m.passed, "cos^1.01 not rejected by the marginal at {n}");
-        }
+        assert!(!r.passed, "cos^1.01 not rejected at {n}");
+        let t = r.binnings.iter().find(|b| b.binning == "trend-y").unwrap();
+        assert!(!t.passed, "cos^1.01 not rejected by the trend test at {n}");
     }
 }

@@ -141,14 +141,15 @@ impl Chart {
     /// fine rows of `w` up to the tail split), Pearson's statistic on a marginal of `k`
     /// cells is noncentral `χ²(k − 1, λ)` with `λ = N·Σ(p₁ − p₀)²/p₀` from the exact cell
     /// probabilities `(1 − a)^(n+1) − (1 − b)^(n+1)`. At `N = 10⁶` and the Šidák level of
-    /// one `warp-test` (3 tests, `α = 3.34e−3`), decimating the 32 fine rows gives
-    /// (power from the Poisson mixture of central χ² survival functions):
-    /// 2 cells λ = 15.9, power 0.854; **4 cells λ = 21.9, power 0.888**; 8 cells λ = 23.9,
-    /// 0.817; 16 cells λ = 24.5, 0.661; 32 cells λ = 24.7, 0.445. Hence 4. Power 0.95 is
-    /// out of reach of any binning at this `N`: `λ ≤ N·δ²/(n + 1)² = 25` (Fisher
-    /// information), which gives power < 0.94 for 3 or more degrees of freedom, and the
-    /// best 2- and 3-cell splits on the fine edges reach only λ = 16.0 and 20.3 (0.858,
-    /// 0.896). `tests/warp_chi2.rs` recomputes this table (see docs/warps.md).
+    /// one `warp-test` (5 tests: these 3 binnings and the 2 trend tests of
+    /// [`crate::catalog::warp_test::trend_axes`], `α = 2.01e−3`), decimating the 32 fine
+    /// rows gives (power from the Poisson mixture of central χ² survival functions):
+    /// 2 cells λ = 15.9, power 0.816; **4 cells λ = 21.9, power 0.857**; 8 cells λ = 23.9,
+    /// 0.776; 16 cells λ = 24.5, 0.606; 32 cells λ = 24.7, 0.386. Hence 4. No binning
+    /// reaches 0.95 at this `N`: `λ ≤ N·δ²/(n + 1)² = 25` (Fisher information) caps every
+    /// test with 2 or more degrees of freedom below it. The 1-dof trend test of the fine
+    /// rows (`trend-y`) puts nearly all of that information in one direction: power 0.946
+    /// (`tests/warp_chi2.rs`, `trend_test_power_against_cos_1_01`, and docs/warps.md).
     pub fn layouts(&self, samples: u64) -> Vec<(&'static str, Layout)> {
         let fine =
             (1usize << ((samples as f64 / 1000.0).sqrt().log2().round().max(1.0) as u32)).min(32);

@@ -6,6 +6,7 @@ use super::warps::DynWarp;
 use crate::points::stream::{batch_rng, uniform};
 use crate::stats::chi2::{self, Chi2Options, Layout};
 use crate::stats::quadrature::Tolerance;
+use crate::stats::trend::trend_test;
 use glam::DVec2;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -20,7 +21,9 @@ pub const FAMILY_ALPHA: f64 = 0.01;
 /// One binning's outcome.
 #[derive(Debug, Clone, Serialize)]
 pub struct BinningResult {
-    /// Which binning (`grid`, `marginal-x`, `marginal-y`, `fine`, `coarse`, `categories`).
+    /// Which test: a chi-square binning (`grid`, `marginal-x`, `marginal-y`, `fine`,
+    /// `coarse`, `categories`) or a trend test of the fine binning (`trend-x`, `trend-y`,
+    /// `trend`; [`crate::stats::trend`]).
     pub binning: String,
     /// Cells before pooling.
     pub cells: usize,
@@ -77,9 +80,36 @@ pub struct Histogram {
     pub expected: Vec<f64>,
 }
 
-/// How many chi-square tests [`warp_test`] runs on `warp` at `samples` samples (for Šidák).
+/// How many tests [`warp_test`] runs on `warp` at `samples` samples (for Šidák): one
+/// chi-square test per layout of [`Chart::layouts`], and one trend test per axis of the
+/// fine layout along which it has more than two cells ([`trend_axes`]).
 pub fn tests_per_warp(warp: &dyn DynWarp, samples: u64) -> usize {
-    warp.chart().layouts(samples).len()
+    let layouts = warp.chart().layouts(samples);
+    layouts.len() + trend_axes(&layouts[0].1).len()
+}
+
+/// The trend tests of a fine layout: `(name, scores)` with each cell's score its centre
+/// along one axis (`trend-x`, `trend-y`; `trend` for 1D and categories, scored by index),
+/// for axes of more than two cells (with two, the trend is the χ² itself).
+pub fn trend_axes(fine: &Layout) -> Vec<(&'static str, Vec<f64>)> {
+    let centres = |e: &[f64]| -> Vec<f64> { e.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
+    match fine {
+        Layout::OneD { edges } if edges.len() > 3 => vec![("trend", centres(edges))],
+        Layout::Discrete { n } if *n > 2 => vec![("trend", (0..*n).map(|i| i as f64).collect())],
+        Layout::TwoD { x_edges, y_edges } => {
+            let (nx, ny) = (x_edges.len() - 1, y_edges.len() - 1);
+            let (cx, cy) = (centres(x_edges), centres(y_edges));
+            let mut out = Vec::new();
+            if nx > 2 {
+                out.push(("trend-x", (0..nx * ny).map(|k| cx[k % nx]).collect()));
+            }
+            if ny > 2 {
+                out.push(("trend-y", (0..nx * ny).map(|k| cy[k / nx]).collect()));
+            }
+            out
+        }
+        _ => vec![],
+    }
 }
 
 /// Draws `samples` samples of `warp` from `seed` and returns them in chart coordinates,
@@ -167,16 +197,37 @@ pub fn warp_test(
     let mut binnings = Vec::new();
     let mut histogram = None;
     let layouts = chart.layouts(samples);
-    let (p_fine, sum_tol) = expected_probabilities(warp, &chart, &layouts[0].1);
+    let fine = &layouts[0].1;
+    let (p_fine, sum_tol) = expected_probabilities(warp, &chart, fine);
+    // Bin once on the fine layout; every other layout's counts are sums of its cells'
+    // (their edges are a subset), as their probabilities are.
+    let binned = chi2::bin_samples(fine, &points);
     for (name, layout) in &layouts {
-        let p = if std::ptr::eq(layout, &layouts[0].1) || matches!(layout, Layout::Discrete { .. })
-        {
-            p_fine.clone()
-        } else {
-            super::chart::aggregate(&layouts[0].1, &p_fine, layout)
+        let is_fine = std::ptr::eq(layout, fine);
+        let r = match &binned {
+            Err(f) => {
+                binnings.push(BinningResult {
+                    binning: name.to_string(),
+                    cells: layout.cells(),
+                    statistic: 0.0,
+                    dof: 0,
+                    p_value: 0.0,
+                    passed: false,
+                    failure: Some(f.to_string()),
+                });
+                continue;
+            }
+            Ok(counts) if is_fine => chi2::chi2_test_counts(counts, &p_fine, &options, sum_tol),
+            Ok(counts) => {
+                let c: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+                let counts: Vec<u64> = super::chart::aggregate(fine, &c, layout)
+                    .iter()
+                    .map(|&c| c as u64)
+                    .collect();
+                let p = super::chart::aggregate(fine, &p_fine, layout);
+                chi2::chi2_test_counts(&counts, &p, &options, sum_tol)
+            }
         };
-        let layout = layout.clone();
-        let r = chi2::chi2_test_with_sum_tolerance(&layout, &points, &p, &options, sum_tol);
         if histogram.is_none() {
             histogram = Some(Histogram {
                 layout: layout.clone(),
@@ -192,6 +243,27 @@ pub fn warp_test(
             p_value: r.p_value,
             passed: r.passed,
             failure: r.failure.as_ref().map(|f| f.to_string()),
+        });
+    }
+    for (name, scores) in trend_axes(fine) {
+        let result = match &binned {
+            Ok(counts) => trend_test(counts, &p_fine, &scores),
+            Err(_) => None,
+        };
+        let (statistic, p_value, failure) = match (&binned, result) {
+            (Err(f), _) => (0.0, 0.0, Some(f.to_string())),
+            (Ok(_), Some(t)) => (t.statistic, t.p_value, None),
+            // Nothing varies along this axis where the pdf lives: nothing to test.
+            (Ok(_), None) => (0.0, 1.0, None),
+        };
+        binnings.push(BinningResult {
+            binning: name.to_string(),
+            cells: scores.len(),
+            statistic,
+            dof: 1,
+            p_value,
+            passed: failure.is_none() && p_value >= alpha,
+            failure,
         });
     }
     let decider = binnings

@@ -22,9 +22,6 @@ pub use report::{ALPHA, EstimateReport, MAX_SAMPLES, estimate, estimate_all};
 
 use crate::stats::moments::Moments;
 
-/// Independent moment accumulators per batch in [`Estimator::accumulate`].
-pub const LANES: usize = 4;
-
 /// A Monte Carlo estimator: a function `Y(u)` of `dims()` uniform numbers whose expectation
 /// is the case's exact value.
 pub trait Estimator: Send + Sync {
@@ -48,27 +45,19 @@ pub trait Estimator: Send + Sync {
         self.eval(u)
     }
 
-    /// Pushes `Y` of every point of `points` (`dims()` numbers each) into `m`.
+    /// Adds `Y` of every point of `points` (`dims()` numbers each) to `t`.
     ///
-    /// Point `i` goes to lane `i mod LANES` of [`LANES`] independent [`Moments`] (the tail
-    /// past the last full round to lane 0), merged in lane order at the end: the same result
-    /// for the same points, with `LANES` independent dependency chains instead of one.
+    /// The batch's values are computed first, then summarised by
+    /// [`Moments::from_batch`] (two passes, no per-value division or serial chain) and
+    /// merged into `t`: the same result for the same points.
     fn accumulate(&self, points: &[f64], t: &mut Tally) {
         let d = self.dims();
-        let mut lanes = [Moments::new(); LANES];
-        let mut rounds = points.chunks_exact(LANES * d);
         let hits = &mut t.branch_hits;
-        for round in &mut rounds {
-            for (lane, u) in lanes.iter_mut().zip(round.chunks_exact(d)) {
-                lane.push(self.eval_counting(u, hits));
-            }
-        }
-        for u in rounds.remainder().chunks_exact(d) {
-            lanes[0].push(self.eval_counting(u, hits));
-        }
-        for lane in &lanes {
-            t.moments.merge(lane);
-        }
+        let ys: Vec<f64> = points
+            .chunks_exact(d)
+            .map(|u| self.eval_counting(u, hits))
+            .collect();
+        t.moments.merge(&Moments::from_batch(&ys));
     }
 }
 

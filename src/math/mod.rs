@@ -10,4 +10,4 @@ pub use float::*;
 pub use frame::Frame;
 pub use spherical::*;
 pub use sum::NeumaierSum;
-pub use trig::{round_half_even, sin_cos_2pi};
+pub use trig::{round_half_even, sin_cos_2pi, sin_cos_quarter_turn};

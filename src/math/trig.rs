@@ -53,17 +53,7 @@ pub fn sin_cos_2pi(t: f64) -> (f64, f64) {
     let a = r.abs();
     let q4 = 4.0 * a;
     let q = round_half_even(q4);
-    let f = q4 - q;
-    let f2 = f * f;
-    let mut s = SIN[8];
-    let mut c = COS[8];
-    for k in (0..8).rev() {
-        // Plain multiply-add, not `f64::mul_add`: without a target FMA unit the latter is a
-        // libm call costing tens of ns; Horner's rule is accurate to an ulp or two either way.
-        s = s * f2 + SIN[k];
-        c = c * f2 + COS[k];
-    }
-    let s = s * f;
+    let (s, c) = sin_cos_quarter_turn(q4 - q);
     // Quarter turns by selects, not branches: q is as random as u, and a mispredicted
     // branch costs more than the polynomial.
     let swap = q == 1.0;
@@ -73,6 +63,26 @@ pub fn sin_cos_2pi(t: f64) -> (f64, f64) {
     let cos = if q == 2.0 { -cos } else { cos };
     let sin = if r == 0.0 { 0.0 } else { sin.copysign(r) };
     (sin, cos)
+}
+
+/// `(sin(π/2·f), cos(π/2·f))` for `|f| ≤ ½` (an eighth of a turn either way).
+///
+/// Taylor series of both on `|π/2·f| ≤ π/4`, truncated where the next term is below 10⁻¹⁷
+/// relative, by Horner's rule. No argument reduction: callers whose angle is already
+/// within an octant (the concentric disk's `π/4 · b/a`) skip [`sin_cos_2pi`]'s.
+#[inline]
+pub fn sin_cos_quarter_turn(f: f64) -> (f64, f64) {
+    debug_assert!(f.abs() <= 0.5);
+    let f2 = f * f;
+    let mut s = SIN[8];
+    let mut c = COS[8];
+    for k in (0..8).rev() {
+        // Plain multiply-add, not `f64::mul_add`: without a target FMA unit the latter is a
+        // libm call costing tens of ns; Horner's rule is accurate to an ulp or two either way.
+        s = s * f2 + SIN[k];
+        c = c * f2 + COS[k];
+    }
+    (s * f, c)
 }
 
 /// `x` rounded to the nearest integer, ties to even, for finite `x`.

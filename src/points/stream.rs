@@ -29,7 +29,8 @@ pub fn batch_rng(seed: u64, k: u64) -> Xoshiro256PlusPlus {
 /// `0` and `1 − 2⁻⁵³` included.
 #[inline]
 pub fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    // Through i64: the value is below 2⁵³, and the signed conversion is one instruction.
+    ((rng.next_u64() >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 /// A uniform integer in `[0, n)` by Lemire's multiply-shift with rejection (unbiased), `n > 0`.

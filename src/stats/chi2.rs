@@ -579,8 +579,21 @@ pub fn chi2_test_with_sum_tolerance(
         return Chi2Report::failed(n_samples, alpha, vec![], vec![], f);
     }
 
-    // Rules 1–2: bin in parallel chunks (integer counts: the sum does not depend on the
-    // order), reporting the first bad sample of the earliest chunk that has one.
+    let counts = match bin_samples(layout, samples) {
+        Ok(c) => c,
+        Err(f) => return Chi2Report::failed(n_samples, alpha, vec![], vec![], f),
+    };
+    chi2_test_counts(&counts, probabilities, options, sum_tolerance)
+}
+
+/// Rules 1–2 of the [module docs](self): the count of `samples` in each cell of `layout`, or
+/// the first bad sample (non-finite, outside the chart). Binned in parallel chunks; integer
+/// counts, so the result does not depend on the order or the thread count.
+pub fn bin_samples(layout: &Layout, samples: &[DVec2]) -> Result<Vec<u64>, Chi2Failure> {
+    let cells = layout.cells();
+    if layout.validate().is_err() {
+        return Err(Chi2Failure::TooFewCells);
+    }
     const CHUNK: usize = 1 << 16;
     let binner = Binner::new(layout);
     let parts: Vec<Result<Vec<u64>, Chi2Failure>> = samples
@@ -596,10 +609,32 @@ pub fn chi2_test_with_sum_tolerance(
         .collect();
     let mut counts = vec![0u64; cells];
     for part in parts {
-        match part {
-            Ok(c) => counts.iter_mut().zip(c).for_each(|(a, b)| *a += b),
-            Err(f) => return Chi2Report::failed(n_samples, alpha, vec![], vec![], f),
-        }
+        counts.iter_mut().zip(part?).for_each(|(a, b)| *a += b);
+    }
+    Ok(counts)
+}
+
+/// Rules 3–6 of the [module docs](self) on cell `counts` already binned (by [`bin_samples`],
+/// or aggregated from a finer layout's counts), with `|Σp − 1| ≤ max(1e−6, sum_tolerance)`.
+///
+/// A distribution concentrated on one cell (every other cell of probability zero, and no
+/// sample in those, by rule 4) leaves nothing to test: it passes with `X² = 0`, `dof = 0`,
+/// `p = 1`. Fewer than two pools otherwise is [`Chi2Failure::TooFewCells`].
+pub fn chi2_test_counts(
+    counts: &[u64],
+    probabilities: &[f64],
+    options: &Chi2Options,
+    sum_tolerance: f64,
+) -> Chi2Report {
+    let n_samples: u64 = counts.iter().sum();
+    let alpha = options.alpha;
+    let cells = counts.len();
+    if probabilities.len() != cells {
+        let f = Chi2Failure::WrongProbabilityCount {
+            cells,
+            got: probabilities.len(),
+        };
+        return Chi2Report::failed(n_samples, alpha, vec![], vec![], f);
     }
     let observed: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
     let nf = n_samples as f64;
@@ -635,6 +670,20 @@ pub fn chi2_test_with_sum_tolerance(
     let live_observed: Vec<f64> = live.iter().map(|&c| observed[c]).collect();
     let live_expected: Vec<f64> = live.iter().map(|&c| expected[c]).collect();
     let pools = pool_cells(&live_observed, &live_expected, options.min_expected);
+    if live.len() == 1 && n_samples > 0 {
+        return Chi2Report {
+            samples: n_samples,
+            statistic: 0.0,
+            dof: 0,
+            p_value: 1.0,
+            alpha,
+            passed: true,
+            observed,
+            expected,
+            pooled_cells: 1,
+            failure: None,
+        };
+    }
     if pools.len() < 2 {
         return Chi2Report::failed(
             n_samples,

@@ -7,4 +7,5 @@ pub mod mean_test;
 pub mod moments;
 pub mod quadrature;
 pub mod sidak;
+pub mod trend;
 pub mod variance_ci;

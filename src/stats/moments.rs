@@ -117,6 +117,95 @@ impl Moments {
         m
     }
 
+    /// The summary of a batch `xs` by two passes, the way the estimator loop accumulates.
+    ///
+    /// # Mapping
+    ///
+    /// Pass one: the provisional mean `x̄₀ = Σxᵢ/n`. Pass two: the sums `S_k = Σ(xᵢ − x̄₀)^k`,
+    /// `k = 1..4`; then the mean is `x̄₀ + c` with `c = S₁/n` (kept as a double-word mean)
+    /// and the central sums about it follow by the binomial expansion without further
+    /// passes: `M₂ = S₂ − c·S₁`, `M₃ = S₃ − 3c·S₂ + 2c²·S₁`, `M₄ = S₄ − 4c·S₃ + 6c²·S₂ − 3c³·S₁`
+    /// (the "corrected two-pass" algorithm, Chan, Golub & LeVeque 1983, "Algorithms for
+    /// computing the sample variance", extended to the fourth moment). `c` is of the order of
+    /// the first pass's rounding, so the corrections are tiny and the result is at least as
+    /// accurate as [`Moments::push`] in order; unlike it, no division and no serial
+    /// dependency per value: each pass keeps four independent partial sums (lane `i mod 4`,
+    /// the tail to its own sum), added in a fixed order, so the bits depend on `xs` alone.
+    /// Precondition: every value finite.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mclab::stats::moments::Moments;
+    /// let xs: Vec<f64> = (0..1000).map(|i| 1e8 + (i % 7) as f64).collect();
+    /// let (a, b) = (Moments::from_batch(&xs), Moments::from_slice(&xs));
+    /// assert_eq!(a.count(), 1000);
+    /// assert!((a.mean() - b.mean()).abs() <= 1e-16 * a.mean());
+    /// assert!((a.variance() - b.variance()).abs() <= 1e-12 * b.variance());
+    /// ```
+    pub fn from_batch(xs: &[f64]) -> Self {
+        if xs.is_empty() {
+            return Self::new();
+        }
+        let nf = xs.len() as f64;
+        let mut chunks = xs.chunks_exact(4);
+        let mut s = [0.0f64; 4];
+        for c in &mut chunks {
+            for k in 0..4 {
+                s[k] += c[k];
+            }
+        }
+        let mut tail = 0.0;
+        for &x in chunks.remainder() {
+            tail += x;
+        }
+        let mean0 = (((s[0] + s[1]) + (s[2] + s[3])) + tail) / nf;
+        let (mut a1, mut a2, mut a3, mut a4) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+        let mut nonzero = [0u64; 4];
+        let mut max_abs = [0.0f64; 4];
+        let mut chunks = xs.chunks_exact(4);
+        for c in &mut chunks {
+            for k in 0..4 {
+                let d = c[k] - mean0;
+                let d2 = d * d;
+                a1[k] += d;
+                a2[k] += d2;
+                a3[k] += d2 * d;
+                a4[k] += d2 * d2;
+                nonzero[k] += u64::from(c[k] != 0.0);
+                max_abs[k] = max_abs[k].max(c[k].abs());
+            }
+        }
+        let (mut t1, mut t2, mut t3, mut t4) = (0.0, 0.0, 0.0, 0.0);
+        let mut t_nonzero = 0;
+        let mut t_max = 0.0f64;
+        for &x in chunks.remainder() {
+            let d = x - mean0;
+            let d2 = d * d;
+            t1 += d;
+            t2 += d2;
+            t3 += d2 * d;
+            t4 += d2 * d2;
+            t_nonzero += u64::from(x != 0.0);
+            t_max = t_max.max(x.abs());
+        }
+        let total = |a: [f64; 4], t: f64| ((a[0] + a[1]) + (a[2] + a[3])) + t;
+        let (s1, s2, s3, s4) = (total(a1, t1), total(a2, t2), total(a3, t3), total(a4, t4));
+        let c = s1 / nf;
+        let mut m = Self {
+            n: xs.len() as u64,
+            mean: mean0,
+            mean_lo: 0.0,
+            m2: (s2 - c * s1).max(0.0),
+            m3: s3 - 3.0 * c * s2 + 2.0 * c * c * s1,
+            m4: (s4 - 4.0 * c * s3 + 6.0 * c * c * s2 - 3.0 * c * c * c * s1).max(0.0),
+            nonzero: nonzero.iter().sum::<u64>() + t_nonzero,
+            max_abs: max_abs.iter().fold(t_max, |a, &b| a.max(b)),
+        };
+        m.add_to_mean(c);
+        m
+    }
+
     /// Adds one value (Terriberry's update). Precondition: `x` is finite.
     #[inline]
     pub fn push(&mut self, x: f64) {

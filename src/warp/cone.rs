@@ -117,6 +117,8 @@ impl Warp for UniformCone {
     type X = DVec3;
     const MEASURE: Measure = Measure::SolidAngle;
 
+    super::batch::vectorised_sample_batch!();
+
     #[inline]
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));

@@ -38,17 +38,17 @@ fn azimuth_u(p: DVec2) -> f64 {
 pub(crate) fn concentric(u: DVec2) -> DVec2 {
     let a = 2.0 * u.x - 1.0;
     let b = 2.0 * u.y - 1.0;
-    if a == 0.0 && b == 0.0 {
-        return DVec2::ZERO;
-    }
-    // φ = (π/4)·(b/a) or π/2 − (π/4)·(a/b), as turn fractions φ/2π.
-    let (r, turns) = if a.abs() > b.abs() {
-        (a, 0.125 * (b / a))
-    } else {
-        (b, 0.25 - 0.125 * (a / b))
-    };
-    let (s, c) = crate::math::sin_cos_2pi(turns);
-    DVec2::new(r * c, r * s)
+    // φ = (π/4)·(b/a) when |a| > |b|, else π/2 − (π/4)·(a/b): with f = ½·(minor/major),
+    // (cos φ, sin φ) = (cos(π/2·f), sin(π/2·f)), or swapped in the second wedge. Selects,
+    // not a branch: which wedge a random `u` falls in is a coin toss for the predictor.
+    let wide = a.abs() > b.abs();
+    let (r, minor) = if wide { (a, b) } else { (b, a) };
+    // At the centre (a = b = 0) the ratio is 0/0: select 0 instead (then d = r·(…) = 0).
+    let ratio = minor / r;
+    let ratio = if r == 0.0 { 0.0 } else { ratio };
+    let (s, c) = crate::math::sin_cos_quarter_turn(0.5 * ratio);
+    let (x, y) = if wide { (c, s) } else { (s, c) };
+    DVec2::new(r * x, r * y)
 }
 
 /// `1 − |d|` for `d = concentric(u)`, computed from `u` without cancellation: the map sends
@@ -132,6 +132,8 @@ impl Warp for UniformDiskPolar {
     type U = DVec2;
     type X = DVec2;
     const MEASURE: Measure = Measure::Area;
+
+    super::batch::vectorised_sample_batch!();
 
     #[inline]
     fn sample(&self, u: DVec2) -> Sampled<DVec2> {
@@ -219,6 +221,8 @@ impl Warp for UniformDiskConcentric {
     type U = DVec2;
     type X = DVec2;
     const MEASURE: Measure = Measure::Area;
+
+    super::batch::vectorised_sample_batch!();
 
     #[inline]
     fn sample(&self, u: DVec2) -> Sampled<DVec2> {

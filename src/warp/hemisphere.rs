@@ -48,6 +48,8 @@ impl Warp for UniformHemisphere {
     type X = DVec3;
     const MEASURE: Measure = Measure::SolidAngle;
 
+    super::batch::vectorised_sample_batch!();
+
     #[inline]
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
@@ -113,6 +115,8 @@ impl Warp for CosineHemisphere {
     type X = DVec3;
     const MEASURE: Measure = Measure::SolidAngle;
 
+    super::batch::vectorised_sample_batch!();
+
     #[inline]
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
@@ -175,6 +179,8 @@ impl Warp for CosineHemisphereInversion {
     type U = DVec2;
     type X = DVec3;
     const MEASURE: Measure = Measure::SolidAngle;
+
+    super::batch::vectorised_sample_batch!();
 
     #[inline]
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {

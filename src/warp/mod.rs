@@ -10,6 +10,7 @@
 //! [`interval`] (1D), [`tabulated`] (1D and 2D), [`alias`] (discrete).
 
 pub mod alias;
+pub mod batch;
 pub mod cone;
 pub mod disk;
 pub mod hemisphere;
@@ -75,4 +76,14 @@ pub trait Warp {
     /// The `u` that [`Warp::sample`] maps to `x`, where a continuous inverse exists
     /// (`None` for warps without one and for `x` outside the support).
     fn invert(&self, x: Self::X) -> Option<Self::U>;
+
+    /// Warps a whole slice of points: `out[i] = self.sample(u[i])`, bit for bit, for `i`
+    /// below the shorter length. One loop over a batch instead of a call per point lets the
+    /// compiler keep the warp's constants in registers and overlap consecutive samples.
+    #[inline]
+    fn sample_batch(&self, u: &[Self::U], out: &mut [Sampled<Self::X>]) {
+        for (o, &u) in out.iter_mut().zip(u) {
+            *o = self.sample(u);
+        }
+    }
 }

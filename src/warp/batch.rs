@@ -1,0 +1,120 @@
+//! Batched sampling: one warp over a slice of points, compiled for the widest vector unit
+//! the CPU reports at run time.
+//!
+//! A warp's `sample` is branch-free arithmetic (selects, square roots, polynomials), so a
+//! loop over many points vectorises: lane `i` of a vector register carries point `i`. The
+//! x86-64 baseline has 2-wide SSE2 vectors; [`batch`] also compiles the loop for AVX2
+//! (4 lanes) and picks that copy when `is_x86_feature_detected!("avx2")` says the CPU has
+//! it. Both copies perform the same IEEE-754 operations in the same order on every point
+//! (no fused multiply-add is enabled, and Rust never reassociates floating point), so the
+//! samples are the same bits on every machine and either path.
+
+use super::Sampled;
+
+/// `out[i] = f(u[i])` for `i` below the shorter length, vectorised where the CPU allows.
+#[inline]
+pub fn batch<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampled<X>], f: F) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: `batch_avx2` only requires AVX2, which the CPU was just found to have.
+            unsafe { batch_avx2(u, out, &f) };
+            return;
+        }
+    }
+    batch_plain(u, out, &f);
+}
+
+#[inline(always)]
+fn batch_plain<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampled<X>], f: &F) {
+    for (o, &u) in out.iter_mut().zip(u) {
+        *o = f(u);
+    }
+}
+
+/// [`batch_plain`] compiled with AVX2 enabled (the warp's `sample` is inlined into it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn batch_avx2<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampled<X>], f: &F) {
+    batch_plain(u, out, f)
+}
+
+/// The [`Warp::sample_batch`](super::Warp::sample_batch) of a warp whose `sample` is
+/// branch-free arithmetic: [`batch`] over `sample`. Used inside an `impl Warp for T` block.
+macro_rules! vectorised_sample_batch {
+    () => {
+        #[inline]
+        fn sample_batch(&self, u: &[Self::U], out: &mut [$crate::warp::Sampled<Self::X>]) {
+            $crate::warp::batch::batch(u, out, |u| self.sample(u));
+        }
+    };
+}
+pub(crate) use vectorised_sample_batch;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::ONE_MINUS_EPSILON;
+    use crate::points::stream::{batch_rng, uniform};
+    use crate::warp::Warp;
+    use crate::warp::cone::UniformCone;
+    use crate::warp::disk::{UniformDiskConcentric, UniformDiskPolar};
+    use crate::warp::hemisphere::{CosineHemisphere, CosineHemisphereInversion, UniformHemisphere};
+    use crate::warp::sphere::UniformSphere;
+    use glam::DVec2;
+
+    const SEED: u64 = 0x5eed_ba7c;
+
+    /// Points: the corners and centre of `[0,1)²`, then random ones (an odd count, so the
+    /// vector loop's tail runs too).
+    fn points() -> Vec<DVec2> {
+        let e = ONE_MINUS_EPSILON;
+        let mut u = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(e, e),
+            DVec2::new(0.0, e),
+            DVec2::new(e, 0.0),
+            DVec2::new(0.5, 0.5),
+            DVec2::new(0.5, 0.0),
+        ];
+        let mut rng = batch_rng(SEED, 0);
+        u.extend((0..4093).map(|_| DVec2::new(uniform(&mut rng), uniform(&mut rng))));
+        u
+    }
+
+    /// `sample_batch` (the AVX2 copy where the CPU has it) and the plain loop both give
+    /// `sample`'s bits at every point.
+    fn same_bits<W: Warp<U = DVec2>>(w: &W, name: &str)
+    where
+        W::X: PartialEq + std::fmt::Debug,
+    {
+        let u = points();
+        let one = |u: DVec2| w.sample(u);
+        let mut a = vec![w.sample(u[0]); u.len()];
+        let mut b = a.clone();
+        w.sample_batch(&u, &mut a);
+        batch_plain(&u, &mut b, &one);
+        for (i, &ui) in u.iter().enumerate() {
+            let s = w.sample(ui);
+            assert_eq!(a[i], s, "{name}: sample_batch differs at u = {ui}");
+            assert_eq!(b[i], s, "{name}: plain loop differs at u = {ui}");
+            assert_eq!(
+                a[i].pdf.to_bits(),
+                s.pdf.to_bits(),
+                "{name} pdf bits at {ui}"
+            );
+        }
+    }
+
+    #[test]
+    fn batches_are_bit_identical_to_single_samples() {
+        same_bits(&UniformDiskPolar::new(0.7).unwrap(), "polar disk");
+        same_bits(&UniformDiskConcentric::new(0.7).unwrap(), "concentric disk");
+        same_bits(&UniformHemisphere, "uniform hemisphere");
+        same_bits(&CosineHemisphere, "Malley");
+        same_bits(&CosineHemisphereInversion, "inversion");
+        same_bits(&UniformCone::new(0.9).unwrap(), "cone");
+        same_bits(&UniformCone::new(1.0 - 1e-14).unwrap(), "tiny cone");
+        same_bits(&UniformSphere, "sphere");
+    }
+}
