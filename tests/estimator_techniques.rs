@@ -135,3 +135,44 @@ fn the_area_fast_path_equals_value_over_pdf() {
     compare(&sphere, &Technique::sphere_area(&sphere).unwrap());
     compare(&poly, &Technique::polygon_area(&poly).unwrap());
 }
+
+/// The batch loop of every estimator (`Estimator::accumulate`, vectorised for area sampling
+/// of disks and parallelograms) gives the same bits as `eval` point by point, summarised
+/// by `Moments::from_batch`: on the default disk, an oblique disk, a rectangle, a triangle
+/// and a sphere, at the corners of `[0,1)²` and 4093 random points.
+#[test]
+fn batch_accumulate_matches_eval_point_by_point() {
+    use mclab::catalog::{cases, estimators};
+    use mclab::cli::params::Params;
+    use mclab::estimator::Tally;
+    use mclab::math::ONE_MINUS_EPSILON;
+    use mclab::stats::moments::Moments;
+    let configs: [(&str, &[&str]); 5] = [
+        ("disk", &[]),
+        (
+            "disk",
+            &["center=0.7,0.2,2", "normal=0.3,-0.2,-1", "radius=0.9"],
+        ),
+        ("polygon", &[]),
+        ("polygon", &["vertices=-1,-1,2;1,-1,2;0,1,2.5"]),
+        ("sphere", &[]),
+    ];
+    let e = ONE_MINUS_EPSILON;
+    let mut rng = batch_rng(SEED, 77);
+    let mut points = vec![0.0, 0.0, e, e, 0.0, e, e, 0.0, 0.5, 0.5];
+    points.extend((0..2 * 4093).map(|_| uniform(&mut rng)));
+    for (case, kv) in configs {
+        let params = Params::parse(kv).unwrap();
+        let c = cases::build(case, &params).unwrap();
+        for name in estimators::applicable_names(&c) {
+            let est = estimators::build(&c, name, &params).unwrap();
+            let d = est.dims();
+            let pts = &points[..points.len() / d * d];
+            let mut t = Tally::default();
+            est.accumulate(pts, &mut t);
+            let ys: Vec<f64> = pts.chunks_exact(d).map(|u| est.eval(u)).collect();
+            let want = Moments::from_batch(&ys);
+            assert_eq!(t.moments, want, "{case} {kv:?} {name}");
+        }
+    }
+}

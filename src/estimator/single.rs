@@ -1,8 +1,9 @@
 //! Single-technique estimators: `Y = f(wi)/pdf(wi)`.
 
-use super::Estimator;
 use super::technique::Technique;
+use super::{Estimator, Tally};
 use crate::case::LightCase;
+use crate::stats::moments::Moments;
 use glam::DVec2;
 
 /// One technique on a light case: `Y = L(wi)·max(0, n·wi)/pdf(wi)` (solid angle), `0` when
@@ -55,5 +56,12 @@ impl<C: LightCase + Send + Sync> Estimator for Single<C> {
     #[inline]
     fn eval(&self, u: &[f64]) -> f64 {
         self.technique.estimate(&self.light, DVec2::new(u[0], u[1]))
+    }
+
+    /// As the default, with the batch's values from [`Technique::estimate_batch`].
+    fn accumulate(&self, points: &[f64], t: &mut Tally) {
+        let mut ys = vec![0.0; points.len() / 2];
+        self.technique.estimate_batch(&self.light, points, &mut ys);
+        t.moments.merge(&Moments::from_batch(&ys));
     }
 }

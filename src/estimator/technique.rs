@@ -289,22 +289,72 @@ impl Technique {
                     (s.x, s.pdf * pmf, t.normal())
                 }
             };
-            let cos_n = light.receiver_normal().dot(p);
-            let cos_light = -normal.dot(p);
-            if !(cos_n > 0.0 && cos_light > 0.0) {
-                return 0.0;
-            }
-            // The sphere's normal was left unnormalised (p − c): divide by its length R.
-            let cos_light = match surface {
-                Surface::Sphere(sp) => cos_light / sp.radius(),
-                _ => cos_light,
+            // The sphere's normal is left unnormalised (p − c): its length R divides.
+            let normal_len = match surface {
+                Surface::Sphere(sp) => sp.radius(),
+                _ => 1.0,
             };
-            let d2 = p.length_squared();
-            let y = radiance * cos_n * cos_light / (pdf_a * d2 * d2);
-            return if y.is_finite() { y } else { 0.0 };
+            return area_estimate(
+                p,
+                pdf_a,
+                normal,
+                normal_len,
+                *radiance,
+                light.receiver_normal(),
+            );
         }
         let s = self.sample(light, u);
         super::ratio(s.value, s.pdf)
+    }
+
+    /// [`Technique::estimate`] of every point of `points` (pairs `u₀, u₁`) into `out`, the
+    /// same bits point by point. Area sampling of a disk or a parallelogram runs as one
+    /// branch-free loop ([`crate::warp::batch::batch_values`], vectorised where the CPU
+    /// allows); every other technique point by point.
+    pub fn estimate_batch<C: LightCase + ?Sized>(
+        &self,
+        light: &C,
+        points: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = light.receiver_normal();
+        match self {
+            Technique::Area {
+                surface: Surface::Disk(d),
+                radiance,
+            } => {
+                let (normal, l) = (d.normal(), *radiance);
+                crate::warp::batch::batch_values(
+                    points,
+                    out,
+                    #[inline(always)]
+                    |u| {
+                        let s = d.sample(u);
+                        area_estimate(s.x, s.pdf, normal, 1.0, l, n)
+                    },
+                );
+            }
+            Technique::Area {
+                surface: Surface::Parallelogram(r),
+                radiance,
+            } => {
+                let (normal, l) = (r.normal(), *radiance);
+                crate::warp::batch::batch_values(
+                    points,
+                    out,
+                    #[inline(always)]
+                    |u| {
+                        let s = r.sample(u);
+                        area_estimate(s.x, s.pdf, normal, 1.0, l, n)
+                    },
+                );
+            }
+            _ => {
+                for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
+                    *o = self.estimate(light, DVec2::new(u[0], u[1]));
+                }
+            }
+        }
     }
 
     /// The solid-angle density of drawing unit direction `wi` (`0` where it cannot, and
@@ -352,6 +402,31 @@ impl Technique {
 #[inline]
 fn finite_or_zero(x: f64) -> f64 {
     if x.is_finite() { x } else { 0.0 }
+}
+
+/// `Y = L·cos θ·cos θ′/(pdf_A·d²)` of an area sample at `p` (seen from the origin) with the
+/// light's normal `normal` of length `normal_len` there, written without a square root:
+/// `cos θ·cos θ′ = (n·p)(−normal·p)/(d²·normal_len)`. `0` unless both cosines are positive
+/// (the receiver's hemisphere, the light's emitting side) and `Y` is finite. Branch-free
+/// (selects), so a loop over it vectorises.
+#[inline(always)]
+fn area_estimate(
+    p: DVec3,
+    pdf_a: f64,
+    normal: DVec3,
+    normal_len: f64,
+    radiance: f64,
+    n: DVec3,
+) -> f64 {
+    let cos_n = n.dot(p);
+    let cos_light = -normal.dot(p);
+    let d2 = p.length_squared();
+    let y = radiance * cos_n * cos_light / (pdf_a * d2 * d2 * normal_len);
+    if cos_n > 0.0 && cos_light > 0.0 && y.is_finite() {
+        y
+    } else {
+        0.0
+    }
 }
 
 /// The direction to surface point `p` with the density `pdf_A·d²/|cos θ′|` and the integrand

@@ -10,6 +10,7 @@
 //! samples are the same bits on every machine and either path.
 
 use super::Sampled;
+use glam::DVec2;
 
 /// `out[i] = f(u[i])` for `i` below the shorter length, vectorised where the CPU allows.
 #[inline]
@@ -23,6 +24,35 @@ pub fn batch<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampl
         }
     }
     batch_plain(u, out, &f);
+}
+
+/// `out[i] = f(u)` with `u = (points[2i], points[2i+1])`, for `i` below the shorter length,
+/// vectorised where the CPU allows (as [`batch`]): the estimators' loop over a batch.
+#[inline]
+pub fn batch_values<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: F) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: `values_avx2` only requires AVX2, which the CPU was just found to have.
+            unsafe { values_avx2(points, out, &f) };
+            return;
+        }
+    }
+    values_plain(points, out, &f);
+}
+
+#[inline(always)]
+fn values_plain<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: &F) {
+    for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
+        *o = f(DVec2::new(u[0], u[1]));
+    }
+}
+
+/// [`values_plain`] compiled with AVX2 enabled.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn values_avx2<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: &F) {
+    values_plain(points, out, f)
 }
 
 #[inline(always)]
