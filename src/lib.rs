@@ -35,6 +35,7 @@ pub mod math;
 pub mod output;
 pub mod points;
 pub mod report;
+pub mod shard;
 pub mod stats;
 pub mod tracer;
 pub mod warp;

@@ -5,6 +5,7 @@
 
 pub mod estimate;
 pub mod list;
+pub mod merge;
 pub mod params;
 pub mod render;
 pub mod report;
@@ -46,6 +47,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run an estimator (or every applicable one) on an analytic case: verdict, variance, cost.
     Estimate(estimate::EstimateArgs),
+    /// Combine the parts of a sharded run or render (--shard i/n) into its unsharded output.
+    Merge(merge::MergeArgs),
 }
 
 /// How a command ended, short of success.
@@ -161,5 +164,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => run::run(args),
         Command::Report(args) => report::run(args),
         Command::Estimate(args) => estimate::run(args),
+        Command::Merge(args) => merge::run(args),
     }
 }

@@ -1,14 +1,13 @@
-//! `mclab render`: render a scene file with one integrator.
+//! `mclab render`: render a scene file with one integrator (or one shard of the render).
 
 use super::CliError;
-use crate::output::write_atomic;
-use crate::tracer::film::Region;
-use crate::tracer::image_io::{FloatFormat, output_paths, png_bytes};
+use crate::tracer::film::{Film, Region};
+use crate::tracer::image_io::FloatFormat;
 use crate::tracer::integrator::{Integrator, IntegratorKind, Mutant};
-use crate::tracer::render::{render, tile_count};
+use crate::tracer::render::{render, summary_json, tile_count, write_outputs};
 use crate::tracer::scene::Scene;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `mclab render`.
 #[derive(Debug, Clone, clap::Args)]
@@ -35,6 +34,11 @@ pub struct RenderArgs {
     /// whose statistics --json reports.
     #[arg(long)]
     pub region: Option<String>,
+    /// Compute only shard i of n (1 <= i <= n) of the render's (tile, sample batch) units
+    /// and write FILE.part-I-of-N.json beside --out; skipped when that part already exists
+    /// (resume). `mclab merge` writes the images from the parts.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -62,6 +66,27 @@ pub fn parse_region(text: &str, width: u32, height: u32) -> Result<Region, CliEr
     }
 }
 
+/// Checks an image path for `--out`: `.exr` or `.pfm`, in an existing folder.
+pub fn check_out(out: &Path) -> Result<FloatFormat, CliError> {
+    let format = FloatFormat::of(out).ok_or_else(|| {
+        CliError::Input(format!(
+            "--out: must end in .exr or .pfm, got {}",
+            out.display()
+        ))
+    })?;
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(CliError::Input(format!(
+            "--out: must be in an existing directory, got {}",
+            out.display()
+        )));
+    }
+    Ok(format)
+}
+
 /// Runs `mclab render`.
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let kind = IntegratorKind::from_name(&args.integrator).ok_or_else(|| {
@@ -79,22 +104,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             args.seed
         ))
     })?;
-    let format = FloatFormat::of(&args.out).ok_or_else(|| {
-        CliError::Input(format!(
-            "--out: must end in .exr or .pfm, got {}",
-            args.out.display()
-        ))
-    })?;
-    let dir = match args.out.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        return Err(CliError::Input(format!(
-            "--out: must be in an existing directory, got {}",
-            args.out.display()
-        )));
-    }
+    let format = check_out(&args.out)?;
     let scene = Scene::load(&args.scene, &args.set).map_err(|e| CliError::Input(e.0))?;
     let (w, h) = (scene.camera.width, scene.camera.height);
     let region = args
@@ -107,6 +117,10 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         settings: scene.settings,
         mutant: Mutant::None,
     };
+    if let Some(text) = &args.shard {
+        let shard = crate::shard::Shard::parse(text)?;
+        return render_shard(args, &scene, &integrator, spp, seed, shard);
+    }
     let show = !args.json && std::io::stderr().is_terminal();
     let bar = if show {
         indicatif::ProgressBar::new(tile_count(&scene))
@@ -117,60 +131,57 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let rendered = render(&scene, &integrator, spp, seed, &|| bar.inc(1));
     let seconds = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let film = &rendered.film;
-    let mean = film.mean_image();
-    let var = film.variance_image();
-    let (out, png, var_path) = output_paths(&args.out, format);
-    let write = |path: &std::path::Path, bytes: Result<Vec<u8>, String>| {
-        let bytes = bytes.map_err(|e| {
-            CliError::Input(format!("--out: cannot encode {}: {e}", path.display()))
-        })?;
-        write_atomic(path, &bytes).map_err(|e| {
-            CliError::Input(format!(
-                "--out: must be writable, got {} ({e})",
-                path.display()
-            ))
-        })
-    };
-    write(&out, format.encode(w, h, &mean))?;
-    write(&png, png_bytes(w, h, &mean))?;
-    write(&var_path, format.encode(w, h, &var))?;
-    let all = film.stats();
-    let samples = w as f64 * h as f64 * spp as f64;
-    let secs = seconds.max(1e-9);
-    if args.json {
-        let mut obj = serde_json::json!({
-            "scene": args.scene.display().to_string(),
-            "integrator": kind.name(),
-            "width": w,
-            "height": h,
-            "spp": spp,
-            "seed": seed,
-            "seconds": seconds,
-            "samples_per_second": samples / secs,
-            "rays_per_second": rendered.rays as f64 / secs,
-            "mean": all.mean,
-            "mean_sample_variance": all.mean_sample_variance,
-        });
-        if let Some(r) = region {
-            let s = film.region_stats(r);
-            obj["region_mean"] = s.mean.into();
-            obj["region_mean_sample_variance"] = s.mean_sample_variance.into();
-        }
+    let scene_name = args.scene.display().to_string();
+    report(
+        &scene_name,
+        kind.name(),
+        &rendered.film,
+        spp,
+        seed,
+        seconds,
+        rendered.rays,
+        &args.out,
+        format,
+        region,
+        args.json,
+    )
+}
+
+/// Writes a film's files to `out` and prints what `mclab render` prints (`mclab merge` of
+/// render parts prints the same).
+#[allow(clippy::too_many_arguments)]
+pub fn report(
+    scene_name: &str,
+    integrator: &str,
+    film: &Film,
+    spp: u64,
+    seed: u64,
+    seconds: f64,
+    rays: u64,
+    out: &Path,
+    format: FloatFormat,
+    region: Option<Region>,
+    json: bool,
+) -> Result<(), CliError> {
+    let (out, png, var_path) = write_outputs(out, format, film).map_err(CliError::Input)?;
+    let obj = summary_json(scene_name, integrator, film, spp, seed, seconds, rays, region);
+    if json {
         println!("{obj}");
     } else {
+        let all = film.stats();
+        let samples = film.width as f64 * film.height as f64 * spp as f64;
         println!(
             "{}: {} {}x{} spp {} seed {}: mean {:.6}, mean sample variance {:.6}, {:.2} s, {:.3} M samples/s; wrote {}, {}, {}",
-            args.scene.display(),
-            kind.name(),
-            w,
-            h,
+            scene_name,
+            integrator,
+            film.width,
+            film.height,
             spp,
             seed,
             all.mean,
             all.mean_sample_variance,
             seconds,
-            samples / secs * 1e-6,
+            samples / seconds.max(1e-9) * 1e-6,
             out.display(),
             png.display(),
             var_path.display()
@@ -182,6 +193,62 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
                 r.x0, r.y0, r.x1, r.y1, s.mean, s.mean_sample_variance
             );
         }
+    }
+    Ok(())
+}
+
+fn render_shard(
+    args: &RenderArgs,
+    scene: &Scene,
+    integrator: &Integrator,
+    spp: u64,
+    seed: u64,
+    shard: crate::shard::Shard,
+) -> Result<(), CliError> {
+    use crate::shard::image::{RenderJob, part_path};
+    let scene_name = args.scene.display().to_string();
+    let job = RenderJob {
+        scene_name: &scene_name,
+        scene,
+        integrator,
+        spp,
+        seed,
+    };
+    let path = part_path(&args.out, shard);
+    let header = job.header(shard);
+    let start = std::time::Instant::now();
+    let skipped = super::run::resume_check(&path, &header)?;
+    let units = if skipped {
+        shard.unit_count(header.units_total)
+    } else {
+        let units = job.units(shard);
+        let n = units.len() as u64;
+        crate::shard::part::write_part(&path, &header, units).map_err(CliError::Input)?;
+        n
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    if args.json {
+        let v = serde_json::json!({
+            "scene": scene_name,
+            "shard": shard.to_string(),
+            "part": path.display().to_string(),
+            "units": units,
+            "units_total": header.units_total,
+            "skipped": skipped,
+            "seconds": seconds,
+        });
+        println!("{v}");
+    } else if skipped {
+        println!(
+            "{scene_name} shard {shard}: {} exists (complete), skipped",
+            path.display()
+        );
+    } else {
+        println!(
+            "{scene_name} shard {shard}: {units} of {} units in {seconds:.2} s → {}",
+            header.units_total,
+            path.display()
+        );
     }
     Ok(())
 }

@@ -1,10 +1,12 @@
-//! `mclab run SPEC.toml [--out DIR]`: one experiment into `reports/NAME/` (or `DIR`).
+//! `mclab run SPEC.toml [--out DIR] [--shard i/n]`: one experiment into `reports/NAME/` (or
+//! `DIR`), or one shard of it into a part file (docs/distributed.md).
 
 use super::CliError;
-use crate::experiment::evaluate::CliEvaluator;
-use crate::experiment::runner::{Cell, Size};
-use crate::experiment::spec::Spec;
-use crate::experiment::{RunOptions, run_experiment};
+use crate::experiment::runner::Size;
+use crate::experiment::{Outcome, RunOptions, run_experiment};
+use crate::shard::Shard;
+use crate::shard::part::{read_part, write_part};
+use crate::shard::study::{Plan, evaluator};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `mclab run`.
@@ -12,7 +14,8 @@ use std::path::{Path, PathBuf};
 pub struct RunArgs {
     /// The experiment spec (TOML; see docs/experiments.md).
     pub spec: PathBuf,
-    /// Output folder (default: reports/NAME/).
+    /// Output folder (default: reports/NAME/); with --shard, the folder of the part files
+    /// (default: reports/NAME.parts/).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Small counts (sample counts ÷ 8, repetitions ÷ 4).
@@ -21,26 +24,31 @@ pub struct RunArgs {
     /// Publication counts (sample counts × 10, repetitions × 4).
     #[arg(long)]
     pub full: bool,
+    /// Compute only shard i of n (1 <= i <= n) and write OUT/part-I-of-N.json; skipped when
+    /// that part already exists (resume). Combine the parts with `mclab merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     /// Print a JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
 }
 
+/// The part file of shard `shard` in the folder `dir`: `dir/part-I-of-N.json`.
+pub fn part_path(dir: &Path, shard: Shard) -> PathBuf {
+    dir.join(format!("part-{}-of-{}.json", shard.index, shard.count))
+}
+
+/// Reads and plans the spec at `path`; errors name the file.
+fn plan(path: &Path, size: Size) -> Result<Plan, CliError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("{file}: must be a readable TOML file, got {e}")))?;
+    Plan::new(&text, size).map_err(|e| CliError::Input(format!("{file}: {e}")))
+}
+
 /// Runs `mclab run`.
 pub fn run(args: RunArgs) -> Result<(), CliError> {
-    let file = args.spec.display().to_string();
-    let spec = Spec::from_path(&args.spec).map_err(|e| {
-        // A read error already names the file.
-        if e.name == file {
-            CliError::Input(e.to_string())
-        } else {
-            CliError::Input(format!("{file}: {e}"))
-        }
-    })?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("reports").join(&spec.name));
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let size = if args.quick {
         Size::Quick
     } else if args.full {
@@ -48,29 +56,33 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     } else {
         Size::Default
     };
-    let evaluator = CliEvaluator::current().map_err(|e| CliError::Input(e.to_string()))?;
-    for s in &spec.sweeps {
-        if !evaluator.available(s.kind) {
-            return Err(CliError::Input(format!(
-                "{}: sweep kind {} needs `mclab {}`, which this build does not have yet",
-                args.spec.display(),
-                s.kind.name(),
-                s.kind.name()
-            )));
-        }
+    let plan = plan(&args.spec, size)?;
+    let spec = &plan.spec;
+    if let Some(shard) = shard {
+        return run_shard(&args, &plan, shard);
     }
-    let eval = |c: &Cell, d: &Path| evaluator.evaluate(c, d);
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("reports").join(&spec.name));
+    let eval = evaluator(&plan);
     let opts = RunOptions {
         size,
         progress: !args.json,
     };
-    let outcome = run_experiment(&spec, &eval, &out, &opts).map_err(|e| match e {
+    let outcome = run_experiment(spec, &eval, &out, &opts).map_err(|e| match e {
         crate::experiment::ExperimentError::Cell(c) => CliError::Input(c.to_string()),
         crate::experiment::ExperimentError::Io(m) => CliError::Input(format!("--out: {m}")),
     })?;
-    if args.json {
+    print_outcome(&outcome, &out, size, args.json);
+    Ok(())
+}
+
+/// Prints what `mclab run` and `mclab merge` print for a finished experiment.
+pub fn print_outcome(outcome: &Outcome, out: &Path, size: Size, json: bool) {
+    if json {
         let v = serde_json::json!({
-            "name": spec.name,
+            "name": outcome.spec.name,
             "out": out.display().to_string(),
             "size": size.name(),
             "cells": outcome.cells,
@@ -82,11 +94,89 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     } else {
         println!(
             "{}: {} cells in {:.2} s → {}",
-            spec.name,
+            outcome.spec.name,
             outcome.cells,
             outcome.seconds,
             out.join("results.csv").display()
         );
     }
+}
+
+fn run_shard(args: &RunArgs, plan: &Plan, shard: Shard) -> Result<(), CliError> {
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("reports").join(format!("{}.parts", plan.spec.name)));
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        CliError::Input(format!(
+            "--out: must be a writable folder, got {} ({e})",
+            dir.display()
+        ))
+    })?;
+    let path = part_path(&dir, shard);
+    let header = plan.header(shard);
+    let start = std::time::Instant::now();
+    let skipped = resume_check(&path, &header)?;
+    let units = if skipped {
+        shard.unit_count(header.units_total)
+    } else {
+        let units = plan.units(shard);
+        let n = units.len() as u64;
+        write_part(&path, &header, units).map_err(CliError::Input)?;
+        n
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    if args.json {
+        let v = serde_json::json!({
+            "name": plan.spec.name,
+            "shard": shard.to_string(),
+            "part": path.display().to_string(),
+            "units": units,
+            "units_total": header.units_total,
+            "skipped": skipped,
+            "seconds": seconds,
+        });
+        println!("{v}");
+    } else if skipped {
+        println!(
+            "{} shard {shard}: {} exists (complete), skipped",
+            plan.spec.name,
+            path.display()
+        );
+    } else {
+        println!(
+            "{} shard {shard}: {units} of {} units in {seconds:.2} s → {}",
+            plan.spec.name,
+            header.units_total,
+            path.display()
+        );
+    }
     Ok(())
+}
+
+/// Whether the part at `path` already exists and is this shard of this run (then the
+/// shard is skipped: resume). A file there that is another run's part, or not a part, is
+/// refused rather than overwritten.
+pub fn resume_check(path: &Path, header: &crate::shard::part::Header) -> Result<bool, CliError> {
+    if !path.exists() {
+        return Ok(false);
+    }
+    let part = read_part(path).map_err(|e| {
+        CliError::Input(format!(
+            "{e}; remove it to recompute shard {}",
+            header.shard
+        ))
+    })?;
+    let h = &part.header;
+    if h.identity == header.identity && h.shard == header.shard && h.seed == header.seed {
+        Ok(true)
+    } else {
+        Err(CliError::Input(format!(
+            "--out: {} exists and is shard {} of another run ({} {}); remove it or choose another --out",
+            path.display(),
+            h.shard,
+            h.name,
+            h.identity
+        )))
+    }
 }

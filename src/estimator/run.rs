@@ -45,14 +45,59 @@ pub fn batch_moments<E: Estimator + ?Sized>(
     t
 }
 
+/// Samples per chunk: [`GROUP`] batches of [`BATCH`] (`2²⁰`), the unit of work a sharded
+/// run hands out (`mclab run --shard`, docs/distributed.md).
+pub const CHUNK: u64 = BATCH * GROUP;
+
+/// The number of chunks of a run of `samples` samples (the last one may be shorter).
+pub fn chunk_count(samples: u64) -> u64 {
+    samples.div_ceil(CHUNK)
+}
+
+/// The tally of chunk `c` of a run of `samples` samples seeded `seed`: its batches
+/// `c·GROUP ..` (at most [`GROUP`]) in parallel, merged in batch order.
+///
+/// # Mapping
+///
+/// Batch `k` draws from `batch_rng(seed, k)` as in [`run`]; the chunk's tally is the fold
+/// `((t₀ ⊕ t₁) ⊕ t₂) ⊕ …` of its batch tallies in batch order, so it is a function of
+/// `(est, points, samples, seed, c)` alone, whichever machine, process or thread computes it.
+pub fn chunk_tally<E: Estimator + ?Sized>(
+    est: &E,
+    points: PointSet,
+    samples: u64,
+    seed: u64,
+    c: u64,
+) -> Tally {
+    debug_assert!(c < chunk_count(samples));
+    let batches = samples.div_ceil(BATCH);
+    let first = c * GROUP;
+    let last = (first + GROUP).min(batches);
+    let parts: Vec<Tally> = (first..last)
+        .into_par_iter()
+        .map_init(Vec::new, |buf, k| {
+            let n = (samples - k * BATCH).min(BATCH) as usize;
+            batch_moments(est, points, seed, k, n, buf)
+        })
+        .collect();
+    let mut t = Tally::default();
+    for p in &parts {
+        t.merge(p);
+    }
+    t
+}
+
 /// Runs `samples` samples of `est` over `points`, seeded `seed`, on the current rayon pool.
 ///
 /// # Mapping
 ///
 /// Batch `k` (size [`BATCH`], the last one shorter) draws its points from
-/// `batch_rng(seed, k)` by [`PointSet::fill`] and accumulates its own [`Moments`]; groups of
-/// [`GROUP`] batches run in parallel and are merged in batch order. The moments are
-/// therefore bit-identical for any number of threads; only `seconds` differs.
+/// `batch_rng(seed, k)` by [`PointSet::fill`] and accumulates its own [`Moments`]; chunks
+/// of [`GROUP`] batches run in parallel and are merged in batch order into the chunk's
+/// tally ([`chunk_tally`]), and the chunk tallies are merged in chunk order. The moments are
+/// therefore bit-identical for any number of threads, and equal to the merge of the chunks
+/// computed anywhere else (a sharded run); only `seconds` differs. Memory is `O(GROUP)`
+/// batch tallies whatever `samples` is.
 ///
 /// # Example
 ///
@@ -67,27 +112,38 @@ pub fn batch_moments<E: Estimator + ?Sized>(
 /// ```
 pub fn run<E: Estimator + ?Sized>(est: &E, points: PointSet, samples: u64, seed: u64) -> RunResult {
     let start = Instant::now();
-    let batches = samples.div_ceil(BATCH);
     let mut total = Tally::default();
-    let mut first = 0;
-    while first < batches {
-        let last = (first + GROUP).min(batches);
-        let parts: Vec<Tally> = (first..last)
-            .into_par_iter()
-            .map_init(Vec::new, |buf, k| {
-                let n = (samples - k * BATCH).min(BATCH) as usize;
-                batch_moments(est, points, seed, k, n, buf)
-            })
-            .collect();
-        for t in &parts {
-            total.merge(t);
-        }
-        first = last;
+    for c in 0..chunk_count(samples) {
+        total.merge(&chunk_tally(est, points, samples, seed, c));
     }
     RunResult {
         moments: total.moments,
         branches: est.branches(),
         branch_hits: total.branch_hits,
         seconds: start.elapsed().as_secs_f64(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Line1D;
+    use crate::estimator::line::{LineEstimator, Sampler1D};
+
+    /// A run is the fold of its chunks in chunk order, bit for bit (what a merge of shards
+    /// reproduces); would catch a loop that merges batches straight into the total.
+    #[test]
+    fn run_is_the_fold_of_its_chunks() {
+        const SEED: u64 = 0x5eed_c401;
+        let est = LineEstimator::new(Line1D::Square, Sampler1D::Uniform { lo: 0.0, width: 2.0 });
+        let samples = 2 * CHUNK + 12_345;
+        let r = run(&est, PointSet::Independent, samples, SEED);
+        let mut t = Tally::default();
+        for c in 0..chunk_count(samples) {
+            t.merge(&chunk_tally(&est, PointSet::Independent, samples, SEED, c));
+        }
+        assert_eq!(chunk_count(samples), 3);
+        assert_eq!(r.moments, t.moments);
+        assert_eq!(r.moments.count(), samples);
     }
 }

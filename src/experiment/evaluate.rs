@@ -95,7 +95,7 @@ impl CliEvaluator {
         let renders = dir.join("renders");
         std::fs::create_dir_all(&renders)
             .map_err(|e| ParamError::new("--out", "a writable folder", e))?;
-        let stem = format!("cell{:04}-{}", cell.index, cell.estimator);
+        let stem = render_stem(cell);
         let out = renders.join(format!("{stem}.pfm"));
         let mut cmd = Command::new(&self.exe);
         cmd.arg("render")
@@ -108,35 +108,56 @@ impl CliEvaluator {
         }
         cmd.arg("--out").arg(&out).arg("--json");
         let json = run_json(cmd, "render")?;
-        let mut row = Row::from_json(&json, false);
-        row.set("image", Value::Text(format!("renders/{stem}.png")));
-        let var_path = out.with_extension("variance.pfm");
-        if let Ok(var) = read_pfm(&var_path) {
-            let png = renders.join(format!("{stem}.variance.png"));
-            write_variance_png(&var, &png)?;
-            row.set(
-                "variance_image",
-                Value::Text(format!("renders/{stem}.variance.png")),
-            );
-        }
-        if !cell.regions.is_empty() {
-            let mean = read_pfm(&out)?;
-            let var = read_pfm(&var_path)?;
-            for r in &cell.regions {
-                let (m, v) = region_stats(&mean, &var, r.rect, cell.samples);
-                row.set(&format!("{}_mean", r.name), Value::Num(m));
-                row.set(&format!("{}_sample_variance", r.name), Value::Num(v));
-                if m != 0.0 {
-                    row.set(&format!("{}_rel_variance", r.name), Value::Num(v / (m * m)));
-                }
-            }
-        }
-        Ok(vec![row])
+        finish_render_row(cell, &json, dir, &stem)
     }
 }
 
+/// The file stem of a render cell's outputs under `renders/`: `cellNNNN-INTEGRATOR`.
+pub fn render_stem(cell: &Cell) -> String {
+    format!("cell{:04}-{}", cell.index, cell.estimator)
+}
+
+/// A render cell's row from its `render --json` object, once its images are written as
+/// `dir/renders/STEM.pfm` (and `.variance.pfm`): the JSON keys, `image`, the variance PNG
+/// and `variance_image`, and each region's `R_mean`, `R_sample_variance`,
+/// `R_rel_variance` read back from the PFM files (what `mclab run` and `mclab merge` both
+/// use, whichever way the film was computed).
+pub fn finish_render_row(
+    cell: &Cell,
+    json: &serde_json::Value,
+    dir: &Path,
+    stem: &str,
+) -> Result<Vec<Row>, ParamError> {
+    let renders = dir.join("renders");
+    let out = renders.join(format!("{stem}.pfm"));
+    let mut row = Row::from_json(json, false);
+    row.set("image", Value::Text(format!("renders/{stem}.png")));
+    let var_path = out.with_extension("variance.pfm");
+    if let Ok(var) = read_pfm(&var_path) {
+        let png = renders.join(format!("{stem}.variance.png"));
+        write_variance_png(&var, &png)?;
+        row.set(
+            "variance_image",
+            Value::Text(format!("renders/{stem}.variance.png")),
+        );
+    }
+    if !cell.regions.is_empty() {
+        let mean = read_pfm(&out)?;
+        let var = read_pfm(&var_path)?;
+        for r in &cell.regions {
+            let (m, v) = region_stats(&mean, &var, r.rect, cell.samples);
+            row.set(&format!("{}_mean", r.name), Value::Num(m));
+            row.set(&format!("{}_sample_variance", r.name), Value::Num(v));
+            if m != 0.0 {
+                row.set(&format!("{}_rel_variance", r.name), Value::Num(v / (m * m)));
+            }
+        }
+    }
+    Ok(vec![row])
+}
+
 /// A scene path as given, or else relative to the crate's folder (for tests run elsewhere).
-fn resolve_scene(scene: &str) -> PathBuf {
+pub fn resolve_scene(scene: &str) -> PathBuf {
     let p = PathBuf::from(scene);
     if p.exists() {
         return p;

@@ -69,6 +69,19 @@ impl Film {
         }
     }
 
+    /// Merges per-pixel moments of the tile `(x0, y0, x1, y1)` (row-major inside the tile)
+    /// into the film: `pixels[y·width + x].merge(tile[i])`. Merging the batches of a pixel in
+    /// batch order is how a render and a merge of render parts build the same bits.
+    pub fn merge_tile(&mut self, tile: (u32, u32, u32, u32), moments: &[Moments]) {
+        let (x0, y0, x1, y1) = tile;
+        let tw = (x1 - x0) as usize;
+        debug_assert_eq!(moments.len(), tw * (y1 - y0) as usize);
+        for (i, m) in moments.iter().enumerate() {
+            let (x, y) = (x0 as usize + i % tw, y0 as usize + i / tw);
+            self.pixels[y * self.width as usize + x].merge(m);
+        }
+    }
+
     /// The image of pixel means.
     pub fn mean_image(&self) -> Vec<f64> {
         self.pixels.iter().map(|p| p.mean()).collect()

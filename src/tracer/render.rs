@@ -1,9 +1,13 @@
-//! Rendering: tiles in parallel (rayon), each pixel's samples from its own stream.
+//! Rendering: tiles in parallel (rayon), each pixel's samples in fixed batches, each batch
+//! from its own stream.
 
-use super::film::{Film, Moments};
+use super::film::{Film, Moments, Region};
+use super::image_io::{FloatFormat, output_paths, png_bytes};
+use crate::output::write_atomic;
+use std::path::{Path, PathBuf};
 use super::integrator::{Integrator, RayCount, Sampler};
 use super::scene::Scene;
-use crate::points::stream::batch_rng;
+use crate::points::stream::{batch_rng, stream_seed};
 use rayon::prelude::*;
 
 /// Side of a square tile, in pixels.
@@ -18,15 +22,93 @@ pub struct Rendered {
     pub rays: u64,
 }
 
+/// Samples per pixel per batch: a pixel's samples are cut into batches of this many, the
+/// last one shorter; batch `b` of pixel `p` draws from its own stream. Fixed (never
+/// dependent on how a render is sharded), so a sharded render merges into the same bits.
+pub const SPP_BATCH: u64 = 16;
+
+/// The number of sample batches of a pixel with `spp` samples.
+pub fn batch_count(spp: u64) -> u64 {
+    spp.div_ceil(SPP_BATCH)
+}
+
+/// The stream of batch `b` of pixel `index = y·width + x`: `batch_rng(stream_seed(seed,
+/// index), b)`.
+pub fn pixel_batch_rng(seed: u64, index: u64, b: u64) -> rand_xoshiro::Xoshiro256PlusPlus {
+    batch_rng(stream_seed(seed, index), b)
+}
+
+/// The tiles of a `width × height` image in tile order (row of tiles by row of tiles),
+/// each as its pixel rectangle `(x0, y0, x1, y1)`.
+pub fn tiles(width: u32, height: u32) -> Vec<(u32, u32, u32, u32)> {
+    let tiles_x = width.div_ceil(TILE);
+    let tiles_y = height.div_ceil(TILE);
+    (0..tiles_y)
+        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+        .map(|(tx, ty)| {
+            let (x0, y0) = (tx * TILE, ty * TILE);
+            (x0, y0, (x0 + TILE).min(width), (y0 + TILE).min(height))
+        })
+        .collect()
+}
+
+/// The moments of batch `b` (of [`batch_count`]`(spp)`) of pixel `(x, y)`: its
+/// [`SPP_BATCH`] samples (fewer in the last batch) pushed in order.
+#[inline]
+fn pixel_batch(
+    scene: &Scene,
+    integrator: &Integrator,
+    spp: u64,
+    seed: u64,
+    (x, y): (u32, u32),
+    b: u64,
+    rays: &mut RayCount,
+) -> Moments {
+    let index = y as u64 * scene.camera.width as u64 + x as u64;
+    let mut sampler = Sampler::new(pixel_batch_rng(seed, index, b));
+    let n = (spp - b * SPP_BATCH).min(SPP_BATCH);
+    let mut m = Moments::new();
+    for _ in 0..n {
+        let ray = scene.camera.generate_ray(x, y, sampler.get_2d());
+        m.push(integrator.li(scene, ray, &mut sampler, rays));
+    }
+    m
+}
+
+/// The per-pixel moments of batch `b` over the tile `(x0, y0, x1, y1)` (row-major inside the
+/// tile), and the rays traced: one unit of a sharded render (docs/distributed.md).
+pub fn tile_batch(
+    scene: &Scene,
+    integrator: &Integrator,
+    spp: u64,
+    seed: u64,
+    tile: (u32, u32, u32, u32),
+    b: u64,
+) -> (Vec<Moments>, u64) {
+    debug_assert!(b < batch_count(spp));
+    let (x0, y0, x1, y1) = tile;
+    let mut rays = RayCount::default();
+    let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            out.push(pixel_batch(scene, integrator, spp, seed, (x, y), b, &mut rays));
+        }
+    }
+    (out, rays.0)
+}
+
 /// Renders `scene` with `integrator`, `spp ≥ 1` samples per pixel, seeded `seed`.
 ///
 /// # Mapping
 ///
-/// Pixel `(x, y)` draws from `batch_rng(seed, y·width + x)`; its sample `j` takes a box-filter
-/// jitter in the pixel then whatever the integrator needs, in order. Tiles of
+/// Pixel `(x, y)`'s samples are cut into batches of [`SPP_BATCH`]; batch `b` draws from
+/// [`pixel_batch_rng`]`(seed, y·width + x, b)`, its sample `j` a box-filter jitter in the
+/// pixel then whatever the integrator needs, in order, pushed into the batch's
+/// [`Moments`]; the pixel's moments are the batch moments merged in batch order. Tiles of
 /// [`TILE`]² pixels run in parallel (rayon) and are gathered in tile order, so the film is
-/// the same bits whatever the thread count. `on_tile` is called once per finished tile
-/// (for a progress bar).
+/// the same bits whatever the thread count, and the same as a sharded render's merged parts
+/// (the units of [`tile_batch`] folded per pixel in batch order). `on_tile` is called once
+/// per finished tile (for a progress bar).
 ///
 /// # Example
 ///
@@ -50,26 +132,26 @@ pub fn render(
 ) -> Rendered {
     debug_assert!(spp >= 1);
     let (w, h) = (scene.camera.width, scene.camera.height);
-    let tiles_x = w.div_ceil(TILE);
-    let tiles_y = h.div_ceil(TILE);
-    let tiles: Vec<(u32, u32)> = (0..tiles_y)
-        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
-        .collect();
+    let tiles = tiles(w, h);
+    let batches = batch_count(spp);
     let done: Vec<(Vec<Moments>, u64)> = tiles
         .par_iter()
-        .map(|&(tx, ty)| {
-            let (x0, y0) = (tx * TILE, ty * TILE);
-            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+        .map(|&(x0, y0, x1, y1)| {
             let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
             let mut rays = RayCount::default();
             for y in y0..y1 {
                 for x in x0..x1 {
-                    let index = y as u64 * w as u64 + x as u64;
-                    let mut sampler = Sampler::new(batch_rng(seed, index));
                     let mut m = Moments::new();
-                    for _ in 0..spp {
-                        let ray = scene.camera.generate_ray(x, y, sampler.get_2d());
-                        m.push(integrator.li(scene, ray, &mut sampler, &mut rays));
+                    for b in 0..batches {
+                        m.merge(&pixel_batch(
+                            scene,
+                            integrator,
+                            spp,
+                            seed,
+                            (x, y),
+                            b,
+                            &mut rays,
+                        ));
                     }
                     out.push(m);
                 }
@@ -80,15 +162,9 @@ pub fn render(
         .collect();
     let mut film = Film::new(w, h);
     let mut rays = 0;
-    for (&(tx, ty), (pixels, r)) in tiles.iter().zip(done) {
+    for (&tile, (pixels, r)) in tiles.iter().zip(done) {
         rays += r;
-        let (x0, y0) = (tx * TILE, ty * TILE);
-        let x1 = (x0 + TILE).min(w);
-        let tw = (x1 - x0) as usize;
-        for (i, p) in pixels.into_iter().enumerate() {
-            let (x, y) = (x0 as usize + i % tw, y0 as usize + i / tw);
-            film.pixels[y * w as usize + x] = p;
-        }
+        film.merge_tile(tile, &pixels);
     }
     Rendered { film, rays }
 }
@@ -96,4 +172,114 @@ pub fn render(
 /// The number of tiles [`render`] cuts the image into.
 pub fn tile_count(scene: &Scene) -> u64 {
     scene.camera.width.div_ceil(TILE) as u64 * scene.camera.height.div_ceil(TILE) as u64
+}
+
+/// What `mclab render` reports about a film: the `--json` object of the contract
+/// (ARCHITECTURE.md): `scene, integrator, width, height, spp, seed, seconds,
+/// samples_per_second, rays_per_second, mean, mean_sample_variance`, and the region's two
+/// statistics when `region` is given. `seconds` is the render's (or the sum of a sharded
+/// render's parts'); it and the two rates are timings, everything else is a function of the
+/// film.
+#[allow(clippy::too_many_arguments)]
+pub fn summary_json(
+    scene: &str,
+    integrator: &str,
+    film: &Film,
+    spp: u64,
+    seed: u64,
+    seconds: f64,
+    rays: u64,
+    region: Option<Region>,
+) -> serde_json::Value {
+    let all = film.stats();
+    let samples = film.width as f64 * film.height as f64 * spp as f64;
+    let secs = seconds.max(1e-9);
+    let mut obj = serde_json::json!({
+        "scene": scene,
+        "integrator": integrator,
+        "width": film.width,
+        "height": film.height,
+        "spp": spp,
+        "seed": seed,
+        "seconds": seconds,
+        "samples_per_second": samples / secs,
+        "rays_per_second": rays as f64 / secs,
+        "mean": all.mean,
+        "mean_sample_variance": all.mean_sample_variance,
+    });
+    if let Some(r) = region {
+        let s = film.region_stats(r);
+        obj["region_mean"] = s.mean.into();
+        obj["region_mean_sample_variance"] = s.mean_sample_variance.into();
+    }
+    obj
+}
+
+/// Writes the files of a render to `out` (`FILE.exr` or `FILE.pfm`): the mean image, the
+/// tonemapped `FILE.png` and `FILE.variance.EXT` (sample variance / spp), each atomically.
+/// Returns the three paths; the error is one line naming the file.
+pub fn write_outputs(
+    out: &Path,
+    format: FloatFormat,
+    film: &Film,
+) -> Result<(PathBuf, PathBuf, PathBuf), String> {
+    let (w, h) = (film.width, film.height);
+    let (mean_path, png, var_path) = output_paths(out, format);
+    let mean = film.mean_image();
+    let write = |path: &Path, bytes: Result<Vec<u8>, String>| {
+        let bytes = bytes.map_err(|e| format!("--out: cannot encode {}: {e}", path.display()))?;
+        write_atomic(path, &bytes)
+            .map_err(|e| format!("--out: must be writable, got {} ({e})", path.display()))
+    };
+    write(&mean_path, format.encode(w, h, &mean))?;
+    write(&png, png_bytes(w, h, &mean))?;
+    write(&var_path, format.encode(w, h, &film.variance_image()))?;
+    Ok((mean_path, png, var_path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tracer::integrator::{IntegratorKind, Mutant};
+
+    const SEED: u64 = 0x5eed_7e17;
+
+    fn scene() -> (Scene, Integrator) {
+        let sets = ["camera.width=19".to_string(), "camera.height=17".to_string()];
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/scenes/shadow.toml");
+        let scene = Scene::load(&path, &sets).unwrap();
+        let it = Integrator {
+            kind: IntegratorKind::Nee,
+            settings: scene.settings,
+            mutant: Mutant::None,
+        };
+        (scene, it)
+    }
+
+    /// The film of a render equals its (tile, batch) units folded per pixel in batch order,
+    /// whatever order the units are computed in; would catch a render whose streams or
+    /// merge order differ from the units a sharded render writes.
+    #[test]
+    fn render_is_the_fold_of_its_tile_batches() {
+        let (scene, it) = scene();
+        let spp = 2 * SPP_BATCH + 5;
+        let r = render(&scene, &it, spp, SEED, &|| {});
+        let ts = tiles(19, 17);
+        assert_eq!(ts.len(), 4);
+        let mut units: Vec<_> = (0..ts.len())
+            .flat_map(|t| (0..batch_count(spp)).map(move |b| (t, b)))
+            .map(|(t, b)| (t, b, tile_batch(&scene, &it, spp, SEED, ts[t], b)))
+            .collect();
+        units.reverse();
+        units.sort_by_key(|&(_, b, _)| b);
+        let mut film = Film::new(19, 17);
+        let mut rays = 0;
+        for (t, _, (m, n)) in &units {
+            film.merge_tile(ts[*t], m);
+            rays += n;
+        }
+        assert_eq!(film, r.film);
+        assert_eq!(rays, r.rays);
+        assert!(film.pixels.iter().all(|p| p.count() == spp));
+    }
 }
