@@ -14,9 +14,8 @@
 //! Timings are not part of that: `seconds` of a merged estimate is the sum of its chunks'
 //! seconds (each measured where it ran), and the timing columns (`seconds`,
 //! `ns_per_sample`, `efficiency`, `efficiency_ci_lo/hi`, `time_to_1pct`,
-//! `samples_per_second`, `rays_per_second`) differ from run to run. With
-//! `estimators = "all"` a cell's rows are sorted by efficiency, so their order within the
-//! cell is a timing too.
+//! `samples_per_second`, `rays_per_second`) differ from run to run. Row order is not a
+//! timing: an `estimators = "all"` cell's rows are in catalogue order.
 
 use super::Shard;
 use super::part::{Header, Part, VERSION, debug_hash, moments_from_json, moments_to_json};
@@ -29,7 +28,6 @@ use crate::experiment::evaluate::{finish_render_row, render_stem, resolve_scene}
 use crate::experiment::results::Row;
 use crate::experiment::runner::{Cell, Size, cells};
 use crate::experiment::spec::{CellKind, Spec};
-use crate::stats::mean_test::ZERO_VARIANCE_REL;
 use crate::tracer::film::Film;
 use crate::tracer::image_io::FloatFormat;
 use crate::tracer::integrator::{Integrator, IntegratorKind, Mutant};
@@ -292,23 +290,10 @@ impl Plan {
     }
 }
 
-/// Orders an `all` cell's reports as `estimate_all` does: by efficiency, highest first,
-/// zero-variance estimators (unbounded efficiency) first of all.
-fn sort_reports(reports: &mut [EstimateReport]) {
-    reports.sort_by(|a, b| {
-        let key = |r: &EstimateReport| match r.efficiency {
-            None if r.variance.sqrt() <= ZERO_VARIANCE_REL * r.exact.abs().max(r.mean.abs()) => {
-                f64::INFINITY
-            }
-            None => f64::NEG_INFINITY,
-            Some(e) => e,
-        };
-        key(b).total_cmp(&key(a))
-    });
-}
-
 /// An estimate cell's rows from its estimators' run results (in the job's order): the
-/// `estimate --json` objects as rows, as the command-line evaluator reads them.
+/// `estimate --json` objects as rows, as the command-line evaluator reads them. An `all`
+/// cell's rows are in catalogue order (`mclab estimate --estimator all` sorts by
+/// efficiency, a timing; a results table must not depend on one).
 pub fn estimate_rows(cell: &Cell, job: &Job, results: &[RunResult]) -> Vec<Row> {
     let Job::Estimate {
         names,
@@ -320,7 +305,7 @@ pub fn estimate_rows(cell: &Cell, job: &Job, results: &[RunResult]) -> Vec<Row> 
         return Vec::new();
     };
     let params = Params::parse(pairs).unwrap_or_default();
-    let mut reports: Vec<EstimateReport> = names
+    let reports: Vec<EstimateReport> = names
         .iter()
         .zip(results)
         .map(|(name, r)| {
@@ -335,9 +320,6 @@ pub fn estimate_rows(cell: &Cell, job: &Job, results: &[RunResult]) -> Vec<Row> 
             )
         })
         .collect();
-    if cell.estimator == "all" {
-        sort_reports(&mut reports);
-    }
     reports
         .iter()
         .map(|r| Row::from_json(&serde_json::to_value(r).unwrap_or(Value::Null), false))
