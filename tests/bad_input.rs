@@ -196,7 +196,34 @@ fn files() -> Vec<(&'static str, Vec<u8>)> {
             b"name = \"bad\"\ntitle = \"Ba".to_vec(),
         ),
         ("spec-ok.toml", spec(SWEEP)),
+        ("part-1.json", part("aaaa", 7, 1, 2, "[{\"unit\":0}]")),
+        ("part-2.json", part("aaaa", 7, 2, 2, "[{\"unit\":1}]")),
+        ("part-s8.json", part("aaaa", 8, 2, 2, "[{\"unit\":1}]")),
+        ("part-b.json", part("bbbb", 7, 2, 2, "[{\"unit\":1}]")),
+        ("part-n3.json", part("aaaa", 7, 2, 3, "[{\"unit\":1}]")),
+        ("part-units.json", part("aaaa", 7, 2, 2, "[{\"unit\":0}]")),
+        (
+            "part-v2.json",
+            String::from_utf8(part("aaaa", 7, 2, 2, "[{\"unit\":1}]"))
+                .unwrap()
+                .replace("\"version\":1", "\"version\":2")
+                .into_bytes(),
+        ),
+        ("part-cut.json", part("aaaa", 7, 2, 2, "[{\"unit\":1}]")[..60].to_vec()),
+        ("not-part.json", b"{\"format\": \"csv\"}".to_vec()),
     ]
+}
+
+/// A hand-made part of a two-unit run (identity `id`), shard `i/n`, with `units`: enough
+/// for every check `mclab merge` makes before it rebuilds the run.
+fn part(id: &str, seed: u64, i: u64, n: u64, units: &str) -> Vec<u8> {
+    format!(
+        "{{\"format\":\"mclab-part\",\"version\":1,\"kind\":\"run\",\"identity\":\"{id}\",\
+         \"name\":\"x\",\"seed\":{seed},\"shard\":[{i},{n}],\"units_total\":2,\
+         \"moments_fields\":[\"n\",\"mean\",\"mean_lo\",\"m2\",\"m3\",\"m4\",\"nonzero\",\"max_abs\"],\
+         \"run\":{{}},\"units\":{units}}}"
+    )
+    .into_bytes()
 }
 
 /// One bad input: the arguments after `mclab` and the exact line on stderr, both with
@@ -236,7 +263,7 @@ const TABLE: &[Bad] = &[
     // ---- the command line: names, numbers, counts ----
     bad(
         &[],
-        "a subcommand is required: one of list, sample, warp-test, render, run, report, estimate (see mclab --help)",
+        "a subcommand is required: one of list, sample, warp-test, render, run, report, estimate, merge (see mclab --help)",
     ),
     bad(&["frobnicate"], "unrecognized subcommand 'frobnicate'"),
     bad(&["list", "--bogus"], "unexpected argument '--bogus' found"),
@@ -634,6 +661,89 @@ const TABLE: &[Bad] = &[
         ],
         "--out: must end in .exr or .pfm, got {dir}/o.png",
     ),
+    // ---- sharding: --shard forms, merge refusals (docs/distributed.md) ----
+    bad(
+        &["run", "{dir}/spec-ok.toml", "--shard", "0/0"],
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '0/0'",
+    ),
+    bad(
+        &["run", "{dir}/spec-ok.toml", "--shard", "3/2"],
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '3/2'",
+    ),
+    bad(
+        &["run", "{dir}/spec-ok.toml", "--shard", "1/0"],
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '1/0'",
+    ),
+    bad(
+        &["run", "{dir}/spec-ok.toml", "--shard", "a/b"],
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got 'a/b'",
+    ),
+    bad(
+        &["run", "{dir}/spec-ok.toml", "--shard", "1"],
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '1'",
+    ),
+    bad(
+        &["run", "{dir}/spec-ok.toml", "--shard", "1/2", "--out", "{dir}/a-file"],
+        "--out: must be a writable folder, got {dir}/a-file (File exists (os error 17))",
+    ),
+    bad(
+        render!("scene.toml", "--shard", "0/0"),
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '0/0'",
+    ),
+    bad(
+        render!("scene.toml", "--shard", "2/1"),
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '2/1'",
+    ),
+    bad(
+        render!("scene.toml", "--shard", "1"),
+        "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '1'",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "--out", "{dir}/m"],
+        "part 2/2 missing",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-1.json", "--out", "{dir}/m"],
+        "shard 1/2 given twice ({dir}/part-1.json, {dir}/part-1.json)",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-s8.json", "--out", "{dir}/m"],
+        "{dir}/part-s8.json: seed 8, but {dir}/part-1.json has seed 7: parts of different runs",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-b.json", "--out", "{dir}/m"],
+        "{dir}/part-b.json: another spec than {dir}/part-1.json (x bbbb vs x aaaa): parts of different runs",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-n3.json", "--out", "{dir}/m"],
+        "{dir}/part-n3.json: shard 2/3, but {dir}/part-1.json is shard 1/2: parts of different shard counts",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-units.json", "--out", "{dir}/m"],
+        "{dir}/part-units.json: holds 1 units that are not shard 2/2's 1 units of 2 in order",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-v2.json", "--out", "{dir}/m"],
+        "{dir}/part-v2.json: part format version 2, this mclab reads version 1 only",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-cut.json", "--out", "{dir}/m"],
+        "{dir}/part-cut.json: not a complete mclab part (unreadable or truncated: EOF while parsing a string at line 1 column 60)",
+    ),
+    bad(
+        &["merge", "{dir}/not-part.json", "--out", "{dir}/m"],
+        "{dir}/not-part.json: not an mclab part (no \"format\": \"mclab-part\")",
+    ),
+    bad(
+        &["merge", "{dir}/missing.json", "--out", "{dir}/m"],
+        "{dir}/missing.json: cannot read part: No such file or directory (os error 2)",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json", "{dir}/part-2.json", "--out", "{dir}/m"],
+        "{dir}/part-1.json: no spec text in its run header",
+    ),
+    bad(&["merge", "--out", "{dir}/m"], "the following required arguments were not provided: <PARTS>..."),
+    bad(&["merge", "{dir}/part-1.json"], "the following required arguments were not provided: --out <OUT>"),
     // ---- render: arguments ----
     bad(
         &[

@@ -94,7 +94,9 @@ pub fn moments_to_json(m: &Moments) -> Value {
     )
 }
 
-/// The inverse of [`moments_to_json`]; `None` when `v` is not such an array.
+/// The inverse of [`moments_to_json`]; `None` when `v` is not such an array, or when a
+/// field is not finite (serde cannot carry it; a moment sum overflows only for values
+/// beyond about `10⁷⁷`, far outside any estimator's range).
 pub fn moments_from_json(v: &Value) -> Option<Moments> {
     let items = v.as_array()?;
     let fields = moments_fields();
@@ -342,7 +344,7 @@ mod tests {
     #[test]
     fn moments_round_trip_to_the_bit() {
         let mut m = Moments::from_slice(&[0.1, 1e-310, 1e8 + 0.3, -0.0, 7.0 / 3.0]);
-        m.merge(&Moments::from_slice(&[f64::MAX / 4.0, 1.0]));
+        m.merge(&Moments::from_slice(&[1e60, 1.0]));
         let back = moments_from_json(&moments_to_json(&m)).unwrap();
         assert_eq!(format!("{back:?}"), format!("{m:?}"));
         assert_eq!(back, m);
