@@ -209,7 +209,10 @@ fn files() -> Vec<(&'static str, Vec<u8>)> {
                 .replace("\"version\":1", "\"version\":2")
                 .into_bytes(),
         ),
-        ("part-cut.json", part("aaaa", 7, 2, 2, "[{\"unit\":1}]")[..60].to_vec()),
+        (
+            "part-cut.json",
+            part("aaaa", 7, 2, 2, "[{\"unit\":1}]")[..60].to_vec(),
+        ),
         ("not-part.json", b"{\"format\": \"csv\"}".to_vec()),
     ]
 }
@@ -683,7 +686,14 @@ const TABLE: &[Bad] = &[
         "--shard: must be i/n with integers 1 <= i <= n <= 1048576, got '1'",
     ),
     bad(
-        &["run", "{dir}/spec-ok.toml", "--shard", "1/2", "--out", "{dir}/a-file"],
+        &[
+            "run",
+            "{dir}/spec-ok.toml",
+            "--shard",
+            "1/2",
+            "--out",
+            "{dir}/a-file",
+        ],
         "--out: must be a writable folder, got {dir}/a-file (File exists (os error 17))",
     ),
     bad(
@@ -703,31 +713,73 @@ const TABLE: &[Bad] = &[
         "part 2/2 missing",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-1.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-1.json",
+            "--out",
+            "{dir}/m",
+        ],
         "shard 1/2 given twice ({dir}/part-1.json, {dir}/part-1.json)",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-s8.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-s8.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-s8.json: seed 8, but {dir}/part-1.json has seed 7: parts of different runs",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-b.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-b.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-b.json: another spec than {dir}/part-1.json (x bbbb vs x aaaa): parts of different runs",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-n3.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-n3.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-n3.json: shard 2/3, but {dir}/part-1.json is shard 1/2: parts of different shard counts",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-units.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-units.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-units.json: holds 1 units that are not shard 2/2's 1 units of 2 in order",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-v2.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-v2.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-v2.json: part format version 2, this mclab reads version 1 only",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-cut.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-cut.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-cut.json: not a complete mclab part (unreadable or truncated: EOF while parsing a string at line 1 column 60)",
     ),
     bad(
@@ -739,11 +791,23 @@ const TABLE: &[Bad] = &[
         "{dir}/missing.json: cannot read part: No such file or directory (os error 2)",
     ),
     bad(
-        &["merge", "{dir}/part-1.json", "{dir}/part-2.json", "--out", "{dir}/m"],
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-2.json",
+            "--out",
+            "{dir}/m",
+        ],
         "{dir}/part-1.json: no spec text in its run header",
     ),
-    bad(&["merge", "--out", "{dir}/m"], "the following required arguments were not provided: <PARTS>..."),
-    bad(&["merge", "{dir}/part-1.json"], "the following required arguments were not provided: --out <OUT>"),
+    bad(
+        &["merge", "--out", "{dir}/m"],
+        "the following required arguments were not provided: <PARTS>...",
+    ),
+    bad(
+        &["merge", "{dir}/part-1.json"],
+        "the following required arguments were not provided: --out <OUT>",
+    ),
     // ---- render: arguments ----
     bad(
         &[

@@ -85,7 +85,12 @@ fn ok(args: &[&str]) -> Output {
 fn refused(args: &[&str]) -> String {
     let out = mclab(args);
     let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(out.status.code(), Some(2), "mclab {}: {err}", args.join(" "));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "mclab {}: {err}",
+        args.join(" ")
+    );
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     assert!(!err.contains("panicked"), "{err}");
     err
@@ -182,7 +187,14 @@ fn part(dir: &Path, i: usize, n: usize) -> PathBuf {
 /// Runs the `n` shards of `spec` into `parts`, last shard first.
 fn shards(spec: &Path, parts: &Path, n: usize) {
     for i in (1..=n).rev() {
-        ok(&["run", s(spec), "--shard", &format!("{i}/{n}"), "--out", s(parts)]);
+        ok(&[
+            "run",
+            s(spec),
+            "--shard",
+            &format!("{i}/{n}"),
+            "--out",
+            s(parts),
+        ]);
     }
 }
 
@@ -201,8 +213,15 @@ fn merged_runs_equal_the_unsharded_run_for_any_n_and_order() {
     let (want, want_files) = (results(&whole), files(&whole));
     // Cells 0–3: disk, all; 4–19: power; 20, 21: the renders.
     assert!(want.len() > 4 + 16 + 2, "{} rows", want.len());
-    assert!(want.iter().any(|(k, _)| *k == ("21".to_string(), "nee".to_string())));
-    assert!(want_files.contains_key("renders/cell0021-nee.pfm"), "{:?}", want_files.keys());
+    assert!(
+        want.iter()
+            .any(|(k, _)| *k == ("21".to_string(), "nee".to_string()))
+    );
+    assert!(
+        want_files.contains_key("renders/cell0021-nee.pfm"),
+        "{:?}",
+        want_files.keys()
+    );
     for n in [1, 2, 3, 7] {
         let parts = dir.join(format!("parts{n}"));
         shards(&spec, &parts, n);
@@ -266,7 +285,15 @@ fn merged_renders_equal_the_unsharded_render_for_any_n_and_order() {
         m.extend(["--out".into(), s(&out).into(), "--json".into()]);
         let a: Vec<&str> = m.iter().map(String::as_str).collect();
         let got: serde_json::Value = serde_json::from_slice(&ok(&a).stdout).unwrap();
-        for k in ["width", "height", "spp", "seed", "integrator", "mean", "mean_sample_variance"] {
+        for k in [
+            "width",
+            "height",
+            "spp",
+            "seed",
+            "integrator",
+            "mean",
+            "mean_sample_variance",
+        ] {
             assert_eq!(got[k], want[k], "n = {n}: {k}");
         }
         for (w, g) in [
@@ -306,7 +333,12 @@ fn merge_refuses_incomplete_duplicated_and_foreign_sets() {
     let a = write("a.toml", small_spec(7, 300));
     let b = write("b.toml", small_spec(8, 300));
     let c = write("c.toml", small_spec(7, 301));
-    let (pa, pb, pc, p4) = (dir.join("pa"), dir.join("pb"), dir.join("pc"), dir.join("p4"));
+    let (pa, pb, pc, p4) = (
+        dir.join("pa"),
+        dir.join("pb"),
+        dir.join("pc"),
+        dir.join("p4"),
+    );
     shards(&a, &pa, 3);
     shards(&b, &pb, 3);
     shards(&c, &pc, 3);
@@ -328,16 +360,28 @@ fn merge_refuses_incomplete_duplicated_and_foreign_sets() {
     let e = merge(&[&a1, &part(&pc, 2, 3), &a3]);
     assert!(e.contains("another spec than"), "{e}");
     let e = merge(&[&a1, &part(&p4, 2, 4), &a3]);
-    assert!(e.contains("another spec than") || e.contains("shard counts"), "{e}");
+    assert!(
+        e.contains("another spec than") || e.contains("shard counts"),
+        "{e}"
+    );
     let text = std::fs::read_to_string(&a2).unwrap();
     let cut = write("cut.json", text[..text.len() / 2].to_string());
     let e = merge(&[&a1, &cut, &a3]);
-    assert!(e.contains("not a complete mclab part (unreadable or truncated"), "{e}");
+    assert!(
+        e.contains("not a complete mclab part (unreadable or truncated"),
+        "{e}"
+    );
     let e = merge(&[&a1, &a, &a3]);
     assert!(e.contains("not a complete mclab part"), "{e}");
-    let v2 = write("v2.json", text.replacen("\"version\":1", "\"version\":2", 1));
+    let v2 = write(
+        "v2.json",
+        text.replacen("\"version\":1", "\"version\":2", 1),
+    );
     let e = merge(&[&a1, &v2, &a3]);
-    assert!(e.contains("part format version 2, this mclab reads version 1 only"), "{e}");
+    assert!(
+        e.contains("part format version 2, this mclab reads version 1 only"),
+        "{e}"
+    );
     let img = dir.join("img.pfm");
     ok(&[
         "render",
@@ -375,8 +419,15 @@ fn an_interrupted_study_resumes_from_its_complete_parts() {
     ok(&["run", s(&spec), "--shard", "1/3", "--out", s(&parts)]);
     ok(&["run", s(&spec), "--shard", "3/3", "--out", s(&parts)]);
     // Shard 2 "was killed": only its temporary file exists.
-    std::fs::write(parts.join(".part-2-of-3.json.partial-99999"), "{\"format\":").unwrap();
-    let before = std::fs::metadata(part(&parts, 1, 3)).unwrap().modified().unwrap();
+    std::fs::write(
+        parts.join(".part-2-of-3.json.partial-99999"),
+        "{\"format\":",
+    )
+    .unwrap();
+    let before = std::fs::metadata(part(&parts, 1, 3))
+        .unwrap()
+        .modified()
+        .unwrap();
     let bytes = std::fs::read(part(&parts, 1, 3)).unwrap();
     for i in 1..=3 {
         let out = ok(&[
@@ -393,7 +444,10 @@ fn an_interrupted_study_resumes_from_its_complete_parts() {
     }
     assert_eq!(std::fs::read(part(&parts, 1, 3)).unwrap(), bytes);
     assert_eq!(
-        std::fs::metadata(part(&parts, 1, 3)).unwrap().modified().unwrap(),
+        std::fs::metadata(part(&parts, 1, 3))
+            .unwrap()
+            .modified()
+            .unwrap(),
         before
     );
     let merged = dir.join("merged");
@@ -456,12 +510,21 @@ fn the_gnu_parallel_script_runs_a_study_and_resumes() {
     assert!(log.contains("5 of 5 shards to run"), "{log}");
     let whole = dir.join("whole");
     ok(&["run", s(&spec), "--out", s(&whole)]);
-    assert!(results(&out) == results(&whole), "the script's merge differs");
+    assert!(
+        results(&out) == results(&whole),
+        "the script's merge differs"
+    );
     let parts = dir.join("study.parts");
     std::fs::remove_file(part(&parts, 2, 5)).unwrap();
     std::fs::remove_file(part(&parts, 5, 5)).unwrap();
     let log = run_script();
-    assert!(log.contains("2 of 5 shards to run, 3 already complete"), "{log}");
-    assert!(results(&out) == results(&whole), "the resumed merge differs");
+    assert!(
+        log.contains("2 of 5 shards to run, 3 already complete"),
+        "{log}"
+    );
+    assert!(
+        results(&out) == results(&whole),
+        "the resumed merge differs"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

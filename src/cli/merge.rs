@@ -45,9 +45,7 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
             };
             let outcome =
                 run_experiment(&plan.spec, &eval, &args.out, &opts).map_err(|e| match e {
-                    crate::experiment::ExperimentError::Cell(c) => {
-                        CliError::Input(c.to_string())
-                    }
+                    crate::experiment::ExperimentError::Cell(c) => CliError::Input(c.to_string()),
                     crate::experiment::ExperimentError::Io(m) => {
                         CliError::Input(format!("--out: {m}"))
                     }
@@ -60,7 +58,12 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
             let (film, rays, seconds) =
                 crate::shard::image::assemble(&header.run, &refs).map_err(CliError::Input)?;
             let run = &header.run;
-            let text = |k: &str| run.get(k).and_then(|v| v.as_str()).unwrap_or("?").to_string();
+            let text = |k: &str| {
+                run.get(k)
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("?")
+                    .to_string()
+            };
             let spp = run.get("spp").and_then(|v| v.as_u64()).unwrap_or(0);
             super::render::report(
                 &text("scene"),

@@ -164,7 +164,9 @@ pub fn report(
     json: bool,
 ) -> Result<(), CliError> {
     let (out, png, var_path) = write_outputs(out, format, film).map_err(CliError::Input)?;
-    let obj = summary_json(scene_name, integrator, film, spp, seed, seconds, rays, region);
+    let obj = summary_json(
+        scene_name, integrator, film, spp, seed, seconds, rays, region,
+    );
     if json {
         println!("{obj}");
     } else {

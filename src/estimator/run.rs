@@ -135,7 +135,13 @@ mod tests {
     #[test]
     fn run_is_the_fold_of_its_chunks() {
         const SEED: u64 = 0x5eed_c401;
-        let est = LineEstimator::new(Line1D::Square, Sampler1D::Uniform { lo: 0.0, width: 2.0 });
+        let est = LineEstimator::new(
+            Line1D::Square,
+            Sampler1D::Uniform {
+                lo: 0.0,
+                width: 2.0,
+            },
+        );
         let samples = 2 * CHUNK + 12_345;
         let r = run(&est, PointSet::Independent, samples, SEED);
         let mut t = Tally::default();

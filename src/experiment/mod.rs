@@ -6,7 +6,9 @@
 //! - [`runner`]: the grid, per-cell seeds, parallel evaluation in cell order, progress;
 //! - [`results`]: rows, CSV, derived columns, aggregation, power-law fits;
 //! - [`figure`]: a spec's figure from the results; [`theory`]: exact curves;
-//! - [`evaluate`]: cells evaluated through `mclab estimate` / `mclab render`;
+//! - [`evaluate`]: cells evaluated through `mclab estimate` / `mclab render` (the report),
+//!   and the render-row code `mclab run` and `mclab merge` share (in-process evaluation and
+//!   sharding are in [`crate::shard::study`]);
 //! - [`staging`]: output folders swapped into place by rename.
 //!
 //! # Example

@@ -120,11 +120,25 @@ mod tests {
 
     #[test]
     fn bad_shard_forms_are_refused_with_one_line() {
-        for bad in ["0/0", "3/2", "1/0", "a/b", "1", "0/3", "-1/2", "1/2/3", "", "1/2097152"] {
+        for bad in [
+            "0/0",
+            "3/2",
+            "1/0",
+            "a/b",
+            "1",
+            "0/3",
+            "-1/2",
+            "1/2/3",
+            "",
+            "1/2097152",
+        ] {
             let e = Shard::parse(bad).unwrap_err().to_string();
             assert!(e.starts_with("--shard: must be i/n"), "{bad}: {e}");
             assert!(!e.contains('\n'));
         }
-        assert_eq!(Shard::parse(" 7 / 7 ").unwrap(), Shard { index: 7, count: 7 });
+        assert_eq!(
+            Shard::parse(" 7 / 7 ").unwrap(),
+            Shard { index: 7, count: 7 }
+        );
     }
 }

@@ -202,19 +202,22 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
             .and_then(Value::as_u64)
             .ok_or_else(|| bad(&format!("no integer \"{k}\"")))
     };
-    let shard = match v.get("shard").and_then(Value::as_array).map(|a| a.as_slice()) {
+    let shard = match v
+        .get("shard")
+        .and_then(Value::as_array)
+        .map(|a| a.as_slice())
+    {
         Some([i, n]) => match (i.as_u64(), n.as_u64()) {
-            (Some(index), Some(count)) if index >= 1 && index <= count => {
-                Shard { index, count }
-            }
+            (Some(index), Some(count)) if index >= 1 && index <= count => Shard { index, count },
             _ => return Err(bad("\"shard\" is not [i, n] with 1 <= i <= n")),
         },
         _ => return Err(bad("no \"shard\": [i, n]")),
     };
-    let fields: Option<Vec<String>> = v
-        .get("moments_fields")
-        .and_then(Value::as_array)
-        .map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect());
+    let fields: Option<Vec<String>> = v.get("moments_fields").and_then(Value::as_array).map(|a| {
+        a.iter()
+            .filter_map(|x| x.as_str().map(String::from))
+            .collect()
+    });
     if fields != Some(moments_fields()) {
         return Err(format!(
             "{p}: its moments fields {fields:?} are not this mclab's {:?}",

@@ -23,7 +23,7 @@ use crate::ParamError;
 use crate::catalog::{cases, estimators};
 use crate::cli::params::Params;
 use crate::estimator::run::{CHUNK, RunResult, chunk_count, chunk_tally, run};
-use crate::estimator::{Estimator, EstimateReport, Tally, report};
+use crate::estimator::{EstimateReport, Estimator, Tally, report};
 use crate::experiment::evaluate::{finish_render_row, render_stem, resolve_scene};
 use crate::experiment::results::Row;
 use crate::experiment::runner::{Cell, Size, cells};
@@ -97,7 +97,10 @@ pub struct Plan {
 }
 
 fn pairs_of(cell: &Cell) -> Vec<String> {
-    cell.params.iter().map(|(k, v)| format!("{k}={v}")).collect()
+    cell.params
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect()
 }
 
 fn build_job(cell: &Cell) -> Result<Job, ParamError> {
@@ -119,7 +122,11 @@ fn build_job(cell: &Cell) -> Result<Job, ParamError> {
                     .iter()
                     .map(|n| estimators::build(&c, n, &params))
                     .collect::<Result<Vec<_>, _>>()?;
-                (c.exact(), names.iter().map(|n| n.to_string()).collect(), built)
+                (
+                    c.exact(),
+                    names.iter().map(|n| n.to_string()).collect(),
+                    built,
+                )
             } else {
                 let (c, e) = report::build(&cell.case, &params, &cell.estimator)?;
                 (c.exact(), vec![cell.estimator.clone()], vec![e])
@@ -309,15 +316,7 @@ pub fn estimate_rows(cell: &Cell, job: &Job, results: &[RunResult]) -> Vec<Row> 
         .iter()
         .zip(results)
         .map(|(name, r)| {
-            report::report_from_run(
-                &cell.case,
-                &params,
-                name,
-                cell.points,
-                cell.seed,
-                *exact,
-                r,
-            )
+            report::report_from_run(&cell.case, &params, name, cell.points, cell.seed, *exact, r)
         })
         .collect();
     reports
@@ -446,9 +445,9 @@ pub fn merge_evaluator<'a>(
                     let mut seconds = 0.0;
                     for u in &mine[e * *chunks as usize..(e + 1) * *chunks as usize] {
                         let m = u.get("moments").and_then(moments_from_json);
-                        let hits = u.get("branch_hits").and_then(|h| {
-                            Some([h.get(0)?.as_u64()?, h.get(1)?.as_u64()?])
-                        });
+                        let hits = u
+                            .get("branch_hits")
+                            .and_then(|h| Some([h.get(0)?.as_u64()?, h.get(1)?.as_u64()?]));
                         let (Some(moments), Some(branch_hits)) = (m, hits) else {
                             return Err(bad_unit(u));
                         };

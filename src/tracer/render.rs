@@ -3,12 +3,12 @@
 
 use super::film::{Film, Moments, Region};
 use super::image_io::{FloatFormat, output_paths, png_bytes};
-use crate::output::write_atomic;
-use std::path::{Path, PathBuf};
 use super::integrator::{Integrator, RayCount, Sampler};
 use super::scene::Scene;
+use crate::output::write_atomic;
 use crate::points::stream::{batch_rng, stream_seed};
 use rayon::prelude::*;
+use std::path::{Path, PathBuf};
 
 /// Side of a square tile, in pixels.
 pub const TILE: u32 = 16;
@@ -91,7 +91,15 @@ pub fn tile_batch(
     let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
     for y in y0..y1 {
         for x in x0..x1 {
-            out.push(pixel_batch(scene, integrator, spp, seed, (x, y), b, &mut rays));
+            out.push(pixel_batch(
+                scene,
+                integrator,
+                spp,
+                seed,
+                (x, y),
+                b,
+                &mut rays,
+            ));
         }
     }
     (out, rays.0)
@@ -245,7 +253,10 @@ mod tests {
     const SEED: u64 = 0x5eed_7e17;
 
     fn scene() -> (Scene, Integrator) {
-        let sets = ["camera.width=19".to_string(), "camera.height=17".to_string()];
+        let sets = [
+            "camera.width=19".to_string(),
+            "camera.height=17".to_string(),
+        ];
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/scenes/shadow.toml");
         let scene = Scene::load(&path, &sets).unwrap();
         let it = Integrator {
