@@ -103,7 +103,7 @@ mod tests {
     #[test]
     fn shards_partition_the_units() {
         for n in [1, 2, 3, 7] {
-            let mut seen = vec![0u32; 50];
+            let mut seen = [0u32; 50];
             for i in 1..=n {
                 let s = Shard { index: i, count: n };
                 let us: Vec<u64> = s.units(50).collect();
