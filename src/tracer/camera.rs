@@ -32,6 +32,8 @@ pub struct Camera {
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
+    /// `2/width` and `2/height`: pixel coordinates to `[-1, 1]` by one multiplication.
+    inv_size: DVec2,
 }
 
 /// The largest image side accepted.
@@ -71,14 +73,15 @@ impl Camera {
             up: up * tan_half,
             width,
             height,
+            inv_size: DVec2::new(2.0 / width as f64, 2.0 / height as f64),
         })
     }
 
     /// The ray through pixel `(x, y)` at jitter `u ∈ [0,1)²` (`u.x` across, `u.y` down).
     #[inline]
     pub fn generate_ray(&self, x: u32, y: u32, u: DVec2) -> Ray {
-        let sx = 2.0 * (x as f64 + u.x) / self.width as f64 - 1.0;
-        let sy = 1.0 - 2.0 * (y as f64 + u.y) / self.height as f64;
+        let sx = (x as f64 + u.x) * self.inv_size.x - 1.0;
+        let sy = 1.0 - (y as f64 + u.y) * self.inv_size.y;
         let d = self.forward + self.right * sx + self.up * sy;
         Ray::new(self.eye, d.normalize())
     }

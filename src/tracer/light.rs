@@ -222,6 +222,8 @@ pub struct LightSample {
     pub t_max: f64,
     /// The emitting object, which the shadow ray ignores.
     pub object: Option<usize>,
+    /// The light's index in [`crate::tracer::scene::Scene::lights`].
+    pub light: usize,
     /// Whether the light is a delta light (point light).
     pub delta: bool,
 }
@@ -231,13 +233,17 @@ pub struct LightSample {
 #[derive(Debug, Clone, PartialEq)]
 pub struct LightSelector {
     table: Option<AliasTable>,
+    /// The number of lights in the table (kept here: a lone light needs no table lookup).
+    len: usize,
 }
 
 impl LightSelector {
     /// A selector for lights of the given (finite, ≥ 0) powers.
     pub fn new(powers: &[f64]) -> LightSelector {
+        let table = AliasTable::new(powers).ok();
         LightSelector {
-            table: AliasTable::new(powers).ok(),
+            len: table.as_ref().map_or(0, AliasTable::len),
+            table,
         }
     }
 
@@ -245,7 +251,7 @@ impl LightSelector {
     #[inline]
     pub fn sample(&self, u: f64) -> Option<(usize, f64)> {
         let t = self.table.as_ref()?;
-        if t.len() == 1 {
+        if self.len == 1 {
             return Some((0, 1.0));
         }
         let s = t.sample(u);
@@ -307,10 +313,23 @@ impl Scene {
     /// parallelograms and triangles — uniform area; the environment — importance sampled
     /// by the map (`sin θ`-weighted), constant — uniform sphere. `None` when the sample
     /// cannot reach `p` (the light's back side, an edge-on light).
+    #[inline]
     pub fn sample_light(&self, p: DVec3, ul: f64, u: DVec2) -> Option<LightSample> {
         let (i, pmf) = self.selector.sample(ul)?;
-        let mut s = match &self.lights[i] {
-            Light::Area { object } => self.sample_area_light(*object, p, u)?,
+        let mut s = match self.lights[i] {
+            Light::Area { object } => self.sample_area_light(object, i, p, u)?,
+            _ => self.sample_other_light(i, p, u)?,
+        };
+        s.pdf *= pmf;
+        (s.pdf > 0.0 && s.pdf.is_finite() && s.li.is_finite()).then_some(s)
+    }
+
+    /// [`Scene::sample_light`] for point lights and the environment (light `i`), before the
+    /// selection probability; out of line to keep the area-light path lean.
+    #[inline(never)]
+    fn sample_other_light(&self, i: usize, p: DVec3, u: DVec2) -> Option<LightSample> {
+        Some(match &self.lights[i] {
+            Light::Area { .. } => return None,
             Light::Point {
                 position,
                 intensity,
@@ -327,6 +346,7 @@ impl Scene {
                     pdf: 1.0,
                     t_max: dist * (1.0 - 1e-9),
                     object: None,
+                    light: i,
                     delta: true,
                 }
             }
@@ -339,15 +359,25 @@ impl Scene {
                     pdf,
                     t_max: f64::INFINITY,
                     object: None,
+                    light: i,
                     delta: false,
                 }
             }
-        };
-        s.pdf *= pmf;
-        (s.pdf > 0.0 && s.pdf.is_finite() && s.li.is_finite()).then_some(s)
+        })
     }
 
-    fn sample_area_light(&self, object: usize, p: DVec3, u: DVec2) -> Option<LightSample> {
+    /// Solid-angle sampling of sphere and rectangle lights (`object`, light `light`):
+    /// `Some(sample)` when it applies (`Some(None)`: the back of a one-sided rectangle or
+    /// an unusable sample), `None` when the light is to be area sampled instead.
+    #[inline(never)]
+    #[allow(clippy::option_option)]
+    fn sample_solid_angle_light(
+        &self,
+        object: usize,
+        light: usize,
+        p: DVec3,
+        u: DVec2,
+    ) -> Option<Option<LightSample>> {
         let o = &self.objects[object];
         if let Shape::Sphere {
             center,
@@ -364,31 +394,52 @@ impl Scene {
             let t = o.shape.intersect_t(&ray, f64::INFINITY).unwrap_or_else(|| {
                 crate::math::safe_sqrt((p - center).length_squared() - radius * radius)
             });
-            return Some(LightSample {
+            return Some(Some(LightSample {
                 wi: s.x,
                 li: o.emission,
                 pdf: s.pdf,
                 t_max: t,
                 object: Some(object),
+                light,
                 delta: false,
-            });
+            }));
         }
         if let Shape::Rectangle { n, center, .. } = o.shape {
             if n.dot(p - center) <= 0.0 {
-                return None; // the back of a one-sided emitter
+                return Some(None); // the back of a one-sided emitter
             }
             if let Some(rect) = self.spherical_rectangle(object, p) {
                 let s = rect.sample(u);
                 let t = (center - p).dot(n) / s.x.dot(n);
-                return (t > 0.0 && t.is_finite()).then_some(LightSample {
+                return Some((t > 0.0 && t.is_finite()).then_some(LightSample {
                     wi: s.x,
                     li: o.emission,
                     pdf: s.pdf,
                     t_max: t,
                     object: Some(object),
+                    light,
                     delta: false,
-                });
+                }));
             }
+        }
+        None
+    }
+
+    /// Area light `object` (light `light`) sampled from `p`: by solid angle where
+    /// [`Scene::sample_solid_angle_light`] applies, else uniformly by area.
+    #[inline]
+    fn sample_area_light(
+        &self,
+        object: usize,
+        light: usize,
+        p: DVec3,
+        u: DVec2,
+    ) -> Option<LightSample> {
+        let o = &self.objects[object];
+        if matches!(o.shape, Shape::Sphere { .. } | Shape::Rectangle { .. })
+            && let Some(s) = self.sample_solid_angle_light(object, light, p, u)
+        {
+            return s;
         }
         let (q, pdf_area) = self.area_samplers[object].as_ref()?.sample(u);
         let nq = o.shape.normal_at(q);
@@ -402,11 +453,12 @@ impl Scene {
         let dist = d2.sqrt();
         // The area density in solid angle, pdf_A·d²/cos θq with cos θq = c/d.
         Some(LightSample {
-            wi: d / dist,
+            wi: d * (1.0 / dist),
             li: o.emission,
             pdf: pdf_area * d2 * dist / c,
             t_max: dist,
             object: Some(object),
+            light,
             delta: false,
         })
     }

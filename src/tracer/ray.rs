@@ -37,7 +37,7 @@ pub const P_ERROR_REL: f64 = 32.0 * f64::EPSILON;
 /// bound `p_error` per component) in direction `w`: `p` moved along `±n` by
 /// `|n|·p_error`, to the side `w` points to, each component rounded away from `p`
 /// (pbrt-v4 §6.8.6, "Robust spawned ray origins").
-#[inline]
+#[inline(always)]
 pub fn offset_ray_origin(p: DVec3, p_error: DVec3, n: DVec3, w: DVec3) -> DVec3 {
     let d = n.abs().dot(p_error);
     let mut offset = n * d;

@@ -235,6 +235,10 @@ pub struct Scene {
     pub environment_light: Option<usize>,
     /// For each emitting object, its uniform area sampler.
     pub area_samplers: Vec<Option<AreaSampler>>,
+    /// Shadow-ray candidates: `occluders[r·lights.len() + l]` lists, in object order, the
+    /// objects that can block a segment from a point of object `r` to a point of light `l`
+    /// (see [`shadow_occluders`]).
+    pub occluders: Vec<Vec<usize>>,
 }
 
 /// Why a scene could not be loaded: one line naming the file or field.
@@ -556,7 +560,9 @@ impl Scene {
             light_of_object,
             environment_light,
             area_samplers,
+            occluders: Vec::new(),
         };
+        scene.occluders = shadow_occluders(&scene.objects, &scene.lights);
         let powers: Vec<f64> = scene.lights.iter().map(|l| scene.light_power(l)).collect();
         scene.selector = LightSelector::new(&powers);
         Ok(scene)
@@ -586,6 +592,13 @@ impl Scene {
             .any(|o| o.shape.intersect_t(ray, t_max).is_some())
     }
 
+    /// The objects a shadow ray from a point of object `receiver` toward light `light` must
+    /// be tested against (see [`shadow_occluders`]).
+    #[inline]
+    pub fn occluders(&self, receiver: usize, light: usize) -> &[usize] {
+        &self.occluders[receiver * self.lights.len() + light]
+    }
+
     /// Whether anything but object `skip` blocks `ray` before `t_max`.
     #[inline]
     pub fn occluded_except(&self, ray: &Ray, t_max: f64, skip: Option<usize>) -> bool {
@@ -599,6 +612,71 @@ impl Scene {
     pub fn object_index(&self, name: &str) -> Option<usize> {
         self.objects.iter().position(|o| o.name == name)
     }
+}
+
+/// For every receiving object `r` and light `l`, the objects a shadow ray from `r` to `l`
+/// must be tested against, in object order (`result[r·lights.len() + l]`).
+///
+/// An object is left out only when it provably cannot block such a segment:
+/// - the emitting shape of `l` itself (the shadow ray stops at it);
+/// - a planar `r` itself (a ray spawned off a plane by
+///   [`crate::tracer::ray::offset_ray_origin`] moves away from it);
+/// - a planar shape whose plane has the bounding spheres of `r` and of `l` (a point light's
+///   position) strictly on the same side, by a margin of `10⁻⁶` of the scene's scale, far
+///   above the rounding of spawned origins and of `t_max`: a segment between two points on
+///   one side of a plane does not meet it. The environment is never culled this way.
+pub fn shadow_occluders(objects: &[Object], lights: &[Light]) -> Vec<Vec<usize>> {
+    let scale = objects
+        .iter()
+        .map(|o| {
+            let (c, r) = o.shape.bounding_sphere();
+            c.abs().max_element() + r
+        })
+        .fold(1.0, f64::max);
+    let margin = 1e-6 * scale;
+    let mut out = Vec::with_capacity(objects.len() * lights.len());
+    for (r, receiver) in objects.iter().enumerate() {
+        let rs = receiver.shape.bounding_sphere();
+        for light in lights {
+            let (ls, emitter) = match *light {
+                Light::Area { object } => {
+                    (Some(objects[object].shape.bounding_sphere()), Some(object))
+                }
+                Light::Point { position, .. } => (Some((position, 0.0)), None),
+                Light::Environment => (None, None),
+            };
+            let list = (0..objects.len())
+                .filter(|&s| {
+                    if Some(s) == emitter {
+                        return false;
+                    }
+                    let Some((c, n)) = objects[s].shape.plane() else {
+                        return true;
+                    };
+                    if s == r {
+                        return false;
+                    }
+                    let Some(ls) = ls else {
+                        return true;
+                    };
+                    let side = |(p, rad): (DVec3, f64)| {
+                        let d = (p - c).dot(n);
+                        if d > rad + margin {
+                            1
+                        } else if d < -(rad + margin) {
+                            -1
+                        } else {
+                            0
+                        }
+                    };
+                    let (a, b) = (side(rs), side(ls));
+                    !(a != 0 && a == b)
+                })
+                .collect();
+            out.push(list);
+        }
+    }
+    out
 }
 
 fn bounding_sphere(objects: &[Object]) -> (DVec3, f64) {

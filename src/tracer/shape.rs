@@ -220,6 +220,16 @@ impl Shape {
         }
     }
 
+    /// The plane of a planar shape (disk, parallelogram, triangle): a point on it and its
+    /// unit normal; `None` for spheres.
+    pub fn plane(&self) -> Option<(DVec3, DVec3)> {
+        match *self {
+            Shape::Sphere { .. } => None,
+            Shape::Disk { center, n, .. } | Shape::Rectangle { center, n, .. } => Some((center, n)),
+            Shape::Triangle { p, n, .. } => Some((p[0], n)),
+        }
+    }
+
     /// The unit normal at surface point `p` (for spheres, the radial direction times `sign`).
     #[inline]
     pub fn normal_at(&self, p: DVec3) -> DVec3 {
@@ -249,10 +259,23 @@ impl Shape {
     }
 
     /// The hit record of `ray` at parameter `t`, where [`Shape::intersect_t`] found it.
+    ///
+    /// The point is re-projected onto the surface; its error bound is [`Shape::p_error`]'s,
+    /// computed in each shape's own branch.
     #[inline]
     pub fn hit_at(&self, ray: &Ray, t: f64) -> Hit {
-        let mut p = ray.at(t);
-        let n;
+        let p = ray.at(t);
+        // p moved onto the plane through c with unit normal n.
+        let planar = |c: DVec3, n: DVec3, extent: f64| {
+            let p = p - n * (p - c).dot(n);
+            let m = p.abs().max_element().max(c.abs().max_element());
+            Hit {
+                t,
+                p,
+                n,
+                p_error: DVec3::splat(P_ERROR_REL * (m + extent)),
+            }
+        };
         match *self {
             Shape::Sphere {
                 center,
@@ -263,23 +286,17 @@ impl Shape {
                 let r = p - center;
                 let len = r.length();
                 let dir = if len > 0.0 { r / len } else { DVec3::Z };
-                p = center + dir * radius;
-                n = dir * sign;
+                let p = center + dir * radius;
+                Hit {
+                    t,
+                    p,
+                    n: dir * sign,
+                    p_error: self.p_error(p),
+                }
             }
-            Shape::Disk { center, n: nn, .. } | Shape::Rectangle { center, n: nn, .. } => {
-                p -= nn * (p - center).dot(nn);
-                n = nn;
-            }
-            Shape::Triangle { p: v, n: nn, .. } => {
-                p -= nn * (p - v[0]).dot(nn);
-                n = nn;
-            }
-        }
-        Hit {
-            t,
-            p,
-            n,
-            p_error: self.p_error(p),
+            Shape::Disk { center, n, radius } => planar(center, n, radius),
+            Shape::Rectangle { center, n, .. } => planar(center, n, 0.0),
+            Shape::Triangle { p: v, n, .. } => planar(v[0], n, 0.0),
         }
     }
 
@@ -287,31 +304,7 @@ impl Shape {
     #[inline(always)]
     pub fn intersect_t(&self, ray: &Ray, t_max: f64) -> Option<f64> {
         match *self {
-            Shape::Sphere { center, radius, .. } => {
-                // Hearn–Baker form of the discriminant (Haines, Günther, Akenine-Möller 2019,
-                // "Precision improvements for ray/sphere intersection", Ray Tracing Gems ch. 7):
-                // r² − |f − (f·d)d|² with f = o − c, d unit; roots by the stable quadratic.
-                let f = ray.o - center;
-                let b = f.dot(ray.d);
-                let l = f - ray.d * b;
-                let disc = difference_of_products(radius, radius, l.length(), l.length());
-                if disc < 0.0 {
-                    return None;
-                }
-                let c = difference_of_products(f.length(), f.length(), radius, radius);
-                let q = -b - safe_sqrt(disc).copysign(b);
-                let (mut t0, mut t1) = if q != 0.0 { (c / q, q) } else { (0.0, 0.0) };
-                if t0 > t1 {
-                    std::mem::swap(&mut t0, &mut t1);
-                }
-                if t0 > 0.0 && t0 < t_max {
-                    Some(t0)
-                } else if t1 > 0.0 && t1 < t_max {
-                    Some(t1)
-                } else {
-                    None
-                }
-            }
+            Shape::Sphere { center, radius, .. } => sphere_t(ray, center, radius, t_max),
             Shape::Disk { center, n, radius } => {
                 let t = plane_t(ray, center, n, t_max)?;
                 let p = ray.at(t) - center;
@@ -341,6 +334,37 @@ impl Shape {
                 (e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0).then_some(t)
             }
         }
+    }
+}
+
+/// The nearest parameter in `(0, t_max)` where `ray` meets the sphere (`center`, `radius`).
+///
+/// Out of line: it is the one shape test with calls (`difference_of_products`), which would
+/// otherwise make every shape loop spill its registers.
+#[inline(never)]
+fn sphere_t(ray: &Ray, center: DVec3, radius: f64, t_max: f64) -> Option<f64> {
+    // Hearn–Baker form of the discriminant (Haines, Günther, Akenine-Möller 2019,
+    // "Precision improvements for ray/sphere intersection", Ray Tracing Gems ch. 7):
+    // r² − |f − (f·d)d|² with f = o − c, d unit; roots by the stable quadratic.
+    let f = ray.o - center;
+    let b = f.dot(ray.d);
+    let l = f - ray.d * b;
+    let disc = difference_of_products(radius, radius, l.length(), l.length());
+    if disc < 0.0 {
+        return None;
+    }
+    let c = difference_of_products(f.length(), f.length(), radius, radius);
+    let q = -b - safe_sqrt(disc).copysign(b);
+    let (mut t0, mut t1) = if q != 0.0 { (c / q, q) } else { (0.0, 0.0) };
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    if t0 > 0.0 && t0 < t_max {
+        Some(t0)
+    } else if t1 > 0.0 && t1 < t_max {
+        Some(t1)
+    } else {
+        None
     }
 }
 

@@ -208,16 +208,26 @@ impl Vertex {
 }
 
 /// Traces `ray`: the vertex hit, or `None` when it escapes.
-#[inline]
+///
+/// The nearest-hit loop of [`Scene::intersect`], inlined into each integrator so that the
+/// hit record is built in registers once, for the nearest object only.
+#[inline(always)]
 pub(crate) fn trace(scene: &Scene, ray: &Ray, rays: &mut RayCount) -> Option<Vertex> {
     rays.0 += 1;
-    scene
-        .intersect(ray, f64::INFINITY)
-        .map(|(hit, object)| Vertex {
-            hit,
-            object,
-            wo: -ray.d,
-        })
+    let mut t_max = f64::INFINITY;
+    let mut nearest = None;
+    for (i, o) in scene.objects.iter().enumerate() {
+        if let Some(t) = o.shape.intersect_t(ray, t_max) {
+            t_max = t;
+            nearest = Some(i);
+        }
+    }
+    let object = nearest?;
+    Some(Vertex {
+        hit: scene.objects[object].shape.hit_at(ray, t_max),
+        object,
+        wo: -ray.d,
+    })
 }
 
 /// Radiance of the environment seen along an escaping ray.
@@ -229,12 +239,16 @@ pub(crate) fn escaped(scene: &Scene, ray: &Ray) -> f64 {
         .map_or(0.0, |e| e.radiance(ray.d))
 }
 
-/// Whether the light sample `ls` taken at `v` is unoccluded (one shadow ray).
-#[inline]
+/// Whether the light sample `ls` taken at `v` is unoccluded (one shadow ray), tested
+/// against the objects that can block it ([`Scene::occluders`]).
+#[inline(always)]
 pub(crate) fn unoccluded(scene: &Scene, v: &Vertex, ls: &LightSample, rays: &mut RayCount) -> bool {
     rays.0 += 1;
     let ray = v.spawn(ls.wi);
-    !scene.occluded_except(&ray, ls.t_max, ls.object)
+    !scene
+        .occluders(v.object, ls.light)
+        .iter()
+        .any(|&i| scene.objects[i].shape.intersect_t(&ray, ls.t_max).is_some())
 }
 
 /// The power heuristic with exponent 2 (Veach and Guibas 1995, "Optimally combining
