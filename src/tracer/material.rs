@@ -48,7 +48,8 @@ pub enum Bsdf {
 ///
 /// # Mapping
 ///
-/// Diffuse: [`crate::warp::hemisphere::CosineHemisphere`] (Malley's method); Phong:
+/// Diffuse: [`crate::warp::hemisphere::CosineHemisphereInversion`] (the cosine density by
+/// inversion of its CDF); Phong:
 /// [`crate::warp::lobe::CosinePowerLobe`] about the mirror direction; dielectric: reflection
 /// with probability `F` (exact unpolarised Fresnel), refraction otherwise (pbrt-v4 §9.3–9.5).
 ///

@@ -5,19 +5,20 @@ use super::shape::Shape;
 use crate::error::ParamError;
 use crate::math::Frame;
 use crate::warp::Warp;
-use crate::warp::disk::DiskArea;
-use crate::warp::hemisphere::{CosineHemisphere, UniformHemisphere};
+use crate::warp::disk::{DiskArea, UniformDiskPolar};
+use crate::warp::hemisphere::{CosineHemisphere, CosineHemisphereInversion, UniformHemisphere};
 use crate::warp::lobe::CosinePowerLobe;
 use crate::warp::rectangle::UniformParallelogram;
 use crate::warp::sphere::{SphereArea, SphereSolidAngle, UniformSphere};
 use crate::warp::triangle::UniformTriangle;
 use glam::{DVec2, DVec3};
 
-/// A cosine-weighted direction about the unit normal `n` ([`CosineHemisphere`], Malley's
-/// method) and its solid-angle density `cos θ/π`.
+/// A cosine-weighted direction about the unit normal `n` and its solid-angle density
+/// `cos θ/π`, by [`CosineHemisphereInversion`]: the same density as Malley's method
+/// ([`CosineHemisphere`]) without its division, wedge branch and second square root.
 #[inline]
 pub fn cosine_hemisphere(n: DVec3, u: DVec2) -> (DVec3, f64) {
-    let s = CosineHemisphere.sample(u);
+    let s = CosineHemisphereInversion.sample(u);
     (Frame::from_z(n).from_local(s.x), s.pdf)
 }
 
@@ -62,8 +63,16 @@ pub fn sphere_cone(center: DVec3, radius: f64, p: DVec3) -> Option<SphereSolidAn
 pub enum AreaSampler {
     /// [`SphereArea`].
     Sphere(SphereArea),
-    /// [`DiskArea`].
-    Disk(DiskArea),
+    /// [`DiskArea`] (its plane's frame and density), sampled by the polar map
+    /// ([`UniformDiskPolar`]: a square root and an azimuth, no division or wedge branch).
+    Disk {
+        /// The disk.
+        disk: DiskArea,
+        /// The polar map of a disk of the same radius.
+        polar: UniformDiskPolar,
+        /// The disk's center and in-plane axes (`disk.frame().x`, `.y`).
+        axes: [DVec3; 3],
+    },
     /// [`UniformParallelogram`].
     Parallelogram(UniformParallelogram),
     /// [`UniformTriangle`].
@@ -78,7 +87,13 @@ impl AreaSampler {
                 AreaSampler::Sphere(SphereArea::new(center, radius)?)
             }
             Shape::Disk { center, n, radius } => {
-                AreaSampler::Disk(DiskArea::new(center, n, radius)?)
+                let disk = DiskArea::new(center, n, radius)?;
+                let f = disk.frame();
+                AreaSampler::Disk {
+                    disk,
+                    polar: UniformDiskPolar::new(radius)?,
+                    axes: [disk.center(), f.x, f.y],
+                }
             }
             Shape::Rectangle {
                 center,
@@ -97,7 +112,11 @@ impl AreaSampler {
     pub fn sample(&self, u: DVec2) -> (DVec3, f64) {
         let s = match self {
             AreaSampler::Sphere(w) => w.sample(u),
-            AreaSampler::Disk(w) => w.sample(u),
+            AreaSampler::Disk { polar, axes, .. } => {
+                let s = polar.sample(u);
+                let [c, x, y] = *axes;
+                return (c + s.x.x * x + s.x.y * y, s.pdf);
+            }
             AreaSampler::Parallelogram(w) => w.sample(u),
             AreaSampler::Triangle(w) => w.sample(u),
         };
@@ -109,7 +128,7 @@ impl AreaSampler {
     pub fn pdf_area(&self) -> f64 {
         match self {
             AreaSampler::Sphere(w) => 1.0 / w.area(),
-            AreaSampler::Disk(w) => 1.0 / w.area(),
+            AreaSampler::Disk { disk, .. } => 1.0 / disk.area(),
             AreaSampler::Parallelogram(w) => 1.0 / w.area(),
             AreaSampler::Triangle(w) => 1.0 / w.area(),
         }
