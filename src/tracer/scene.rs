@@ -235,9 +235,10 @@ pub struct Scene {
     pub environment_light: Option<usize>,
     /// For each emitting object, its uniform area sampler.
     pub area_samplers: Vec<Option<AreaSampler>>,
-    /// Shadow-ray candidates: `occluders[r·lights.len() + l]` lists, in object order, the
-    /// objects that can block a segment from a point of object `r` to a point of light `l`
-    /// (see [`shadow_occluders`]).
+    /// Shadow-ray candidates, read through [`Scene::occluders`]: `occluders[r·lights.len() + l]`
+    /// lists, in object order, the objects that can block a segment from a point of object
+    /// `r` to a point of light `l` (see [`shadow_occluders`]); for scenes too large for that
+    /// table, one list per light, `occluders[l]`.
     pub occluders: Vec<Vec<usize>>,
 }
 
@@ -596,7 +597,14 @@ impl Scene {
     /// be tested against (see [`shadow_occluders`]).
     #[inline]
     pub fn occluders(&self, receiver: usize, light: usize) -> &[usize] {
-        &self.occluders[receiver * self.lights.len() + light]
+        // One object: both layouts coincide (receiver 0).
+        let per_receiver = self.occluders.len() > self.lights.len();
+        let k = if per_receiver {
+            receiver * self.lights.len() + light
+        } else {
+            light
+        };
+        &self.occluders[k]
     }
 
     /// Whether anything but object `skip` blocks `ray` before `t_max`.
@@ -615,7 +623,9 @@ impl Scene {
 }
 
 /// For every receiving object `r` and light `l`, the objects a shadow ray from `r` to `l`
-/// must be tested against, in object order (`result[r·lights.len() + l]`).
+/// must be tested against, in object order (`result[r·lights.len() + l]`); when that table
+/// would exceed [`MAX_OCCLUDER_ENTRIES`] (`objects² · lights`), one list per light
+/// (`result[l]`), culling only the light's own shape.
 ///
 /// An object is left out only when it provably cannot block such a segment:
 /// - the emitting shape of `l` itself (the shadow ray stops at it);
@@ -626,6 +636,19 @@ impl Scene {
 ///   above the rounding of spawned origins and of `t_max`: a segment between two points on
 ///   one side of a plane does not meet it. The environment is never culled this way.
 pub fn shadow_occluders(objects: &[Object], lights: &[Light]) -> Vec<Vec<usize>> {
+    let entries = (objects.len() as u128).pow(2) * lights.len() as u128;
+    if entries > MAX_OCCLUDER_ENTRIES as u128 {
+        return lights
+            .iter()
+            .map(|l| {
+                let emitter = match *l {
+                    Light::Area { object } => Some(object),
+                    _ => None,
+                };
+                (0..objects.len()).filter(|&s| Some(s) != emitter).collect()
+            })
+            .collect();
+    }
     let scale = objects
         .iter()
         .map(|o| {
@@ -678,6 +701,10 @@ pub fn shadow_occluders(objects: &[Object], lights: &[Light]) -> Vec<Vec<usize>>
     }
     out
 }
+
+/// The largest per-receiver shadow-candidate table [`shadow_occluders`] builds
+/// (`objects² · lights` entries; 8 MB of indices).
+pub const MAX_OCCLUDER_ENTRIES: usize = 1 << 20;
 
 fn bounding_sphere(objects: &[Object]) -> (DVec3, f64) {
     if objects.is_empty() {
@@ -905,6 +932,112 @@ mod tests {
         assert_eq!(s.objects[2].emission, 10.0);
         assert_eq!(s.lights, vec![Light::Area { object: 2 }]);
         assert_eq!((s.camera.width, s.camera.height), (256, 256));
+    }
+
+    /// Shadow rays in `shadow.toml`: from the ground only the blocker can occlude; from the
+    /// blocker (its plane and the ground's have the blocker and the light on one side)
+    /// nothing can.
+    #[test]
+    fn shadow_candidates_of_the_shadow_scene() {
+        let s = load(SHADOW, &[]).unwrap();
+        assert_eq!(s.occluders(0, 0), [1]);
+        assert_eq!(s.occluders(1, 0), [] as [usize; 0]);
+        assert_eq!(s.occluders(2, 0), [] as [usize; 0]);
+    }
+
+    /// Culling is conservative: every segment between random points of a receiver and of a
+    /// light that an object blocks has that object among the candidates — for area and
+    /// point lights, with spheres, disks, parallelograms and triangles in every pose.
+    #[test]
+    fn culled_objects_never_block() {
+        use crate::points::stream::{batch_rng, uniform};
+        use glam::DVec2;
+        let text = r#"
+            [camera]
+            eye = [0.0, -4.0, 2.6]
+            look_at = [0.0, 0.0, 0.0]
+            fov_deg = 45.0
+            width = 8
+            height = 8
+            [[shape]]
+            name = "ground"
+            type = "rectangle"
+            center = [0.0, 0.0, 0.0]
+            edge_u = [4.0, 0.0, 0.0]
+            edge_v = [0.0, 4.0, 0.0]
+            [[shape]]
+            name = "wall"
+            type = "triangle"
+            vertices = [[-1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.2, 2.0]]
+            [[shape]]
+            name = "ball"
+            type = "sphere"
+            center = [0.5, -0.5, 0.6]
+            radius = 0.3
+            [[shape]]
+            name = "lamp"
+            type = "disk"
+            center = [0.0, 0.0, 3.0]
+            normal = [0.2, 0.1, -1.0]
+            radius = 0.5
+            emission = 5.0
+            [[shape]]
+            name = "panel"
+            type = "rectangle"
+            center = [-1.5, 0.0, 1.0]
+            edge_u = [0.0, 1.0, 0.0]
+            edge_v = [0.0, 0.0, 1.0]
+            emission = 2.0
+            [[light]]
+            type = "point"
+            position = [1.0, -1.0, 1.5]
+            intensity = 3.0
+        "#;
+        let s = load(text, &[]).unwrap();
+        let mut rng = batch_rng(0x5eed_0cc1, 0);
+        let mut u2 = || DVec2::new(uniform(&mut rng), uniform(&mut rng));
+        let mut blocked = 0;
+        for (r, o) in s.objects.iter().enumerate() {
+            let on_r = AreaSampler::new(&o.shape).unwrap();
+            for (l, light) in s.lights.iter().enumerate() {
+                let cands = s.occluders(r, l);
+                for _ in 0..2000 {
+                    let p = on_r.sample(u2()).0;
+                    let (q, emitter) = match *light {
+                        Light::Area { object } => (
+                            s.area_samplers[object].unwrap().sample(u2()).0,
+                            Some(object),
+                        ),
+                        Light::Point { position, .. } => (position, None),
+                        Light::Environment => unreachable!(),
+                    };
+                    let d = q - p;
+                    let dist = d.length();
+                    if dist == 0.0 {
+                        continue;
+                    }
+                    let ray = Ray::new(p, d / dist);
+                    for (k, b) in s.objects.iter().enumerate() {
+                        if k == r || Some(k) == emitter {
+                            continue;
+                        }
+                        if b.shape.intersect_t(&ray, dist * (1.0 - 1e-9)).is_some() {
+                            blocked += 1;
+                            assert!(
+                                cands.contains(&k),
+                                "{} blocks {} → light {l}",
+                                b.name,
+                                o.name
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            blocked > 1000,
+            "too few blocked segments to be a test: {blocked}"
+        );
     }
 
     #[test]
