@@ -8,14 +8,29 @@
 //! twice it is the rate of two fully busy threads. Run:
 //! `cargo bench --bench tracer -- --warm-up-time 1 --measurement-time 3`.
 //!
-//! Measured (2026-12-13, this 2-core Xeon VM at 2.1 GHz, shared; `perf stat -e task-clock`
-//! of `mclab render … --spp 64`, best of 3, as two-thread equivalents; callgrind
-//! instructions per sample on 64² × 16 spp, whole process):
+//! Measured 2026-12-13 on this 2-core Xeon VM at 2.1 GHz while it was shared (load ≈ 7):
+//! two-thread equivalents of CPU time, `2 × samples / CPU-s` of `mclab render shadow.toml
+//! --spp 32 --set integrator.max_depth=5` under `perf stat -e task-clock`, best of 5,
+//! builds interleaved; instructions per sample by callgrind (64² × 16 spp, whole process).
+//! Wall clock at that load was meaningless (criterion: `light` 1.4 M/s, `nee` 1.0 M/s).
 //!
-//! | integrator | before | after |
+//! | integrator | before (M/s, instr) | after (M/s, instr) |
 //! |---|---:|---:|
-//! | `light` | 8.4–9.4 M/s, 1378 instr | see README |
-//! | `nee` (5 bounces) | 5.3–5.8 M/s, 2136 instr | see README |
+//! | `hemisphere` | 5.6, 1464 | 7.4, 1299 |
+//! | `bsdf` | 5.9, 1558 | 7.8, 1352 |
+//! | `light` | 6.0, 1378 | 7.6, 1205 |
+//! | `nee` (5 bounces) | 3.7, 2136 | 4.8, 1934 |
+//! | `mis` (5 bounces) | 3.2, 2218 | 4.4, 1950 |
+//!
+//! On a quieter machine the "before" build gave 9.4 M (`light`) and 5.8 M (`nee`) by the
+//! same method. Where `light`'s ~1200 instructions go (callgrind, per sample): the nearest-
+//! hit loop over the three shapes and the shadow test (plane tests, inside tests, hit
+//! record) ≈ 450; `math::sin_cos_2pi` for the light point's azimuth ≈ 80 (two 9-term
+//! polynomials); the light sample's geometry ≈ 80; `Moments::push` ≈ 75; the render loop,
+//! camera ray and five uniforms ≈ 140; bounds checks ≈ 45. No libm call or allocation
+//! executes on this path (callgrind: `light::li` calls nothing); what remains is scalar
+//! `DVec3` arithmetic on SSE2 (IPC ≈ 3), so the next factor needs fewer instructions, not
+//! fewer stalls.
 //!
 //! For scale, Mitsuba 3 on this machine: 2.7 M (direct, emitter sampling) and 1.7 M (path,
 //! depth 5) with its scalar CPU build, 15–16 M and 5.8 M with its LLVM vectorised build.
