@@ -87,6 +87,10 @@ pub struct Tally {
     pub moments: Moments,
     /// Non-zero contributions of each branch ([`Estimator::branches`]).
     pub branch_hits: [u64; 2],
+    /// Moments of the means of the full batches (one value per batch of
+    /// [`run::BATCH`] samples): independent replicates of a randomised point set, the error
+    /// estimate for stratified and Sobol points ([`report::report_from_run`]).
+    pub batch_means: Moments,
 }
 
 impl Tally {
@@ -95,6 +99,7 @@ impl Tally {
         self.moments.merge(&other.moments);
         self.branch_hits[0] += other.branch_hits[0];
         self.branch_hits[1] += other.branch_hits[1];
+        self.batch_means.merge(&other.batch_means);
     }
 }
 

@@ -1,7 +1,7 @@
 //! [`estimate`]: run an estimator on a case and report its verdict, variance and cost.
 
 use super::Estimator;
-use super::run::{RunResult, run};
+use super::run::{BATCH, RunResult, run};
 use crate::catalog::{cases, estimators};
 use crate::cli::params::Params;
 use crate::error::ParamError;
@@ -10,6 +10,7 @@ use crate::stats::efficiency::{efficiency, efficiency_ci, time_for_relative_erro
 use crate::stats::mean_test::{MIN_HITS, Verdict, ZERO_VARIANCE_REL, mean_verdict};
 use crate::stats::variance_ci::variance_ci;
 use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::collections::BTreeMap;
 
 /// Level of the z test of the mean against the exact value: `α = 0.01` (two-sided).
@@ -24,6 +25,19 @@ pub const MAX_SAMPLES: u64 = 10_000_000_000;
 
 /// The target of `time_to_1pct`: a relative standard error of 1%.
 pub const TARGET_REL_ERROR: f64 = 0.01;
+
+/// Full batches needed before the verdict on stratified or Sobol points uses their batch
+/// means as replicates (a t test with at least 31 degrees of freedom). Fewer are not
+/// enough: a hit count in a strip or box is nearly fixed by a net's strata, so its batch
+/// means take two or three values, and 12 replicates that happen to show one of them make
+/// the t test confidently wrong (measured: uniform-hemisphere on the default sphere at
+/// 50 000 Sobol samples, p < 10⁻⁴ for a correct estimator).
+pub const MIN_REPLICATES: u64 = 32;
+
+/// Largest relative standard error `√((κ − 1)/B)` of the replicate variance (`κ` the
+/// batch means' moment kurtosis, `B` their number) at which the replicate t test is
+/// trusted; above it the verdict is `unreliable`.
+pub const MAX_REPLICATE_VARIANCE_REL_ERROR: f64 = 0.5;
 
 /// One estimator's result on one case: the `estimate --json` contract keys, plus `reasons`,
 /// `efficiency_ci` and `time_to_1pct`. Every number is finite or `null`.
@@ -152,6 +166,85 @@ pub fn report_from_run(
             }
         }
     }
+    // Stratified and Sobol points: the per-sample variance misstates the error of the mean
+    // (stratification lowers it; a scrambled net's variance may exceed σ²/N by up to a
+    // constant). Each full batch is an independently randomised point set, so the batch
+    // means are i.i.d. replicates: the z test becomes a t test on them (Owen 2013, "Monte
+    // Carlo theory, methods and examples", §17.2, replicated randomised QMC).
+    let mut std_error = finite(m.std_error()).unwrap_or(0.0);
+    let plain_z = v.reasons.is_empty() && v.verdict != Verdict::Unreliable;
+    if points != PointSet::Independent && plain_z {
+        let b = &r.batch_means;
+        let reps = b.count();
+        let left_out = m.count() - reps * BATCH;
+        let tail = if left_out > 0 {
+            format!(" (the last {left_out} samples, a partial net, are left out of the test)")
+        } else {
+            String::new()
+        };
+        let se = (b.variance().max(0.0) / reps.max(1) as f64).sqrt();
+        let scale = b.mean().abs().max(exact.abs());
+        if reps >= MIN_REPLICATES && b.std_dev() <= ZERO_VARIANCE_REL * scale {
+            // Every net gives the same mean (a hit count fixed by the net's strata): as for
+            // a zero-variance estimator, it is exact or wrong.
+            let exact_match = (b.mean() - exact).abs() <= ZERO_VARIANCE_REL * scale;
+            v.z = if exact_match {
+                0.0
+            } else {
+                f64::MAX.copysign(b.mean() - exact)
+            };
+            v.p_value = if exact_match { 1.0 } else { 0.0 };
+            v.verdict = if exact_match {
+                Verdict::Consistent
+            } else {
+                Verdict::Biased
+            };
+            std_error = 0.0;
+            v.reasons.push(format!(
+                "{} points: all {reps} independently randomised batches of {BATCH} give the \
+                 same mean to rounding{tail}",
+                points.name()
+            ));
+        } else if reps >= MIN_REPLICATES
+            && se > 0.0
+            && se.is_finite()
+            && ((b.kurtosis() - 1.0).max(0.0) / reps as f64).sqrt()
+                > MAX_REPLICATE_VARIANCE_REL_ERROR
+        {
+            v.verdict = Verdict::Unreliable;
+            v.reasons.push(format!(
+                "{} points: the {reps} batch means are too heavy-tailed (kurtosis {:.1}) for \
+                 a t test on them{tail}",
+                points.name(),
+                b.kurtosis()
+            ));
+        } else if reps >= MIN_REPLICATES && se > 0.0 && se.is_finite() {
+            let z = (b.mean() - exact) / se;
+            let t = StudentsT::new(0.0, 1.0, (reps - 1) as f64).expect("reps ≥ 2");
+            let p = (2.0 * t.sf(z.abs())).clamp(0.0, 1.0);
+            v.z = z;
+            v.p_value = p;
+            v.verdict = if p < ALPHA {
+                Verdict::Biased
+            } else {
+                Verdict::Consistent
+            };
+            std_error = se;
+            v.reasons.push(format!(
+                "{} points: t test on the mean of {reps} independently randomised batches \
+                 of {BATCH} ({} dof), not the per-sample variance{tail}",
+                points.name(),
+                reps - 1
+            ));
+        } else {
+            v.reasons.push(format!(
+                "{} points: fewer than {MIN_REPLICATES} full batches of {BATCH} for replicate \
+                 error bars; the z test uses the per-sample variance, which misstates the \
+                 error of the mean of stratified or quasi-random points",
+                points.name()
+            ));
+        }
+    }
     let variance = m.variance().max(0.0);
     let ci = variance_ci(m, CI_LEVEL);
     let samples = m.count();
@@ -171,7 +264,7 @@ pub fn report_from_run(
         seed,
         exact,
         mean: m.mean(),
-        std_error: finite(m.std_error()).unwrap_or(0.0),
+        std_error,
         rel_error: (exact != 0.0).then(|| ((m.mean() - exact) / exact).abs()),
         z: v.z,
         p_value: v.p_value,

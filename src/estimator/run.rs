@@ -21,6 +21,8 @@ const _: () = assert!(BATCH as usize <= SOBOL_MAX_BATCH);
 pub struct RunResult {
     /// Moments of the `samples` values of `Y`, merged in batch order.
     pub moments: Moments,
+    /// Moments of the full batches' means ([`Tally::batch_means`]).
+    pub batch_means: Moments,
     /// The estimator's MIS branches and how many samples each contributed to.
     pub branches: &'static [&'static str],
     /// Non-zero contributions per branch.
@@ -42,6 +44,9 @@ pub fn batch_moments<E: Estimator + ?Sized>(
     points.fill(&mut rng, n, est.dims(), buf);
     let mut t = Tally::default();
     est.accumulate(buf, &mut t);
+    if n as u64 == BATCH {
+        t.batch_means.push(t.moments.mean());
+    }
     t
 }
 
@@ -120,6 +125,7 @@ pub fn run<E: Estimator + ?Sized>(est: &E, points: PointSet, samples: u64, seed:
         moments: total.moments,
         branches: est.branches(),
         branch_hits: total.branch_hits,
+        batch_means: total.batch_means,
         seconds: start.elapsed().as_secs_f64(),
     }
 }

@@ -250,6 +250,7 @@ impl Plan {
                             "seconds": start.elapsed().as_secs_f64(),
                             "moments": moments_to_json(&t.moments),
                             "branch_hits": t.branch_hits,
+                            "batch_means": moments_to_json(&t.batch_means),
                         })
                     })
                     .collect(),
@@ -448,12 +449,15 @@ pub fn merge_evaluator<'a>(
                         let hits = u
                             .get("branch_hits")
                             .and_then(|h| Some([h.get(0)?.as_u64()?, h.get(1)?.as_u64()?]));
-                        let (Some(moments), Some(branch_hits)) = (m, hits) else {
+                        let bm = u.get("batch_means").and_then(moments_from_json);
+                        let (Some(moments), Some(branch_hits), Some(batch_means)) = (m, hits, bm)
+                        else {
                             return Err(bad_unit(u));
                         };
                         total.merge(&Tally {
                             moments,
                             branch_hits,
+                            batch_means,
                         });
                         seconds += u.get("seconds").and_then(Value::as_f64).unwrap_or(0.0);
                     }
@@ -461,6 +465,7 @@ pub fn merge_evaluator<'a>(
                         moments: total.moments,
                         branches: est.branches(),
                         branch_hits: total.branch_hits,
+                        batch_means: total.batch_means,
                         seconds,
                     });
                 }
