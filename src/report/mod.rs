@@ -9,12 +9,15 @@
 //! there. Experiments whose subcommand does not exist yet (`estimate`, `render`) are shown
 //! as "not yet measured", never with made-up numbers.
 
+pub mod equal_time;
 pub mod figures;
 pub mod manifest;
 pub mod page;
 pub mod plot;
+pub mod regions;
 pub mod sampler_health;
 pub mod sections;
+pub mod variance_images;
 pub mod warp_speed;
 
 use crate::experiment::evaluate::{CliEvaluator, Evaluate};
@@ -114,6 +117,8 @@ pub struct Runs {
     pub warp_speeds: Vec<warp_speed::WarpSpeed>,
     /// The seed of the warp-speed measurement.
     pub warp_speed_seed: u64,
+    /// The equal-time plan (spp from measured speeds), if the equal-samples renders ran.
+    pub equal_time: Option<equal_time::Plan>,
     /// Chi-square verdicts of every warp and the mutants (or why they could not run).
     pub health: Result<sampler_health::SamplerHealth, String>,
 }
@@ -171,6 +176,7 @@ pub fn build_report_with(
         .collect();
     let staging = Staging::new(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     let mut runs = Vec::new();
+    let mut equal_plan = None;
     for (name, text) in SHIPPED {
         let spec =
             Spec::from_toml_str(text).map_err(|e| format!("experiments/{name}.toml: {e}"))?;
@@ -179,12 +185,43 @@ pub fn build_report_with(
         if let Status::Failed(msg) = &status {
             eprintln!("mclab report: experiment {name} failed: {msg}");
         }
+        let seconds = t0.elapsed().as_secs_f64();
+        // Right after the equal-samples renders: the equal-time renders, their spp chosen
+        // from the speeds just measured (see `equal_time`).
+        let equal = match (&status, name) {
+            (Status::Done { outcome, .. }, "shadow-images") => equal_time::plan(&outcome.table)
+                .and_then(|p| equal_time::spec(&p, &spec).map(|s| (p, s))),
+            _ => None,
+        };
         runs.push(Run {
             name: name.to_string(),
             spec,
             status,
-            seconds: t0.elapsed().as_secs_f64(),
+            seconds,
         });
+        if let Some((p, spec)) = equal {
+            let t0 = std::time::Instant::now();
+            let final_spp = ReportOptions {
+                size: Size::Default,
+                ..opts.clone()
+            };
+            let status = run_one(&spec, evaluator, &available, staging.path(), &final_spp);
+            if let Status::Failed(msg) = &status {
+                eprintln!("mclab report: experiment {} failed: {msg}", spec.name);
+            }
+            let csv = staging.path().join(&spec.name).join("plan.csv");
+            if matches!(status, Status::Done { .. }) {
+                std::fs::write(&csv, equal_time::plan_csv(&p))
+                    .map_err(|e| format!("{}: {e}", csv.display()))?;
+            }
+            runs.push(Run {
+                name: spec.name.clone(),
+                spec,
+                status,
+                seconds: t0.elapsed().as_secs_f64(),
+            });
+            equal_plan = Some(p);
+        }
     }
     let mut data = Runs {
         runs,
@@ -203,6 +240,7 @@ pub fn build_report_with(
             WARP_SPEED_SEED,
         ),
         warp_speed_seed: WARP_SPEED_SEED,
+        equal_time: equal_plan,
         health: {
             let (n, mutant_n): (u64, &[u64]) = match opts.size {
                 Size::Quick => (100_000, &[1_000, 10_000, 100_000]),
@@ -249,7 +287,13 @@ fn run_one(
             names.join(" and ")
         ));
     }
-    let eval = |c: &crate::experiment::runner::Cell, d: &Path| evaluator.evaluate(c, d);
+    // Render cells of the shadow scene also get their geometric regions (lit, penumbra,
+    // umbra; see `regions`).
+    let eval = |c: &crate::experiment::runner::Cell, d: &Path| {
+        let mut rows = evaluator.evaluate(c, d)?;
+        regions::annotate(c, d, &mut rows)?;
+        Ok(rows)
+    };
     let run_opts = RunOptions {
         size: opts.size,
         progress: opts.progress,

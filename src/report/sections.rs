@@ -138,35 +138,85 @@ fn image_file(dir: &Path, exp: &str, row: &Row) -> Option<String> {
         .map(|p| format!("{exp}/{p}"))
 }
 
+/// The mean pixel variance of a render row: mean per-sample variance / spp.
+fn pixel_variance(r: &Row) -> Option<f64> {
+    match (r.num("mean_sample_variance"), r.num("samples")) {
+        (Some(v), Some(n)) if n > 0.0 => Some(v / n),
+        _ => None,
+    }
+}
+
+/// The renders of `t` side by side, each with its variance image; variance images on one
+/// shared scale where the variance files exist (see [`super::variance_images`]).
 fn image_gallery(sec: &mut Section, dir: &Path, exp: &str, t: &Table) {
+    let shared = super::variance_images::write_shared(dir, exp, t);
     let mut html = String::from("<div class=\"images\">\n");
     let mut any = false;
-    for r in &t.rows {
+    for (i, r) in t.rows.iter().enumerate() {
         let caption = format!(
-            "{} · {} spp · {} s · mean sample variance {}",
+            "{} · {} spp · {} s · mean pixel variance {}",
             r.text("estimator"),
             r.text("samples"),
             num(r.num("seconds")),
-            num(r.num("mean_sample_variance"))
+            num(pixel_variance(r))
         );
         if let Some(src) = image_file(dir, exp, r) {
             html.push_str(&super::page::figure_html(&src, &caption));
             any = true;
         }
-        let var = r.text("variance_image");
-        if !var.is_empty() && dir.join(exp).join(&var).exists() {
+        let var = match shared
+            .as_ref()
+            .and_then(|s| s.files.get(i).cloned().flatten())
+        {
+            Some(f) => Some(f),
+            None => Some(r.text("variance_image")).filter(|v| !v.is_empty()),
+        };
+        if let Some(var) = var.filter(|v| dir.join(exp).join(v).exists()) {
             html.push_str(&super::page::figure_html(
                 &format!("{exp}/{var}"),
-                &format!("{} · variance of the pixel estimate", r.text("estimator")),
+                &format!(
+                    "{} · standard deviation of the pixel estimate",
+                    r.text("estimator")
+                ),
             ));
         }
     }
     html.push_str("</div>\n");
     if any {
         sec.html(&html);
+        sec.para(&match &shared {
+            Some(s) => format!(
+                "Each render (tonemapped) is followed by its per-pixel standard deviation of \
+                 the pixel estimate, √(sample variance / spp), all on one grey scale: black \
+                 is 0, white is {} (the 99th percentile over these images together), so \
+                 brighter means noisier across the row.",
+                num(Some(s.white))
+            ),
+            None => "Each render (tonemapped) is followed by its per-pixel standard deviation \
+                     of the pixel estimate, each image scaled to its own 99th percentile."
+                .to_string(),
+        });
     } else {
         sec.not_measured("the rendered images", "the renders wrote no PNG files");
     }
+}
+
+/// `(integrator, value)` pairs sorted by value, as `a 1.2e-3 < b 4e-3`.
+fn ranking(rows: &[&Row], value: impl Fn(&Row) -> Option<f64>) -> String {
+    let mut v: Vec<(String, f64)> = rows
+        .iter()
+        .filter_map(|r| {
+            Some((
+                format!("{} ({} spp)", r.text("estimator"), r.text("samples")),
+                value(r)?,
+            ))
+        })
+        .collect();
+    v.sort_by(|a, b| a.1.total_cmp(&b.1));
+    v.iter()
+        .map(|(n, x)| format!("{n} {}", num(Some(*x))))
+        .collect::<Vec<_>>()
+        .join(" < ")
 }
 
 fn lecture_images(runs: &Runs, dir: &Path) -> Section {
@@ -176,53 +226,130 @@ fn lecture_images(runs: &Runs, dir: &Path) -> Section {
         "Hemisphere sampling, light-area sampling and light sampling of the shadow scene \
          (and bsdf, nee, mis): how noisy is each at equal samples and at equal time?",
     );
+    sec.html("<h3>At equal samples</h3>\n");
     let Some(out) = experiment(&mut sec, runs, "shadow-images") else {
         return sec;
     };
     image_gallery(&mut sec, dir, "shadow-images", &out.table);
-    // Equal time: the pixel variance each integrator would reach in the time the first
-    // render took, from its measured speed: msv · tᵢ/(sppᵢ · t_ref).
     let t = &out.table;
-    let reference = t.rows.first();
-    let mut rows = Vec::new();
-    for r in &t.rows {
-        let msv = r.num("mean_sample_variance");
-        let spp = r.num("samples");
-        let secs = r.num("seconds");
-        let eq = match (msv, spp, secs, reference.and_then(|f| f.num("seconds"))) {
-            (Some(v), Some(n), Some(s), Some(tref)) if n > 0.0 && tref > 0.0 => {
-                Some(v * s / (n * tref))
-            }
-            _ => None,
-        };
-        rows.push(vec![
-            r.text("estimator"),
-            r.text("samples"),
-            num(secs),
-            num(msv),
-            num(msv.zip(spp).map(|(v, n)| v / n)),
-            num(eq),
-        ]);
-    }
+    let rows: Vec<Vec<String>> = t
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.text("estimator"),
+                r.text("samples"),
+                num(r.num("seconds")),
+                num(r.num("mean_sample_variance")),
+                num(pixel_variance(r)),
+            ]
+        })
+        .collect();
     sec.html(&table(
         &[
             "integrator".into(),
             "spp".into(),
-            "seconds".into(),
+            "render time (s)".into(),
             "mean per-sample variance".into(),
-            "pixel variance at equal samples".into(),
-            format!(
-                "pixel variance at equal time (the first row's {} s)",
-                num(reference.and_then(|f| f.num("seconds")))
-            ),
+            "mean pixel variance".into(),
         ],
         &rows,
     ));
-    sec.para(
-        "Equal-time variances are computed from each render's measured speed (variance of \
-         the pixel estimate scales as 1/spp); the equal-time images themselves are not \
-         rendered separately.",
+    let equal_samples: Vec<&Row> = t.rows.iter().collect();
+    sec.answer(&format!(
+        "Mean pixel variance at the renders' sample counts, lowest first: {}.",
+        ranking(&equal_samples, pixel_variance)
+    ));
+    sec.html("<h3>At equal time</h3>\n");
+    let Some(plan) = &runs.equal_time else {
+        sec.not_measured(
+            "the equal-time renders",
+            "no equal-samples render was timed, so no spp could be chosen",
+        );
+        return sec;
+    };
+    sec.para(&format!(
+        "Target time per render: {} s, the measured time of the {} render above. Each \
+         integrator's spp is that time divided by its seconds per spp measured in its \
+         equal-samples render (at the largest spp it was rendered with), rounded. These spp \
+         depend on timings on this machine (shared with other work) and change from run to \
+         run; they are recorded in {}/plan.csv, in results.csv and in the manifest.",
+        num(Some(plan.target_seconds)),
+        plan.reference,
+        super::equal_time::NAME
+    ));
+    let Some(eq) = experiment(&mut sec, runs, super::equal_time::NAME) else {
+        return sec;
+    };
+    image_gallery(&mut sec, dir, super::equal_time::NAME, &eq.table);
+    let reference = eq
+        .table
+        .rows
+        .iter()
+        .find(|r| r.text("estimator") == plan.reference)
+        .and_then(pixel_variance);
+    let rows: Vec<Vec<String>> = eq
+        .table
+        .rows
+        .iter()
+        .map(|r| {
+            let e = plan
+                .entries
+                .iter()
+                .find(|e| e.integrator == r.text("estimator"));
+            let pilot = t
+                .rows
+                .iter()
+                .filter(|p| p.text("estimator") == r.text("estimator"))
+                .find(|p| Some(p.num("samples").unwrap_or(0.0) as u64) == e.map(|e| e.pilot_spp));
+            let predicted = match (
+                pilot.and_then(|p| p.num("mean_sample_variance")),
+                r.num("samples"),
+            ) {
+                (Some(v), Some(n)) if n > 0.0 => Some(v / n),
+                _ => None,
+            };
+            vec![
+                r.text("estimator"),
+                num(e.map(|e| e.seconds_per_spp())),
+                r.text("samples"),
+                num(r.num("seconds")),
+                num(pixel_variance(r)),
+                num(predicted),
+                num(pixel_variance(r).zip(reference).map(|(v, f)| v / f)),
+            ]
+        })
+        .collect();
+    sec.html(&table(
+        &[
+            "integrator".into(),
+            "measured s per spp".into(),
+            "spp chosen".into(),
+            "render time (s)".into(),
+            "mean pixel variance".into(),
+            "predicted from the equal-samples render".into(),
+            format!("variance / {}'s", plan.reference),
+        ],
+        &rows,
+    ));
+    sec.html(&format!(
+        "<p>Plan: <a href=\"{n}/plan.csv\">{n}/plan.csv</a>.</p>\n",
+        n = super::equal_time::NAME
+    ));
+    let equal_time: Vec<&Row> = eq.table.rows.iter().collect();
+    let times: Vec<f64> = eq.table.numbers("seconds");
+    let (lo, hi) = (
+        times.iter().copied().fold(f64::INFINITY, f64::min),
+        times.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
+    sec.answer(&format!(
+        "At equal time (target {} s; measured render times {}–{} s), mean pixel variance, \
+         lowest first: {}.",
+        num(Some(plan.target_seconds)),
+        num(Some(lo)),
+        num(Some(hi)),
+        ranking(&equal_time, pixel_variance)
+    ));
     sec
 }
 
