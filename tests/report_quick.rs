@@ -193,6 +193,100 @@ fn check_references(out: &Path) -> usize {
     html.matches("<img ").count()
 }
 
+/// Reads a CSV with a header into maps from column to text.
+fn read_csv(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            // The report's CSVs quote fields holding commas; split outside quotes.
+            let mut fields = Vec::new();
+            let (mut cur, mut quoted) = (String::new(), false);
+            for c in l.chars() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => fields.push(std::mem::take(&mut cur)),
+                    _ => cur.push(c),
+                }
+            }
+            fields.push(cur);
+            header.iter().cloned().zip(fields).collect()
+        })
+        .collect()
+}
+
+/// The equal-time renders exist, are on the page, and got the spp of their plan.
+fn equal_time_renders_follow_their_plan(out: &Path, html: &str) {
+    let dir = out.join("shadow-images-equal-time");
+    let plan = read_csv(&dir.join("plan.csv"));
+    let results = read_csv(&dir.join("results.csv"));
+    assert!(plan.len() >= 5, "one plan row per integrator: {plan:?}");
+    assert_eq!(plan.len(), results.len());
+    let target: f64 = plan[0]["target_seconds"].parse().unwrap();
+    assert!(target > 0.0);
+    for (p, r) in plan.iter().zip(&results) {
+        assert_eq!(p["integrator"], r["estimator"]);
+        assert_eq!(p["spp"], r["samples"], "{p:?}");
+        let per: f64 = p["seconds_per_spp"].parse().unwrap();
+        let spp: f64 = p["spp"].parse().unwrap();
+        assert_eq!(spp, (target / per).round().max(1.0), "{p:?}");
+        let img = &r["image"];
+        assert!(dir.join(img).exists(), "{img}");
+        assert!(
+            html.contains(&format!("shadow-images-equal-time/{img}")),
+            "the page shows {img}"
+        );
+    }
+    assert!(html.contains("At equal time") && html.contains("plan.csv"));
+}
+
+/// Every shadow-scene render of the light-size experiment has geometric regions; the
+/// zoomed view has penumbra pixels at every radius, the whole view has lit pixels.
+fn regions_come_from_the_geometry(out: &Path) {
+    let rows = read_csv(&out.join("variance-vs-light-size/results.csv"));
+    let renders: Vec<_> = rows.iter().filter(|r| !r["image"].is_empty()).collect();
+    assert!(!renders.is_empty());
+    for r in renders {
+        let count = |c: &str| -> f64 { r[&format!("{c}_pixels")].parse().unwrap() };
+        let zoomed = !r["camera.fov_deg"].is_empty();
+        if zoomed {
+            assert!(
+                count("penumbra") > 0.0,
+                "zoomed view without penumbra: {r:?}"
+            );
+        } else {
+            assert!(count("lit") > 0.0 && count("umbra") > 0.0, "{r:?}");
+        }
+        let total = count("lit") + count("penumbra") + count("umbra");
+        assert!(total <= 64.0 * 64.0, "{r:?}");
+    }
+}
+
+/// The manifest names the code commit and the working tree's state, on the page and in
+/// manifest.json.
+fn manifest_names_the_code_and_the_tree(out: &Path, html: &str) {
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let commit = m["code_commit"].as_str().unwrap();
+    assert!(commit.len() == 40 || commit == "unknown", "{commit}");
+    assert!(html.contains(commit));
+    let tree = m["working_tree"].as_str().unwrap();
+    assert!(
+        tree == "clean" || tree.starts_with("dirty") || tree.starts_with("unknown"),
+        "{tree}"
+    );
+    assert!(html.contains("code commit (git HEAD when the report ran)"));
+    assert!(html.contains("cargo run --release -- report --quick"));
+    let names: Vec<&str> = m["experiments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"shadow-images-equal-time"), "{names:?}");
+}
+
 #[test]
 fn quick_report_of_this_build_is_complete_and_loads() {
     let work = temp("real");
@@ -233,6 +327,9 @@ fn quick_report_of_this_build_is_complete_and_loads() {
     for heading in ["1. The lecture", "7. Sampler health", "10. Manifest"] {
         assert!(html.contains(heading), "missing section {heading}");
     }
+    equal_time_renders_follow_their_plan(&out, &html);
+    regions_come_from_the_geometry(&out);
+    manifest_names_the_code_and_the_tree(&out, &html);
     match chromium() {
         Some(b) => {
             let (total, broken) =

@@ -107,8 +107,8 @@ pub struct Runs {
     pub size: Size,
     /// The machine.
     pub machine: manifest::Machine,
-    /// The commit.
-    pub commit: String,
+    /// The code that produced the report (commit, and changes not in it).
+    pub provenance: manifest::Provenance,
     /// When the report started (UTC).
     pub started: String,
     /// Total wall time, seconds (filled in before the manifest is written).
@@ -227,7 +227,7 @@ pub fn build_report_with(
         runs,
         size: opts.size,
         machine: manifest::Machine::detect(),
-        commit: manifest::git_commit(),
+        provenance: manifest::Provenance::detect(&opts.out),
         started,
         seconds: 0.0,
         warp_speeds: warp_speed::measure(
@@ -252,6 +252,10 @@ pub fn build_report_with(
     };
     data.seconds = start.elapsed().as_secs_f64();
     let html = sections::render_page(&data, staging.path());
+    let json = serde_json::to_string_pretty(&manifest::to_json(&data))
+        .map_err(|e| format!("manifest.json: {e}"))?;
+    std::fs::write(staging.path().join("manifest.json"), json + "\n")
+        .map_err(|e| format!("{}: {e}", opts.out.display()))?;
     std::fs::write(staging.path().join("index.html"), html)
         .map_err(|e| format!("{}: {e}", opts.out.display()))?;
     staging

@@ -148,7 +148,11 @@ impl Chart {
         let (y0, y1) = padded_range(&ys, self.y_log);
         let root = SVGBackend::with_string(buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let (main, foot) = root.split_vertically(height.saturating_sub(24));
+        // The legend goes below the plot, outside the data area, in as many columns as its
+        // longest label allows; the footnote line below it.
+        let layout = LegendLayout::new(&self.series, width);
+        let (main, rest) = root.split_vertically(height.saturating_sub(24 + layout.height()));
+        let (legend, foot) = rest.split_vertically(layout.height());
         let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, ("sans-serif", 20))
             .margin(12)
@@ -183,22 +187,12 @@ impl Chart {
                 Style::Theory => {
                     chart
                         .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, c.stroke_width(2)))
-                        .map_err(|e| err(&e))?
-                        .label(&s.label)
-                        .legend(move |(x, y)| {
-                            EmptyElement::at((x, y))
-                                + PathElement::new(vec![(0, 0), (8, 0)], c.stroke_width(2))
-                                + PathElement::new(vec![(13, 0), (22, 0)], c.stroke_width(2))
-                        });
+                        .map_err(|e| err(&e))?;
                 }
                 Style::Measured => {
                     chart
                         .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                        .map_err(|e| err(&e))?
-                        .label(&s.label)
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(2))
-                        });
+                        .map_err(|e| err(&e))?;
                     chart
                         .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
                         .map_err(|e| err(&e))?;
@@ -222,16 +216,7 @@ impl Chart {
                 }
             }
         }
-        if !self.series.is_empty() {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(160, 160, 160))
-                .label_font(("sans-serif", 13))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| err(&e))?;
-        }
+        layout.draw(&legend, &self.series).map_err(|e| err(&e))?;
         let note = match (xs.is_empty(), skipped) {
             (true, _) => "no data to show".to_string(),
             (false, 0) => String::new(),
@@ -242,6 +227,84 @@ impl Chart {
                 .map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
+        Ok(())
+    }
+}
+
+/// Where the legend's entries go: a grid below the plot, row-major, columns as wide as the
+/// longest label (estimated at 6 px a character at 13 px sans-serif, which measures about
+/// 5 px on average, plus the line sample).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct LegendLayout {
+    columns: u32,
+    rows: u32,
+    column_width: u32,
+}
+
+const LEGEND_LEFT: u32 = 84;
+const LEGEND_ROW: u32 = 18;
+const LEGEND_SAMPLE: u32 = 30;
+
+impl LegendLayout {
+    fn new(series: &[Series], width: u32) -> LegendLayout {
+        let longest = series
+            .iter()
+            .map(|s| s.label.chars().count() as u32)
+            .max()
+            .unwrap_or(0);
+        let column_width = LEGEND_SAMPLE + 6 * longest + 16;
+        let room = width.saturating_sub(LEGEND_LEFT + 12).max(1);
+        let n = series.len() as u32;
+        let columns = (room / column_width.max(1)).clamp(1, n.max(1));
+        LegendLayout {
+            columns,
+            rows: n.div_ceil(columns),
+            column_width,
+        }
+    }
+
+    /// The legend's height in pixels (0 without series).
+    fn height(&self) -> u32 {
+        if self.rows == 0 {
+            0
+        } else {
+            self.rows * LEGEND_ROW + 10
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, plotters::coord::Shift>,
+        series: &[Series],
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        for (i, s) in series.iter().enumerate() {
+            let (col, row) = (i as u32 % self.columns, i as u32 / self.columns);
+            let x = (LEGEND_LEFT + col * self.column_width) as i32;
+            let y = (6 + row * LEGEND_ROW + LEGEND_ROW / 2) as i32;
+            let c = color(s.color);
+            match s.style {
+                Style::Theory => {
+                    for (a, b) in [(0, 8), (12, 20)] {
+                        area.draw(&PathElement::new(
+                            vec![(x + a, y), (x + b, y)],
+                            c.stroke_width(2),
+                        ))?;
+                    }
+                }
+                Style::Measured => {
+                    area.draw(&PathElement::new(
+                        vec![(x, y), (x + 20, y)],
+                        c.stroke_width(2),
+                    ))?;
+                    area.draw(&Circle::new((x + 10, y), 3, c.filled()))?;
+                }
+            }
+            area.draw(&Text::new(
+                s.label.clone(),
+                (x + LEGEND_SAMPLE as i32 - 4, y - 7),
+                ("sans-serif", 13),
+            ))?;
+        }
         Ok(())
     }
 }
@@ -360,6 +423,49 @@ mod tests {
         assert!(svg.contains("T &amp; &lt;x&gt;"));
         assert!(svg.contains("1 point(s) not shown"));
         assert!(!svg.contains("NaN"));
+    }
+
+    #[test]
+    fn the_legend_lies_below_the_plot_area() {
+        let mut series = Vec::new();
+        for i in 0..9 {
+            let mut s = Series::new(format!("estimator-{i}: slope -1.000 [-1.100, -0.900]"), i);
+            s.push(1.0, 1.0 + i as f64, None);
+            s.push(10.0, 2.0 + i as f64, None);
+            series.push(s);
+        }
+        let layout = LegendLayout::new(&series, 900);
+        assert_eq!((layout.columns, layout.rows), (2, 5), "{layout:?}");
+        assert!(layout.columns * layout.column_width + LEGEND_LEFT <= 900);
+        let c = Chart {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            x_log: true,
+            y_log: false,
+            series,
+        };
+        let svg = c.to_svg(900, 560);
+        // Every legend label is drawn below the x-axis label (the bottom of the plot).
+        let y_of = |needle: &str| -> f64 {
+            let i = svg
+                .find(needle)
+                .unwrap_or_else(|| panic!("{needle} not in the SVG"));
+            let tag = &svg[svg[..i].rfind("<text").unwrap()..i];
+            let j = tag.find(" y=\"").unwrap() + 4;
+            tag[j..j + tag[j..].find('"').unwrap()].parse().unwrap()
+        };
+        let axis = y_of(">\nx\n<");
+        for i in 0..9 {
+            assert!(
+                y_of(&format!(">\nestimator-{i}:")) > axis,
+                "legend entry {i} overlaps"
+            );
+        }
+        // A single short label takes one row.
+        let one = LegendLayout::new(&c.series[..1], 900);
+        assert_eq!((one.columns, one.rows), (1, 1));
+        assert_eq!(LegendLayout::new(&[], 900).height(), 0);
     }
 
     #[test]

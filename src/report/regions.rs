@@ -295,6 +295,9 @@ pub struct RegionStats {
     pub mean: f64,
     /// Mean of the per-sample variance over them.
     pub sample_variance: f64,
+    /// Standard error of that mean from its spread over the pixels, `sd/√pixels` (a
+    /// conservative error: the spread includes true differences between pixels).
+    pub sample_variance_se: f64,
 }
 
 /// The statistics of `class` over `mean` and `var` (the render's images) at `spp`.
@@ -305,19 +308,27 @@ pub fn region_stats(
     var: &Image,
     spp: u64,
 ) -> RegionStats {
-    let (mut m, mut v, mut n) = (0.0, 0.0, 0usize);
+    let (mut m, mut v, mut v2, mut n) = (0.0, 0.0, 0.0, 0usize);
     for (i, c) in classes.iter().enumerate() {
         if *c == Some(class) {
+            let s = var.data[i] as f64 * spp as f64;
             m += mean.data[i] as f64;
-            v += var.data[i] as f64 * spp as f64;
+            v += s;
+            v2 += s * s;
             n += 1;
         }
     }
     let k = n.max(1) as f64;
+    let spread = if n > 1 {
+        ((v2 - v * v / k) / (k - 1.0)).max(0.0)
+    } else {
+        0.0
+    };
     RegionStats {
         pixels: n,
         mean: m / k,
         sample_variance: v / k,
+        sample_variance_se: (spread / k).sqrt(),
     }
 }
 
@@ -336,7 +347,8 @@ fn resolve_scene(scene: &str) -> PathBuf {
 /// and, where there are pixels, `R_mean`, `R_sample_variance` and `R_rel_variance =
 /// R_sample_variance / R_mean²`, read from the render's images (`image` with `.pfm` and
 /// `.variance.pfm` for `.png`, inside `dir`). Other cells, other scenes and renders without
-/// images are left as they are.
+/// images are left as they are. `R_rel_variance_lo`/`_hi` are ± 1.96 standard errors of
+/// the mean per-sample variance over the region's pixels ([`RegionStats`]).
 pub fn annotate(cell: &Cell, dir: &Path, rows: &mut [Row]) -> Result<(), ParamError> {
     if cell.kind != CellKind::Render {
         return Ok(());
@@ -388,9 +400,21 @@ pub fn annotate(cell: &Cell, dir: &Path, rows: &mut [Row]) -> Result<(), ParamEr
                 Value::Num(s.sample_variance),
             );
             if s.mean != 0.0 {
+                let m2 = s.mean * s.mean;
                 row.set(
                     &format!("{name}_rel_variance"),
-                    Value::Num(s.sample_variance / (s.mean * s.mean)),
+                    Value::Num(s.sample_variance / m2),
+                );
+                // ± 1.96 standard errors of the mean per-sample variance (the region's
+                // mean radiance, over many pixels, is taken as known).
+                let half = 1.96 * s.sample_variance_se;
+                row.set(
+                    &format!("{name}_rel_variance_lo"),
+                    Value::Num((s.sample_variance - half).max(0.0) / m2),
+                );
+                row.set(
+                    &format!("{name}_rel_variance_hi"),
+                    Value::Num((s.sample_variance + half) / m2),
                 );
             }
         }
@@ -649,6 +673,26 @@ mod tests {
                 assert!(counts[1] > 0, "{size} r {r}: no penumbra pixels");
             }
         }
+    }
+
+    #[test]
+    fn region_stats_average_over_the_class_and_give_the_spread() {
+        let img = |data: Vec<f32>| Image {
+            width: 2,
+            height: 2,
+            data,
+        };
+        let classes = [Some(Class::Lit), None, Some(Class::Lit), Some(Class::Umbra)];
+        let mean = img(vec![1.0, 9.0, 3.0, 0.0]);
+        let var = img(vec![0.1, 9.0, 0.3, 0.0]);
+        let s = region_stats(&classes, Class::Lit, &mean, &var, 10);
+        assert_eq!((s.pixels, s.mean), (2, 2.0));
+        assert!((s.sample_variance - 2.0).abs() < 1e-6, "{s:?}");
+        // Per-sample variances 1 and 3: sd √2, standard error √2/√2 = 1.
+        assert!((s.sample_variance_se - 1.0).abs() < 1e-6, "{s:?}");
+        let none = region_stats(&classes, Class::Penumbra, &mean, &var, 10);
+        assert_eq!(none.pixels, 0);
+        assert!(none.mean.is_finite() && none.sample_variance_se == 0.0);
     }
 
     #[test]

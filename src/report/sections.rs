@@ -17,7 +17,7 @@ pub fn render_page(runs: &Runs, dir: &Path) -> String {
         lecture_images(runs, dir),
         light_size(runs),
         importance_1d(runs),
-        hemisphere(runs),
+        hemisphere(runs, dir),
         speed(runs),
         convergence(runs),
         sampler_health(runs),
@@ -187,10 +187,12 @@ fn image_gallery(sec: &mut Section, dir: &Path, exp: &str, t: &Table) {
         sec.para(&match &shared {
             Some(s) => format!(
                 "Each render (tonemapped) is followed by its per-pixel standard deviation of \
-                 the pixel estimate, √(sample variance / spp), all on one grey scale: black \
-                 is 0, white is {} (the 99th percentile over these images together), so \
-                 brighter means noisier across the row.",
-                num(Some(s.white))
+                 the pixel estimate, √(sample variance / spp), all on one logarithmic grey \
+                 scale: white is {} (the 99th percentile over these images together), black \
+                 is {} or less ({} decades below), so brighter means noisier across the row.",
+                num(Some(s.white)),
+                num(Some(s.white / 10f64.powf(super::variance_images::DECADES))),
+                super::variance_images::DECADES
             ),
             None => "Each render (tonemapped) is followed by its per-pixel standard deviation \
                      of the pixel estimate, each image scaled to its own 99th percentile."
@@ -363,6 +365,7 @@ fn light_size(runs: &Runs) -> Section {
     let Some(out) = experiment(&mut sec, runs, "variance-vs-light-size") else {
         return sec;
     };
+    region_counts(&mut sec, &out.table);
     // Classify each fitted curve: it grows as the light shrinks when its slope (in the
     // radius) is clearly negative (the interval's top below −0.5), does not grow when the
     // interval's bottom is above −0.5, and is undetermined otherwise (or without an
@@ -440,6 +443,60 @@ fn light_size(runs: &Runs) -> Section {
     sec
 }
 
+/// The geometric regions' pixel counts of each shadow-scene render (one row per view and
+/// radius), and how they were found.
+fn region_counts(sec: &mut Section, t: &Table) {
+    let mut seen: Vec<(String, String)> = Vec::new();
+    let mut rows = Vec::new();
+    for r in t.rows.iter().filter(|r| r.get("lit_pixels").is_some()) {
+        let view = match r.num("camera.fov_deg") {
+            Some(f) => format!(
+                "zoomed on {} (field of view {}°)",
+                r.text("camera.look_at"),
+                num(Some(f))
+            ),
+            None => "whole view".to_string(),
+        };
+        let key = (view.clone(), r.text("light.radius"));
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        rows.push(vec![
+            view,
+            format!("{}×{}", r.text("camera.width"), r.text("camera.height")),
+            num(r.num("light.radius")),
+            r.text("lit_pixels"),
+            r.text("penumbra_pixels"),
+            r.text("umbra_pixels"),
+        ]);
+    }
+    if rows.is_empty() {
+        return;
+    }
+    sec.para(
+        "The shadow scene's regions are computed for every render from the scene's geometry \
+         (report/regions.rs): from a ground point, the blocker hides the part of the light's \
+         disk inside the blocker's projection onto the light's plane, a convex polygon; the \
+         point is fully lit when the disk misses it, umbra when the disk lies inside it, \
+         penumbra otherwise (exact tests). A pixel counts for a region when all 25 points of \
+         a 5×5 lattice over its footprint (the camera's box filter) see the ground in that \
+         region; pixels straddling a boundary, or seeing the blocker, are left out. Regions \
+         with no pixel have no point in the figures. Pixels per render:",
+    );
+    sec.html(&table(
+        &[
+            "view".into(),
+            "pixels".into(),
+            "light radius".into(),
+            "fully lit".into(),
+            "penumbra".into(),
+            "umbra".into(),
+        ],
+        &rows,
+    ));
+}
+
 fn importance_1d(runs: &Runs) -> Section {
     let mut sec = Section::new(
         "importance-1d",
@@ -502,7 +559,7 @@ fn importance_1d(runs: &Runs) -> Section {
     sec
 }
 
-fn hemisphere(runs: &Runs) -> Section {
+fn hemisphere(runs: &Runs, dir: &Path) -> Section {
     let mut sec = Section::new(
         "hemisphere",
         "Uniform vs cosine hemisphere; Malley vs inversion; MIS vs its parts",
@@ -560,19 +617,96 @@ fn hemisphere(runs: &Runs) -> Section {
     let Some(out) = experiment(&mut sec, runs, "hemisphere-sampling") else {
         return sec;
     };
+    let estimates = Table {
+        rows: out
+            .table
+            .rows
+            .iter()
+            .filter(|r| r.get("image").is_none())
+            .cloned()
+            .collect(),
+    };
+    let renders = Table {
+        rows: out
+            .table
+            .rows
+            .iter()
+            .filter(|r| r.get("image").is_some())
+            .cloned()
+            .collect(),
+    };
     sec.html(&columns_table(
-        &out.table,
+        &estimates,
         &[
             "case",
+            "exponent",
             "estimator",
             "samples",
             "rel_variance",
             "ns_per_sample",
             "efficiency",
             "verdict",
-            "mean_sample_variance",
         ],
     ));
+    // Cosine-weighted against uniform: the ratio of relative variances, case by case.
+    let mut gains = Vec::new();
+    for r in estimates
+        .rows
+        .iter()
+        .filter(|r| r.text("estimator") == "uniform-hemisphere")
+    {
+        let twin = estimates.rows.iter().find(|c| {
+            c.text("estimator") == "cosine-hemisphere"
+                && c.text("case") == r.text("case")
+                && c.text("exponent") == r.text("exponent")
+        });
+        if let (Some(u), Some(c)) = (
+            r.num("rel_variance"),
+            twin.and_then(|c| c.num("rel_variance")),
+        ) {
+            let what = match r.text("exponent") {
+                e if e.is_empty() => r.text("case"),
+                e => format!("{} n = {e}", r.text("case")),
+            };
+            gains.push(if c > 0.0 {
+                format!("{what}: ×{}", num(Some(u / c)))
+            } else {
+                format!(
+                    "{what}: cosine has zero variance (uniform {})",
+                    num(Some(u))
+                )
+            });
+        }
+    }
+    if !gains.is_empty() {
+        sec.answer(&format!(
+            "Variance of uniform hemisphere sampling divided by that of cosine-weighted \
+             sampling (relative variance per sample): {}.",
+            gains.join("; ")
+        ));
+    }
+    if !renders.rows.is_empty() {
+        sec.html("<h3>MIS against its parts (glossy plates, area lights)</h3>\n");
+        image_gallery(&mut sec, dir, "hemisphere-sampling", &renders);
+        sec.html(&columns_table(
+            &renders,
+            &[
+                "estimator",
+                "samples",
+                "seconds",
+                "mean",
+                "mean_sample_variance",
+            ],
+        ));
+        let line: Vec<&Row> = renders.rows.iter().collect();
+        sec.answer(&format!(
+            "Mean per-sample variance over the image, lowest first: {}. The variance images \
+             show where each strategy wins: BSDF sampling on the sharp plates with large \
+             lights, light sampling on the rough plates with small lights, MIS near the \
+             better of the two everywhere.",
+            ranking(&line, |r| r.num("mean_sample_variance"))
+        ));
+    }
     sec
 }
 
@@ -869,10 +1003,46 @@ fn manifest(runs: &Runs) -> Section {
         "What produced this report: commit, machine, seeds, sample counts, wall times.",
     );
     let m = &runs.machine;
+    let p = &runs.provenance;
+    let size_flag = match runs.size {
+        crate::experiment::runner::Size::Quick => " --quick",
+        crate::experiment::runner::Size::Default => "",
+        crate::experiment::runner::Size::Full => " --full",
+    };
+    let tree = match &p.dirty {
+        None => "unknown: git could not tell whether the working tree had changes".to_string(),
+        Some(d) if d.is_empty() => {
+            "clean: no changes outside the report's folder, so the commit reproduces it".into()
+        }
+        Some(d) => format!(
+            "dirty: {} path(s) differed from the commit ({}{}), so the commit alone does not \
+             reproduce this report",
+            d.len(),
+            d.iter().take(8).cloned().collect::<Vec<_>>().join(", "),
+            if d.len() > 8 { ", …" } else { "" }
+        ),
+    };
+    sec.para(
+        "The code commit is the one checked out when the report ran (the generated report \
+         is committed after it). Re-running the command at that commit reproduces every \
+         number up to timings (render and sample times, and the equal-time spp chosen from \
+         them), which depend on the machine and its load.",
+    );
     sec.html(&table(
         &["item".into(), "value".into()],
         &[
-            vec!["commit".into(), runs.commit.clone()],
+            vec![
+                "code commit (git HEAD when the report ran)".into(),
+                p.commit.clone(),
+            ],
+            vec!["working tree".into(), tree],
+            vec![
+                "to reproduce".into(),
+                format!(
+                    "git checkout {} && cargo run --release -- report{size_flag}",
+                    p.commit
+                ),
+            ],
             vec!["mclab version".into(), env!("CARGO_PKG_VERSION").into()],
             vec!["started".into(), runs.started.clone()],
             vec!["size".into(), runs.size.name().into()],
@@ -884,6 +1054,22 @@ fn manifest(runs: &Runs) -> Section {
             vec![
                 "seed of the hemisphere warp speeds".into(),
                 format!("{:#x}", runs.warp_speed_seed),
+            ],
+            vec![
+                "equal-time renders (spp chosen from measured speeds)".into(),
+                runs.equal_time.as_ref().map_or("—".to_string(), |e| {
+                    format!(
+                        "target {} s ({}), seed {:#x}: {}",
+                        num(Some(e.target_seconds)),
+                        e.reference,
+                        super::equal_time::EQUAL_TIME_SEED,
+                        e.entries
+                            .iter()
+                            .map(|x| format!("{} {} spp", x.integrator, x.spp))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }),
             ],
             vec![
                 "seed of the sampler-health tests".into(),
@@ -934,5 +1120,6 @@ fn manifest(runs: &Runs) -> Section {
         ],
         &rows,
     ));
+    sec.html("<p>The same, for programs: <a href=\"manifest.json\">manifest.json</a>.</p>\n");
     sec
 }

@@ -1,12 +1,16 @@
 //! Variance images on one shared scale, so renders shown side by side can be compared by
 //! eye: each render's per-pixel standard deviation of the pixel estimate (`√variance`, from
-//! its `.variance.pfm`) mapped to grey with the same white point for every image of a
-//! gallery, the 99th percentile of all their pixels pooled (so a few hot pixels do not
-//! darken the rest).
+//! its `.variance.pfm`) mapped to grey on a logarithmic scale of [`DECADES`] decades with
+//! the same white point for every image of a gallery, the 99th percentile of all their
+//! pixels pooled (so a few hot pixels do not darken the rest). Integrators whose noise
+//! differs by orders of magnitude stay visible side by side.
 
 use crate::experiment::evaluate::read_pfm;
 use crate::experiment::results::Table;
 use std::path::Path;
+
+/// Decades of standard deviation the grey scale spans: black is `white / 10^DECADES` (and 0).
+pub const DECADES: f64 = 3.0;
 
 /// The shared-scale images of a gallery.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +52,6 @@ pub fn write_shared(dir: &Path, exp: &str, table: &Table) -> Option<SharedScale>
     }
     pooled.sort_by(f32::total_cmp);
     let white = pooled[((pooled.len() - 1) as f64 * 0.99) as usize] as f64;
-    let scale = if white > 0.0 { 255.0 / white } else { 0.0 };
     let mut files = Vec::new();
     for img in &images {
         let Some((stem, var)) = img else {
@@ -60,10 +63,13 @@ pub fn write_shared(dir: &Path, exp: &str, table: &Table) -> Option<SharedScale>
             .iter()
             .map(|v| {
                 let sd = v.max(0.0).sqrt() as f64;
-                if sd.is_finite() {
-                    (sd * scale).round().clamp(0.0, 255.0) as u8
-                } else {
+                if !sd.is_finite() {
                     255
+                } else if sd > 0.0 && white > 0.0 {
+                    let t = ((sd / white).log10() + DECADES) / DECADES;
+                    (255.0 * t).round().clamp(0.0, 255.0) as u8
+                } else {
+                    0
                 }
             })
             .collect();
@@ -73,4 +79,53 @@ pub fn write_shared(dir: &Path, exp: &str, table: &Table) -> Option<SharedScale>
         files.push(ok.map(|_| name));
     }
     Some(SharedScale { white, files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::results::{Row, Value};
+
+    fn write_pfm(path: &Path, w: usize, h: usize, data: &[f32]) {
+        let mut bytes = format!("Pf\n{w} {h}\n-1.0\n").into_bytes();
+        for row in (0..h).rev() {
+            for v in &data[row * w..(row + 1) * w] {
+                bytes.extend(v.to_le_bytes());
+            }
+        }
+        std::fs::write(path, bytes).unwrap();
+    }
+
+    #[test]
+    fn one_logarithmic_scale_for_every_image_of_a_gallery() {
+        let dir = std::env::temp_dir().join(format!("mclab-varimg-{}", std::process::id()));
+        let renders = dir.join("exp/renders");
+        std::fs::create_dir_all(&renders).unwrap();
+        // Variances: image a holds sd 1 (100 pixels), image b sd 1e-3 and sd 10^-1.5.
+        write_pfm(&renders.join("a.variance.pfm"), 10, 10, &[1.0; 100]);
+        write_pfm(&renders.join("b.variance.pfm"), 2, 1, &[1e-6, 1e-3]);
+        let mut t = Table::default();
+        for stem in ["a", "b", "c"] {
+            let mut r = Row::default();
+            r.set("image", Value::Text(format!("renders/{stem}.png")));
+            t.push(r);
+        }
+        let s = write_shared(&dir, "exp", &t).unwrap();
+        assert_eq!(s.white, 1.0);
+        assert_eq!(s.files[2], None, "c has no variance file");
+        let b = image::open(dir.join("exp").join(s.files[1].as_ref().unwrap()))
+            .unwrap()
+            .to_luma8();
+        let a = image::open(dir.join("exp").join(s.files[0].as_ref().unwrap()))
+            .unwrap()
+            .to_luma8();
+        assert_eq!(a.get_pixel(0, 0).0[0], 255);
+        assert_eq!(
+            b.get_pixel(0, 0).0[0],
+            0,
+            "three decades below white is black"
+        );
+        assert_eq!(b.get_pixel(1, 0).0[0], 128, "1.5 decades below is mid-grey");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
