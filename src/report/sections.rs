@@ -540,7 +540,10 @@ fn importance_1d(runs: &Runs) -> Section {
         .rows
         .iter()
         .filter(|r| r.num("variance") == Some(0.0))
-        .map(|r| format!("{} ({})", r.text("case"), r.text("estimator")))
+        .map(|r| match r.text("a") {
+            a if a.is_empty() => format!("{} ({})", r.text("case"), r.text("estimator")),
+            a => format!("{} a = {a} ({})", r.text("case"), r.text("estimator")),
+        })
         .collect();
     sec.answer(&format!(
         "Zero measured variance: {}. Flagged unreliable by the verdict (e.g. suspected \
@@ -558,6 +561,10 @@ fn importance_1d(runs: &Runs) -> Section {
     ));
     sec
 }
+
+/// Relative variance per sample below which an estimate is exact up to rounding: samples
+/// spread by less than 1000 ε relative to their mean.
+const ROUNDING_REL_VARIANCE: f64 = (1000.0 * f64::EPSILON) * (1000.0 * f64::EPSILON);
 
 fn hemisphere(runs: &Runs, dir: &Path) -> Section {
     let mut sec = Section::new(
@@ -668,21 +675,30 @@ fn hemisphere(runs: &Runs, dir: &Path) -> Section {
                 e if e.is_empty() => r.text("case"),
                 e => format!("{} n = {e}", r.text("case")),
             };
-            gains.push(if c > 0.0 {
-                format!("{what}: ×{}", num(Some(u / c)))
-            } else {
-                format!(
-                    "{what}: cosine has zero variance (uniform {})",
-                    num(Some(u))
-                )
-            });
+            gains.push(
+                match (u < ROUNDING_REL_VARIANCE, c < ROUNDING_REL_VARIANCE) {
+                    (true, true) => format!("{what}: both exact"),
+                    (true, false) => format!(
+                        "{what}: uniform is exact, cosine-weighted {} (verdict {})",
+                        num(Some(c)),
+                        twin.map_or(String::new(), |t| t.text("verdict"))
+                    ),
+                    (false, true) => {
+                        format!("{what}: cosine-weighted is exact, uniform {}", num(Some(u)))
+                    }
+                    (false, false) => format!("{what}: ×{}", num(Some(u / c))),
+                },
+            );
         }
     }
     if !gains.is_empty() {
         sec.answer(&format!(
             "Variance of uniform hemisphere sampling divided by that of cosine-weighted \
-             sampling (relative variance per sample): {}.",
-            gains.join("; ")
+             sampling (relative variance per sample): {}. (Exact: relative variance below \
+             {:.1e}, samples spread by less than 1000 ε, i.e. rounding; such points sit at \
+             the bottom of the figure.)",
+            gains.join("; "),
+            ROUNDING_REL_VARIANCE
         ));
     }
     if !renders.rows.is_empty() {
@@ -699,11 +715,24 @@ fn hemisphere(runs: &Runs, dir: &Path) -> Section {
             ],
         ));
         let line: Vec<&Row> = renders.rows.iter().collect();
+        let msv = |name: &str| {
+            renders
+                .rows
+                .iter()
+                .find(|r| r.text("estimator") == name)
+                .and_then(|r| r.num("mean_sample_variance"))
+        };
+        let versus = match (msv("mis"), msv("bsdf"), msv("light")) {
+            (Some(m), Some(b), Some(l)) if b.min(l) > 0.0 => format!(
+                " MIS's is {} times that of the better of its parts ({}).",
+                num(Some(m / b.min(l))),
+                if b < l { "bsdf" } else { "light" }
+            ),
+            _ => String::new(),
+        };
         sec.answer(&format!(
-            "Mean per-sample variance over the image, lowest first: {}. The variance images \
-             show where each strategy wins: BSDF sampling on the sharp plates with large \
-             lights, light sampling on the rough plates with small lights, MIS near the \
-             better of the two everywhere.",
+            "Mean per-sample variance over the image, lowest first: {}.{versus} Where a \
+             variance image is dark and another bright, the dark one's strategy wins there.",
             ranking(&line, |r| r.num("mean_sample_variance"))
         ));
     }
