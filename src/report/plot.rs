@@ -345,7 +345,14 @@ fn tick_label(v: f64, log: bool) -> String {
     if (v - k).abs() < 1e-9 {
         format!("10{}", superscript(k as i64))
     } else {
-        short_number(10f64.powf(v))
+        // Between powers of ten: mantissa × power, in the same style as the powers.
+        let e = v.floor();
+        let m = 10f64.powf(v - e);
+        if e == 0.0 {
+            short_number(m)
+        } else {
+            format!("{}×10{}", short_number(m), superscript(e as i64))
+        }
     }
 }
 
@@ -396,6 +403,8 @@ mod tests {
     fn labels_are_powers_of_ten_on_log_axes() {
         assert_eq!(tick_label(-3.0, true), "10⁻³");
         assert_eq!(tick_label(2.0, true), "10²");
+        assert_eq!(tick_label(-3.5, true), "3.16×10⁻⁴");
+        assert_eq!(tick_label(0.5, true), "3.16");
         assert_eq!(short_number(0.012345), "0.0123");
         assert_eq!(short_number(123456.0), "1.23e5");
         assert_eq!(short_number(12.0), "12");

@@ -344,12 +344,19 @@ fn lecture_images(runs: &Runs, dir: &Path) -> Section {
         times.iter().copied().fold(f64::INFINITY, f64::min),
         times.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
+    let mean_time = times.iter().filter(|t| t.is_finite()).sum::<f64>()
+        / times.iter().filter(|t| t.is_finite()).count().max(1) as f64;
     sec.answer(&format!(
-        "At equal time (target {} s; measured render times {}–{} s), mean pixel variance, \
-         lowest first: {}.",
+        "At equal time (target {} s; measured render times {}–{} s, within ±{:.0} % of their \
+         mean {} s, which is {:+.0} % off the target: a change of the machine's load between \
+         the pilot renders and these shifts all times alike), mean pixel variance, lowest \
+         first: {}.",
         num(Some(plan.target_seconds)),
         num(Some(lo)),
         num(Some(hi)),
+        50.0 * (hi - lo) / mean_time,
+        num(Some(mean_time)),
+        100.0 * (mean_time / plan.target_seconds - 1.0),
         ranking(&equal_time, pixel_variance)
     ));
     sec
