@@ -218,4 +218,42 @@ mod tests {
         assert_eq!(p.reference, "nee"); // no hemisphere: the first timed render
         assert_eq!(p.entries[1].spp, 1);
     }
+
+    #[test]
+    fn the_equal_time_spec_renders_the_base_scene_once_per_integrator_at_its_spp() {
+        let base =
+            Spec::from_toml_str(include_str!("../../experiments/shadow-images.toml")).unwrap();
+        let mut t = Table::default();
+        t.push(row("hemisphere", 100.0, 0.4));
+        t.push(row("mis", 100.0, 1.6));
+        let p = plan(&t).unwrap();
+        let s = spec(&p, &base).unwrap();
+        assert_eq!(
+            (s.name.as_str(), s.seed, s.parallel),
+            (NAME, EQUAL_TIME_SEED, false)
+        );
+        assert_ne!(
+            s.seed, base.seed,
+            "fresh streams, not the equal-samples renders'"
+        );
+        let got: Vec<(Vec<String>, Vec<u64>)> = s
+            .sweeps
+            .iter()
+            .map(|w| (w.estimators.clone(), w.samples.clone()))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (vec!["hemisphere".to_string()], vec![100]),
+                (vec!["mis".to_string()], vec![25])
+            ]
+        );
+        for w in &s.sweeps {
+            assert_eq!(
+                (&w.case, &w.params),
+                (&base.sweeps[0].case, &base.sweeps[0].params)
+            );
+        }
+        assert!(s.question.contains("0.400 s"), "{}", s.question);
+    }
 }
