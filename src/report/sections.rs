@@ -17,7 +17,7 @@ pub fn render_page(runs: &Runs, dir: &Path) -> String {
         lecture_images(runs, dir),
         light_size(runs),
         importance_1d(runs),
-        hemisphere(runs),
+        hemisphere(runs, dir),
         speed(runs),
         convergence(runs),
         sampler_health(runs),
@@ -138,35 +138,87 @@ fn image_file(dir: &Path, exp: &str, row: &Row) -> Option<String> {
         .map(|p| format!("{exp}/{p}"))
 }
 
+/// The mean pixel variance of a render row: mean per-sample variance / spp.
+fn pixel_variance(r: &Row) -> Option<f64> {
+    match (r.num("mean_sample_variance"), r.num("samples")) {
+        (Some(v), Some(n)) if n > 0.0 => Some(v / n),
+        _ => None,
+    }
+}
+
+/// The renders of `t` side by side, each with its variance image; variance images on one
+/// shared scale where the variance files exist (see [`super::variance_images`]).
 fn image_gallery(sec: &mut Section, dir: &Path, exp: &str, t: &Table) {
+    let shared = super::variance_images::write_shared(dir, exp, t);
     let mut html = String::from("<div class=\"images\">\n");
     let mut any = false;
-    for r in &t.rows {
+    for (i, r) in t.rows.iter().enumerate() {
         let caption = format!(
-            "{} · {} spp · {} s · mean sample variance {}",
+            "{} · {} spp · {} s · mean pixel variance {}",
             r.text("estimator"),
             r.text("samples"),
             num(r.num("seconds")),
-            num(r.num("mean_sample_variance"))
+            num(pixel_variance(r))
         );
         if let Some(src) = image_file(dir, exp, r) {
             html.push_str(&super::page::figure_html(&src, &caption));
             any = true;
         }
-        let var = r.text("variance_image");
-        if !var.is_empty() && dir.join(exp).join(&var).exists() {
+        let var = match shared
+            .as_ref()
+            .and_then(|s| s.files.get(i).cloned().flatten())
+        {
+            Some(f) => Some(f),
+            None => Some(r.text("variance_image")).filter(|v| !v.is_empty()),
+        };
+        if let Some(var) = var.filter(|v| dir.join(exp).join(v).exists()) {
             html.push_str(&super::page::figure_html(
                 &format!("{exp}/{var}"),
-                &format!("{} · variance of the pixel estimate", r.text("estimator")),
+                &format!(
+                    "{} · standard deviation of the pixel estimate",
+                    r.text("estimator")
+                ),
             ));
         }
     }
     html.push_str("</div>\n");
     if any {
         sec.html(&html);
+        sec.para(&match &shared {
+            Some(s) => format!(
+                "Each render (tonemapped) is followed by its per-pixel standard deviation of \
+                 the pixel estimate, √(sample variance / spp), all on one logarithmic grey \
+                 scale: white is {} (the 99th percentile over these images together), black \
+                 is {} or less ({} decades below), so brighter means noisier across the row.",
+                num(Some(s.white)),
+                num(Some(s.white / 10f64.powf(super::variance_images::DECADES))),
+                super::variance_images::DECADES
+            ),
+            None => "Each render (tonemapped) is followed by its per-pixel standard deviation \
+                     of the pixel estimate, each image scaled to its own 99th percentile."
+                .to_string(),
+        });
     } else {
         sec.not_measured("the rendered images", "the renders wrote no PNG files");
     }
+}
+
+/// `(integrator, value)` pairs sorted by value, as `a 1.2e-3 < b 4e-3`.
+fn ranking(rows: &[&Row], value: impl Fn(&Row) -> Option<f64>) -> String {
+    let mut v: Vec<(String, f64)> = rows
+        .iter()
+        .filter_map(|r| {
+            Some((
+                format!("{} ({} spp)", r.text("estimator"), r.text("samples")),
+                value(r)?,
+            ))
+        })
+        .collect();
+    v.sort_by(|a, b| a.1.total_cmp(&b.1));
+    v.iter()
+        .map(|(n, x)| format!("{n} {}", num(Some(*x))))
+        .collect::<Vec<_>>()
+        .join(" < ")
 }
 
 fn lecture_images(runs: &Runs, dir: &Path) -> Section {
@@ -176,53 +228,137 @@ fn lecture_images(runs: &Runs, dir: &Path) -> Section {
         "Hemisphere sampling, light-area sampling and light sampling of the shadow scene \
          (and bsdf, nee, mis): how noisy is each at equal samples and at equal time?",
     );
+    sec.html("<h3>At equal samples</h3>\n");
     let Some(out) = experiment(&mut sec, runs, "shadow-images") else {
         return sec;
     };
     image_gallery(&mut sec, dir, "shadow-images", &out.table);
-    // Equal time: the pixel variance each integrator would reach in the time the first
-    // render took, from its measured speed: msv · tᵢ/(sppᵢ · t_ref).
     let t = &out.table;
-    let reference = t.rows.first();
-    let mut rows = Vec::new();
-    for r in &t.rows {
-        let msv = r.num("mean_sample_variance");
-        let spp = r.num("samples");
-        let secs = r.num("seconds");
-        let eq = match (msv, spp, secs, reference.and_then(|f| f.num("seconds"))) {
-            (Some(v), Some(n), Some(s), Some(tref)) if n > 0.0 && tref > 0.0 => {
-                Some(v * s / (n * tref))
-            }
-            _ => None,
-        };
-        rows.push(vec![
-            r.text("estimator"),
-            r.text("samples"),
-            num(secs),
-            num(msv),
-            num(msv.zip(spp).map(|(v, n)| v / n)),
-            num(eq),
-        ]);
-    }
+    let rows: Vec<Vec<String>> = t
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.text("estimator"),
+                r.text("samples"),
+                num(r.num("seconds")),
+                num(r.num("mean_sample_variance")),
+                num(pixel_variance(r)),
+            ]
+        })
+        .collect();
     sec.html(&table(
         &[
             "integrator".into(),
             "spp".into(),
-            "seconds".into(),
+            "render time (s)".into(),
             "mean per-sample variance".into(),
-            "pixel variance at equal samples".into(),
-            format!(
-                "pixel variance at equal time (the first row's {} s)",
-                num(reference.and_then(|f| f.num("seconds")))
-            ),
+            "mean pixel variance".into(),
         ],
         &rows,
     ));
-    sec.para(
-        "Equal-time variances are computed from each render's measured speed (variance of \
-         the pixel estimate scales as 1/spp); the equal-time images themselves are not \
-         rendered separately.",
+    let equal_samples: Vec<&Row> = t.rows.iter().collect();
+    sec.answer(&format!(
+        "Mean pixel variance at the renders' sample counts, lowest first: {}.",
+        ranking(&equal_samples, pixel_variance)
+    ));
+    sec.html("<h3>At equal time</h3>\n");
+    let Some(plan) = &runs.equal_time else {
+        sec.not_measured(
+            "the equal-time renders",
+            "no equal-samples render was timed, so no spp could be chosen",
+        );
+        return sec;
+    };
+    sec.para(&format!(
+        "Target time per render: {} s, the measured time of the {} render above. Each \
+         integrator's spp is that time divided by its seconds per spp measured in its \
+         equal-samples render (at the largest spp it was rendered with), rounded. These spp \
+         depend on timings on this machine (shared with other work) and change from run to \
+         run; they are recorded in {}/plan.csv, in results.csv and in the manifest.",
+        num(Some(plan.target_seconds)),
+        plan.reference,
+        super::equal_time::NAME
+    ));
+    let Some(eq) = experiment(&mut sec, runs, super::equal_time::NAME) else {
+        return sec;
+    };
+    image_gallery(&mut sec, dir, super::equal_time::NAME, &eq.table);
+    let reference = eq
+        .table
+        .rows
+        .iter()
+        .find(|r| r.text("estimator") == plan.reference)
+        .and_then(pixel_variance);
+    let rows: Vec<Vec<String>> = eq
+        .table
+        .rows
+        .iter()
+        .map(|r| {
+            let e = plan
+                .entries
+                .iter()
+                .find(|e| e.integrator == r.text("estimator"));
+            let pilot = t
+                .rows
+                .iter()
+                .filter(|p| p.text("estimator") == r.text("estimator"))
+                .find(|p| Some(p.num("samples").unwrap_or(0.0) as u64) == e.map(|e| e.pilot_spp));
+            let predicted = match (
+                pilot.and_then(|p| p.num("mean_sample_variance")),
+                r.num("samples"),
+            ) {
+                (Some(v), Some(n)) if n > 0.0 => Some(v / n),
+                _ => None,
+            };
+            vec![
+                r.text("estimator"),
+                num(e.map(|e| e.seconds_per_spp())),
+                r.text("samples"),
+                num(r.num("seconds")),
+                num(pixel_variance(r)),
+                num(predicted),
+                num(pixel_variance(r).zip(reference).map(|(v, f)| v / f)),
+            ]
+        })
+        .collect();
+    sec.html(&table(
+        &[
+            "integrator".into(),
+            "measured s per spp".into(),
+            "spp chosen".into(),
+            "render time (s)".into(),
+            "mean pixel variance".into(),
+            "predicted from the equal-samples render".into(),
+            format!("variance / {}'s", plan.reference),
+        ],
+        &rows,
+    ));
+    sec.html(&format!(
+        "<p>Plan: <a href=\"{n}/plan.csv\">{n}/plan.csv</a>.</p>\n",
+        n = super::equal_time::NAME
+    ));
+    let equal_time: Vec<&Row> = eq.table.rows.iter().collect();
+    let times: Vec<f64> = eq.table.numbers("seconds");
+    let (lo, hi) = (
+        times.iter().copied().fold(f64::INFINITY, f64::min),
+        times.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
+    let mean_time = times.iter().filter(|t| t.is_finite()).sum::<f64>()
+        / times.iter().filter(|t| t.is_finite()).count().max(1) as f64;
+    sec.answer(&format!(
+        "At equal time (target {} s; measured render times {}–{} s, within ±{:.0} % of their \
+         mean {} s, which is {:+.0} % off the target: a change of the machine's load between \
+         the pilot renders and these shifts all times alike), mean pixel variance, lowest \
+         first: {}.",
+        num(Some(plan.target_seconds)),
+        num(Some(lo)),
+        num(Some(hi)),
+        50.0 * (hi - lo) / mean_time,
+        num(Some(mean_time)),
+        100.0 * (mean_time / plan.target_seconds - 1.0),
+        ranking(&equal_time, pixel_variance)
+    ));
     sec
 }
 
@@ -236,6 +372,7 @@ fn light_size(runs: &Runs) -> Section {
     let Some(out) = experiment(&mut sec, runs, "variance-vs-light-size") else {
         return sec;
     };
+    region_counts(&mut sec, &out.table);
     // Classify each fitted curve: it grows as the light shrinks when its slope (in the
     // radius) is clearly negative (the interval's top below −0.5), does not grow when the
     // interval's bottom is above −0.5, and is undetermined otherwise (or without an
@@ -313,6 +450,60 @@ fn light_size(runs: &Runs) -> Section {
     sec
 }
 
+/// The geometric regions' pixel counts of each shadow-scene render (one row per view and
+/// radius), and how they were found.
+fn region_counts(sec: &mut Section, t: &Table) {
+    let mut seen: Vec<(String, String)> = Vec::new();
+    let mut rows = Vec::new();
+    for r in t.rows.iter().filter(|r| r.get("lit_pixels").is_some()) {
+        let view = match r.num("camera.fov_deg") {
+            Some(f) => format!(
+                "zoomed on {} (field of view {}°)",
+                r.text("camera.look_at"),
+                num(Some(f))
+            ),
+            None => "whole view".to_string(),
+        };
+        let key = (view.clone(), r.text("light.radius"));
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        rows.push(vec![
+            view,
+            format!("{}×{}", r.text("camera.width"), r.text("camera.height")),
+            num(r.num("light.radius")),
+            r.text("lit_pixels"),
+            r.text("penumbra_pixels"),
+            r.text("umbra_pixels"),
+        ]);
+    }
+    if rows.is_empty() {
+        return;
+    }
+    sec.para(
+        "The shadow scene's regions are computed for every render from the scene's geometry \
+         (report/regions.rs): from a ground point, the blocker hides the part of the light's \
+         disk inside the blocker's projection onto the light's plane, a convex polygon; the \
+         point is fully lit when the disk misses it, umbra when the disk lies inside it, \
+         penumbra otherwise (exact tests). A pixel counts for a region when all 25 points of \
+         a 5×5 lattice over its footprint (the camera's box filter) see the ground in that \
+         region; pixels straddling a boundary, or seeing the blocker, are left out. Regions \
+         with no pixel have no point in the figures. Pixels per render:",
+    );
+    sec.html(&table(
+        &[
+            "view".into(),
+            "pixels".into(),
+            "light radius".into(),
+            "fully lit".into(),
+            "penumbra".into(),
+            "umbra".into(),
+        ],
+        &rows,
+    ));
+}
+
 fn importance_1d(runs: &Runs) -> Section {
     let mut sec = Section::new(
         "importance-1d",
@@ -356,7 +547,10 @@ fn importance_1d(runs: &Runs) -> Section {
         .rows
         .iter()
         .filter(|r| r.num("variance") == Some(0.0))
-        .map(|r| format!("{} ({})", r.text("case"), r.text("estimator")))
+        .map(|r| match r.text("a") {
+            a if a.is_empty() => format!("{} ({})", r.text("case"), r.text("estimator")),
+            a => format!("{} a = {a} ({})", r.text("case"), r.text("estimator")),
+        })
         .collect();
     sec.answer(&format!(
         "Zero measured variance: {}. Flagged unreliable by the verdict (e.g. suspected \
@@ -375,7 +569,11 @@ fn importance_1d(runs: &Runs) -> Section {
     sec
 }
 
-fn hemisphere(runs: &Runs) -> Section {
+/// Relative variance per sample below which an estimate is exact up to rounding: samples
+/// spread by less than 1000 ε relative to their mean.
+const ROUNDING_REL_VARIANCE: f64 = (1000.0 * f64::EPSILON) * (1000.0 * f64::EPSILON);
+
+fn hemisphere(runs: &Runs, dir: &Path) -> Section {
     let mut sec = Section::new(
         "hemisphere",
         "Uniform vs cosine hemisphere; Malley vs inversion; MIS vs its parts",
@@ -433,19 +631,118 @@ fn hemisphere(runs: &Runs) -> Section {
     let Some(out) = experiment(&mut sec, runs, "hemisphere-sampling") else {
         return sec;
     };
+    let estimates = Table {
+        rows: out
+            .table
+            .rows
+            .iter()
+            .filter(|r| r.get("image").is_none())
+            .cloned()
+            .collect(),
+    };
+    let renders = Table {
+        rows: out
+            .table
+            .rows
+            .iter()
+            .filter(|r| r.get("image").is_some())
+            .cloned()
+            .collect(),
+    };
     sec.html(&columns_table(
-        &out.table,
+        &estimates,
         &[
             "case",
+            "exponent",
             "estimator",
             "samples",
             "rel_variance",
             "ns_per_sample",
             "efficiency",
             "verdict",
-            "mean_sample_variance",
         ],
     ));
+    // Cosine-weighted against uniform: the ratio of relative variances, case by case.
+    let mut gains = Vec::new();
+    for r in estimates
+        .rows
+        .iter()
+        .filter(|r| r.text("estimator") == "uniform-hemisphere")
+    {
+        let twin = estimates.rows.iter().find(|c| {
+            c.text("estimator") == "cosine-hemisphere"
+                && c.text("case") == r.text("case")
+                && c.text("exponent") == r.text("exponent")
+        });
+        if let (Some(u), Some(c)) = (
+            r.num("rel_variance"),
+            twin.and_then(|c| c.num("rel_variance")),
+        ) {
+            let what = match r.text("exponent") {
+                e if e.is_empty() => r.text("case"),
+                e => format!("{} n = {e}", r.text("case")),
+            };
+            gains.push(
+                match (u < ROUNDING_REL_VARIANCE, c < ROUNDING_REL_VARIANCE) {
+                    (true, true) => format!("{what}: both exact"),
+                    (true, false) => format!(
+                        "{what}: uniform is exact, cosine-weighted {} (verdict {})",
+                        num(Some(c)),
+                        twin.map_or(String::new(), |t| t.text("verdict"))
+                    ),
+                    (false, true) => {
+                        format!("{what}: cosine-weighted is exact, uniform {}", num(Some(u)))
+                    }
+                    (false, false) => format!("{what}: ×{}", num(Some(u / c))),
+                },
+            );
+        }
+    }
+    if !gains.is_empty() {
+        sec.answer(&format!(
+            "Variance of uniform hemisphere sampling divided by that of cosine-weighted \
+             sampling (relative variance per sample): {}. (Exact: relative variance below \
+             {:.1e}, samples spread by less than 1000 ε, i.e. rounding; such points sit at \
+             the bottom of the figure.)",
+            gains.join("; "),
+            ROUNDING_REL_VARIANCE
+        ));
+    }
+    if !renders.rows.is_empty() {
+        sec.html("<h3>MIS against its parts (glossy plates, area lights)</h3>\n");
+        image_gallery(&mut sec, dir, "hemisphere-sampling", &renders);
+        sec.html(&columns_table(
+            &renders,
+            &[
+                "estimator",
+                "samples",
+                "seconds",
+                "mean",
+                "mean_sample_variance",
+            ],
+        ));
+        let line: Vec<&Row> = renders.rows.iter().collect();
+        let msv = |name: &str| {
+            renders
+                .rows
+                .iter()
+                .find(|r| r.text("estimator") == name)
+                .and_then(|r| r.num("mean_sample_variance"))
+        };
+        let versus = match (msv("mis"), msv("bsdf"), msv("light")) {
+            (Some(m), Some(b), Some(l)) if b.min(l) > 0.0 => format!(
+                " MIS's is {} times that of the better of its parts ({}).",
+                num(Some(m / b.min(l))),
+                if b < l { "bsdf" } else { "light" }
+            ),
+            _ => String::new(),
+        };
+        sec.answer(&format!(
+            "Mean per-sample variance over the image, lowest first: {}.{versus} Where a \
+             variance image is dark and another bright, the dark one's strategy wins there.",
+            ranking(&line, |r| r.num("mean_sample_variance"))
+        ));
+    }
     sec
 }
 
@@ -742,10 +1039,46 @@ fn manifest(runs: &Runs) -> Section {
         "What produced this report: commit, machine, seeds, sample counts, wall times.",
     );
     let m = &runs.machine;
+    let p = &runs.provenance;
+    let size_flag = match runs.size {
+        crate::experiment::runner::Size::Quick => " --quick",
+        crate::experiment::runner::Size::Default => "",
+        crate::experiment::runner::Size::Full => " --full",
+    };
+    let tree = match &p.dirty {
+        None => "unknown: git could not tell whether the working tree had changes".to_string(),
+        Some(d) if d.is_empty() => {
+            "clean: no changes outside the report's folder, so the commit reproduces it".into()
+        }
+        Some(d) => format!(
+            "dirty: {} path(s) differed from the commit ({}{}), so the commit alone does not \
+             reproduce this report",
+            d.len(),
+            d.iter().take(8).cloned().collect::<Vec<_>>().join(", "),
+            if d.len() > 8 { ", …" } else { "" }
+        ),
+    };
+    sec.para(
+        "The code commit is the one checked out when the report ran (the generated report \
+         is committed after it). Re-running the command at that commit reproduces every \
+         number up to timings (render and sample times, and the equal-time spp chosen from \
+         them), which depend on the machine and its load.",
+    );
     sec.html(&table(
         &["item".into(), "value".into()],
         &[
-            vec!["commit".into(), runs.commit.clone()],
+            vec![
+                "code commit (git HEAD when the report ran)".into(),
+                p.commit.clone(),
+            ],
+            vec!["working tree".into(), tree],
+            vec![
+                "to reproduce".into(),
+                format!(
+                    "git checkout {} && cargo run --release -- report{size_flag}",
+                    p.commit
+                ),
+            ],
             vec!["mclab version".into(), env!("CARGO_PKG_VERSION").into()],
             vec!["started".into(), runs.started.clone()],
             vec!["size".into(), runs.size.name().into()],
@@ -757,6 +1090,22 @@ fn manifest(runs: &Runs) -> Section {
             vec![
                 "seed of the hemisphere warp speeds".into(),
                 format!("{:#x}", runs.warp_speed_seed),
+            ],
+            vec![
+                "equal-time renders (spp chosen from measured speeds)".into(),
+                runs.equal_time.as_ref().map_or("—".to_string(), |e| {
+                    format!(
+                        "target {} s ({}), seed {:#x}: {}",
+                        num(Some(e.target_seconds)),
+                        e.reference,
+                        super::equal_time::EQUAL_TIME_SEED,
+                        e.entries
+                            .iter()
+                            .map(|x| format!("{} {} spp", x.integrator, x.spp))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }),
             ],
             vec![
                 "seed of the sampler-health tests".into(),
@@ -807,5 +1156,6 @@ fn manifest(runs: &Runs) -> Section {
         ],
         &rows,
     ));
+    sec.html("<p>The same, for programs: <a href=\"manifest.json\">manifest.json</a>.</p>\n");
     sec
 }
