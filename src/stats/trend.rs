@@ -52,7 +52,7 @@ pub fn trend_test(counts: &[u64], probabilities: &[f64], scores: &[f64]) -> Opti
     let mut total = NeumaierSum::new();
     probabilities.iter().for_each(|&p| total.add(p.max(0.0)));
     let total = total.value();
-    if n == 0 || !(total > 0.0) {
+    if n == 0 || total.is_nan() || total <= 0.0 {
         return None;
     }
     let mut mean = NeumaierSum::new();
@@ -68,7 +68,7 @@ pub fn trend_test(counts: &[u64], probabilities: &[f64], scores: &[f64]) -> Opti
     }
     let nf = n as f64;
     let var = nf * var.value();
-    if !(var > 0.0) {
+    if var.is_nan() || var <= 0.0 {
         return None;
     }
     // Σ (cⱼ − c̄) pⱼ = 0 after normalisation, so T − E[T] = Σ (cⱼ − c̄) Oⱼ.
