@@ -109,7 +109,10 @@ fn every_estimator_is_unbiased_on_every_applicable_case() {
         let ok = if zero_variance {
             r.verdict == Verdict::Consistent
         } else {
-            r.reasons.is_empty() && r.p_value >= alpha
+            // Stratified and Sobol points are judged by a t test on their batch means; the
+            // one reason line says so. Nothing else may qualify the verdict.
+            let replicate_note = |s: &String| s.contains("points: t test on the mean of");
+            r.reasons.iter().all(replicate_note) && r.p_value >= alpha
         };
         if !ok {
             failures.push(format!(
