@@ -17,6 +17,7 @@
 //! assert!(t.to_csv().starts_with("samples,rmse\n"));
 //! ```
 
+use crate::stats::mean_test::ZERO_VARIANCE_REL;
 use std::fmt::Write as _;
 
 /// One value of a row.
@@ -237,7 +238,8 @@ fn csv_field(s: &str) -> String {
 
 /// Adds derived columns where their inputs exist:
 /// `rel_variance = variance/exact²` (relative variance per sample) with `rel_variance_lo`,
-/// `rel_variance_hi` from `variance_ci_lo/hi`; `sq_error = (mean − exact)²`;
+/// `rel_variance_hi` from `variance_ci_lo/hi` (`0` at rounding level, `≤ 10⁻²⁴`: zero
+/// variance by the verdict's rule); `sq_error = (mean − exact)²`;
 /// `abs_rel_error = |mean − exact|/|exact|`.
 pub fn derive_columns(row: &mut Row) {
     let (Some(exact), Some(mean)) = (row.num("exact"), row.num("mean")) else {
@@ -253,7 +255,15 @@ pub fn derive_columns(row: &mut Row) {
             ("variance_ci_hi", "rel_variance_hi"),
         ] {
             if let Some(v) = row.num(from) {
-                row.set(to, Value::Num(v / e2));
+                // A spread at rounding level (standard deviation ≤ 10⁻¹² of the value, the
+                // verdict's zero-variance rule) is zero variance, not a number to plot.
+                let rel = v / e2;
+                let rel = if rel.abs() <= ZERO_VARIANCE_REL * ZERO_VARIANCE_REL {
+                    0.0
+                } else {
+                    rel
+                };
+                row.set(to, Value::Num(rel));
             }
         }
     }
