@@ -2,7 +2,7 @@
 //! --test large_exact`): at 10⁹ samples and beyond, against exact values.
 //!
 //! 1. A deterministic sequence with an exact mean and variance, accumulated as the sample
-//!    loop accumulates (batches of `BATCH` pushed into `Moments`, chunks of `GROUP` batches
+//!    loop accumulates (each batch of `BATCH` summarised by `Moments::from_batch`, chunks of `GROUP` batches
 //!    merged in batch order in parallel, chunks merged in chunk order): `xᵢ = 10⁸ + (i mod m)`,
 //!    `m = 1 000 003` (prime, so batches never repeat), over `N = 1000·m` values (≈ 10⁹):
 //!    mean `10⁸ + (m − 1)/2`, `M₂ = N·(m² − 1)/12`, both exact in `f64`. A plain `f64`
@@ -33,11 +33,8 @@ fn a_billion_values_keep_their_exact_mean_and_variance() {
         let parts: Vec<Moments> = (first..last)
             .into_par_iter()
             .map(|k| {
-                let mut m = Moments::new();
-                for i in k * BATCH..((k + 1) * BATCH).min(N) {
-                    m.push(value(i));
-                }
-                m
+                let xs: Vec<f64> = (k * BATCH..((k + 1) * BATCH).min(N)).map(value).collect();
+                Moments::from_batch(&xs)
             })
             .collect();
         let mut chunk = Moments::new();
