@@ -140,13 +140,14 @@ const CATALOG_CASES: &[(&str, &[&str])] = &[
     ("alias", &["weights=0,5,0,0,2"]),
 ];
 
-/// Cases the harness cannot yet judge, kept out of the family and run by
-/// `spherical_triangle_tips_known_failure` (ignored): small and grazing spherical triangles
-/// whose far vertex tip lies inside a cell of the chart's last row. The adaptive cubature's
-/// 25 points per rectangle (17 rule points 5% inside, 8 on the rim) all miss the tip, so the
-/// cell gets probability 0 while about 10⁻⁴ of the samples land there: a false rejection
-/// (measured: 108 samples of 10⁶ in a cell of zero probability at the family's seeds, 123 at
-/// `SEED` in the ignored test).
+/// Cases the harness could not judge in session 1, kept out of the family and run by
+/// `spherical_triangle_tips_are_integrated`: small and grazing spherical triangles whose far
+/// vertex tip lies inside a cell of the chart's last row. The adaptive cubature's 25 points
+/// per rectangle (17 rule points 5% inside, 8 on the rim) all missed the tip, so the cell got
+/// probability 0 while about 10⁻⁴ of the samples landed there: a false rejection (measured
+/// then: 108 samples of 10⁶ in a cell of zero probability at the family's seeds). Now passed
+/// (p = 0.16 and 0.10) since empty cells beside non-empty ones are integrated again on a
+/// sub-grid (`stats::chi2::SLIVER_GRID`).
 const KNOWN_FAILURES: &[(&str, &[&str])] = &[
     ("spherical-triangle", &["vertices=0,0,1;1e-3,0,1;0,1e-3,1"]),
     (
@@ -339,12 +340,19 @@ fn family_of_every_warp() {
     );
 }
 
-/// The known false rejections (see [`KNOWN_FAILURES`]): run with `--ignored`; it fails
-/// while the cubature misses the tips, and passes once they are resolved.
+/// The former false rejections ([`KNOWN_FAILURES`], session 1): a small and a grazing
+/// spherical triangle, where about 10⁻⁴ of the samples landed in a cell whose 25 cubature
+/// points all missed the far vertex's tip, so its probability came out 0. Fixed by
+/// integrating every empty cell beside a non-empty one again on a 16 × 16 sub-grid
+/// (`stats::chi2::SLIVER_GRID`; decided from the pdf alone, not from where samples fell).
+/// Kept out of the family's count; α is Šidák over these cases' own tests.
 #[test]
-#[ignore = "known false rejection: cubature misses spherical-triangle tips (see KNOWN_FAILURES)"]
-fn spherical_triangle_tips_known_failure() {
-    let alpha = sidak_alpha(FAMILY_ALPHA, 3 * KNOWN_FAILURES.len());
+fn spherical_triangle_tips_are_integrated() {
+    let tests: usize = KNOWN_FAILURES
+        .iter()
+        .map(|(name, kv)| tests_per_warp(catalog_case(name, kv).warp.as_ref(), SAMPLES))
+        .sum();
+    let alpha = sidak_alpha(FAMILY_ALPHA, tests);
     for (i, (name, kv)) in KNOWN_FAILURES.iter().enumerate() {
         let c = catalog_case(name, kv);
         let r = warp_test(
@@ -353,6 +361,15 @@ fn spherical_triangle_tips_known_failure() {
             SAMPLES,
             SEED + i as u64,
             alpha,
+        );
+        println!(
+            "{}: smallest p {:.3e} ({}), α {alpha:.3e}",
+            c.label,
+            r.p_value,
+            r.binnings
+                .iter()
+                .find(|b| b.p_value == r.p_value)
+                .map_or("-", |b| b.binning.as_str())
         );
         assert!(r.passed, "{}: {:?}", c.label, r.binnings);
     }

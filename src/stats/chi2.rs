@@ -343,7 +343,7 @@ pub fn cell_probabilities(
             .collect(),
         Layout::TwoD { x_edges, y_edges } => {
             let nx = x_edges.len().saturating_sub(1);
-            (0..layout.cells())
+            let first_pass: Vec<(f64, f64, bool)> = (0..layout.cells())
                 .into_par_iter()
                 .map(|c| {
                     let (i, j) = (c % nx, c / nx);
@@ -352,7 +352,47 @@ pub fn cell_probabilities(
                     let q = integrate_2d(density, lo, hi, tol);
                     (q.value, q.error, q.converged)
                 })
-                .collect()
+                .collect();
+            // A cell the cubature found empty beside one it did not may still hold a sliver
+            // of the support that its points all missed (the tip of a small spherical
+            // triangle): integrate such cells again on a SLIVER_GRID² grid of sub-cells.
+            let ny = y_edges.len().saturating_sub(1);
+            let first = first_pass;
+            let redo: Vec<usize> = (0..first.len())
+                .filter(|&c| {
+                    let (i, j) = (c % nx, c / nx);
+                    first[c].0 == 0.0
+                        && [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
+                            .iter()
+                            .any(|(di, dj)| {
+                                let (a, b) = (i as i64 + di, j as i64 + dj);
+                                (0..nx as i64).contains(&a)
+                                    && (0..ny as i64).contains(&b)
+                                    && first[(a + b * nx as i64) as usize].0 > 0.0
+                            })
+                })
+                .collect();
+            let again: Vec<(usize, (f64, f64, bool))> = redo
+                .par_iter()
+                .map(|&c| {
+                    let (i, j) = (c % nx, c / nx);
+                    let lo = DVec2::new(x_edges[i], y_edges[j]);
+                    let h = (DVec2::new(x_edges[i + 1], y_edges[j + 1]) - lo) / SLIVER_GRID as f64;
+                    let mut sum = (0.0, 0.0, true);
+                    for k in 0..SLIVER_GRID * SLIVER_GRID {
+                        let a =
+                            lo + h * DVec2::new((k % SLIVER_GRID) as f64, (k / SLIVER_GRID) as f64);
+                        let q = integrate_2d(density, a, a + h, tol);
+                        sum = (sum.0 + q.value, sum.1 + q.error, sum.2 && q.converged);
+                    }
+                    (c, sum)
+                })
+                .collect();
+            let mut results = first;
+            for (c, r) in again {
+                results[c] = r;
+            }
+            results
         }
         Layout::Discrete { n } => {
             return CellProbabilities {
@@ -368,6 +408,10 @@ pub fn cell_probabilities(
         all_converged: results.iter().all(|r| r.2),
     }
 }
+
+/// Sub-cells per axis with which [`cell_probabilities`] integrates again a cell it found
+/// empty next to a non-empty one.
+pub const SLIVER_GRID: usize = 16;
 
 /// Options of [`chi2_test`].
 #[derive(Debug, Clone, Copy, PartialEq)]
