@@ -32,6 +32,11 @@
 //! `DVec3` arithmetic on SSE2 (IPC ≈ 3), so the next factor needs fewer instructions, not
 //! fewer stalls.
 //!
+//! Measured again at 13:45 UTC with the machine idle (load ≈ 1.4), this bench: wall clock,
+//! 2 threads, `light` 6.0 M, `nee` 4.1 M, `hemisphere` 6.1 M, `bsdf` 6.2 M, `mis` 3.8 M
+//! samples/s; CPU group `light` 4.1 M and `nee` 2.6 M samples per CPU-second. Both budgets
+//! missed (`light` by 2.5×, `nee` by 1.5×).
+//!
 //! For scale, Mitsuba 3 on this machine: 2.7 M (direct, emitter sampling) and 1.7 M (path,
 //! depth 5) with its scalar CPU build, 15–16 M and 5.8 M with its LLVM vectorised build.
 
