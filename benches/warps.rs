@@ -37,6 +37,18 @@ fn bench_2d<W: Warp<U = DVec2>>(c: &mut Criterion, name: &str, w: &W) {
     });
 }
 
+/// A batch of [`BATCH`] points and the samples they warp to.
+fn batch_buffers<W: Warp<U = DVec2>>() -> (Vec<DVec2>, Vec<mclab::warp::Sampled<W::X>>)
+where
+    W::X: Copy + Default,
+{
+    let empty = mclab::warp::Sampled {
+        x: W::X::default(),
+        pdf: 0.0,
+    };
+    (vec![DVec2::ZERO; BATCH], vec![empty; BATCH])
+}
+
 /// Criterion's view of [`cpu_batch`]: one iteration draws a batch of [`BATCH`] points and
 /// warps them with [`Warp::sample_batch`]; the throughput line gives samples per second.
 fn bench_batch<W: Warp<U = DVec2>>(c: &mut Criterion, name: &str, w: &W)
@@ -44,14 +56,7 @@ where
     W::X: Copy + Default,
 {
     let mut rng = batch_rng(SEED, 3);
-    let mut u = vec![DVec2::ZERO; BATCH];
-    let mut out = vec![
-        mclab::warp::Sampled {
-            x: W::X::default(),
-            pdf: 0.0
-        };
-        BATCH
-    ];
+    let (mut u, mut out) = batch_buffers::<W>();
     let mut g = c.benchmark_group("batch");
     g.throughput(criterion::Throughput::Elements(BATCH as u64));
     g.bench_function(name, |b| {
@@ -114,14 +119,7 @@ where
     W::X: Copy + Default,
 {
     let mut rng = batch_rng(SEED, 2);
-    let mut u = vec![DVec2::ZERO; BATCH];
-    let mut out = vec![
-        mclab::warp::Sampled {
-            x: W::X::default(),
-            pdf: 0.0
-        };
-        BATCH
-    ];
+    let (mut u, mut out) = batch_buffers::<W>();
     let batches = CPU_SAMPLES / BATCH as u64;
     let Some(t0) = thread_cpu_seconds() else {
         return;

@@ -174,75 +174,8 @@ pub fn report_from_run(
     let mut std_error = finite(m.std_error()).unwrap_or(0.0);
     let plain_z = v.reasons.is_empty() && v.verdict != Verdict::Unreliable;
     if points != PointSet::Independent && plain_z {
-        let b = &r.batch_means;
-        let reps = b.count();
-        let left_out = m.count() - reps * BATCH;
-        let tail = if left_out > 0 {
-            format!(" (the last {left_out} samples, a partial net, are left out of the test)")
-        } else {
-            String::new()
-        };
-        let se = (b.variance().max(0.0) / reps.max(1) as f64).sqrt();
-        let scale = b.mean().abs().max(exact.abs());
-        if reps >= MIN_REPLICATES && b.std_dev() <= ZERO_VARIANCE_REL * scale {
-            // Every net gives the same mean (a hit count fixed by the net's strata): as for
-            // a zero-variance estimator, it is exact or wrong.
-            let exact_match = (b.mean() - exact).abs() <= ZERO_VARIANCE_REL * scale;
-            v.z = if exact_match {
-                0.0
-            } else {
-                f64::MAX.copysign(b.mean() - exact)
-            };
-            v.p_value = if exact_match { 1.0 } else { 0.0 };
-            v.verdict = if exact_match {
-                Verdict::Consistent
-            } else {
-                Verdict::Biased
-            };
-            std_error = 0.0;
-            v.reasons.push(format!(
-                "{} points: all {reps} independently randomised batches of {BATCH} give the \
-                 same mean to rounding{tail}",
-                points.name()
-            ));
-        } else if reps >= MIN_REPLICATES
-            && se > 0.0
-            && se.is_finite()
-            && ((b.kurtosis() - 1.0).max(0.0) / reps as f64).sqrt()
-                > MAX_REPLICATE_VARIANCE_REL_ERROR
-        {
-            v.verdict = Verdict::Unreliable;
-            v.reasons.push(format!(
-                "{} points: the {reps} batch means are too heavy-tailed (kurtosis {:.1}) for \
-                 a t test on them{tail}",
-                points.name(),
-                b.kurtosis()
-            ));
-        } else if reps >= MIN_REPLICATES && se > 0.0 && se.is_finite() {
-            let z = (b.mean() - exact) / se;
-            let t = StudentsT::new(0.0, 1.0, (reps - 1) as f64).expect("reps ≥ 2");
-            let p = (2.0 * t.sf(z.abs())).clamp(0.0, 1.0);
-            v.z = z;
-            v.p_value = p;
-            v.verdict = if p < ALPHA {
-                Verdict::Biased
-            } else {
-                Verdict::Consistent
-            };
+        if let Some(se) = replicate_verdict(points, &r.batch_means, m.count(), exact, &mut v) {
             std_error = se;
-            v.reasons.push(format!(
-                "{} points: t test on the mean of {reps} independently randomised batches \
-                 of {BATCH} ({} dof), not the per-sample variance{tail}",
-                points.name(),
-                reps - 1
-            ));
-        } else {
-            v.reasons.push(format!(
-                "{} points: fewer than {MIN_REPLICATES} full batches of {BATCH} for replicate \
-                 error bars; the z test uses the per-sample variance, which misstates the \
-                 error of the mean of stratified or quasi-random points",
-                points.name()
-            ));
         }
     }
     let variance = m.variance().max(0.0);
@@ -296,6 +229,79 @@ pub fn report_from_run(
                 .flatten()
         },
     }
+}
+
+/// The verdict of a stratified or Sobol run from its full batches' means `b` (replicates;
+/// `samples` in all, the partial last batch left out), replacing the per-sample z test in
+/// `v`; returns the replicates' standard error when it decided. With fewer than
+/// [`MIN_REPLICATES`] batches (or no finite spread) `v` keeps its z test and says why it
+/// misstates the error; replicates equal to rounding are exact or biased; replicates too
+/// heavy-tailed are `unreliable`; otherwise a t test with `B − 1` degrees of freedom.
+fn replicate_verdict(
+    points: PointSet,
+    b: &crate::stats::moments::Moments,
+    samples: u64,
+    exact: f64,
+    v: &mut crate::stats::mean_test::MeanVerdict,
+) -> Option<f64> {
+    let name = points.name();
+    let reps = b.count();
+    let se = (b.variance().max(0.0) / reps.max(1) as f64).sqrt();
+    if reps < MIN_REPLICATES || !se.is_finite() {
+        v.reasons.push(format!(
+            "{name} points: fewer than {MIN_REPLICATES} full batches of {BATCH} for replicate \
+             error bars; the z test uses the per-sample variance, which misstates the \
+             error of the mean of stratified or quasi-random points"
+        ));
+        return None;
+    }
+    let left_out = samples - reps * BATCH;
+    let tail = if left_out > 0 {
+        format!(" (the last {left_out} samples, a partial net, are left out of the test)")
+    } else {
+        String::new()
+    };
+    let scale = b.mean().abs().max(exact.abs());
+    if b.std_dev() <= ZERO_VARIANCE_REL * scale {
+        // Every net gives the same mean (a hit count fixed by the net's strata): as for a
+        // zero-variance estimator, it is exact or wrong.
+        let exact_match = (b.mean() - exact).abs() <= ZERO_VARIANCE_REL * scale;
+        (v.z, v.p_value, v.verdict) = if exact_match {
+            (0.0, 1.0, Verdict::Consistent)
+        } else {
+            (f64::MAX.copysign(b.mean() - exact), 0.0, Verdict::Biased)
+        };
+        v.reasons.push(format!(
+            "{name} points: all {reps} independently randomised batches of {BATCH} give the \
+             same mean to rounding{tail}"
+        ));
+        return Some(0.0);
+    }
+    if ((b.kurtosis() - 1.0).max(0.0) / reps as f64).sqrt() > MAX_REPLICATE_VARIANCE_REL_ERROR {
+        v.verdict = Verdict::Unreliable;
+        v.reasons.push(format!(
+            "{name} points: the {reps} batch means are too heavy-tailed (kurtosis {:.1}) for a \
+             t test on them{tail}",
+            b.kurtosis()
+        ));
+        return None;
+    }
+    let z = (b.mean() - exact) / se;
+    let t = StudentsT::new(0.0, 1.0, (reps - 1) as f64).expect("reps ≥ 2");
+    let p = (2.0 * t.sf(z.abs())).clamp(0.0, 1.0);
+    v.z = z;
+    v.p_value = p;
+    v.verdict = if p < ALPHA {
+        Verdict::Biased
+    } else {
+        Verdict::Consistent
+    };
+    v.reasons.push(format!(
+        "{name} points: t test on the mean of {reps} independently randomised batches of \
+         {BATCH} ({} dof), not the per-sample variance{tail}",
+        reps - 1
+    ));
+    Some(se)
 }
 
 /// Builds case and estimator by name, with every `--param` key accounted for.

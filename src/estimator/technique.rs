@@ -322,33 +322,11 @@ impl Technique {
             Technique::Area {
                 surface: Surface::Disk(d),
                 radiance,
-            } => {
-                let (normal, l) = (d.normal(), *radiance);
-                crate::warp::batch::batch_values(
-                    points,
-                    out,
-                    #[inline(always)]
-                    |u| {
-                        let s = d.sample(u);
-                        area_estimate(s.x, s.pdf, normal, 1.0, l, n)
-                    },
-                );
-            }
+            } => area_batch(d, d.normal(), *radiance, n, points, out),
             Technique::Area {
                 surface: Surface::Parallelogram(r),
                 radiance,
-            } => {
-                let (normal, l) = (r.normal(), *radiance);
-                crate::warp::batch::batch_values(
-                    points,
-                    out,
-                    #[inline(always)]
-                    |u| {
-                        let s = r.sample(u);
-                        area_estimate(s.x, s.pdf, normal, 1.0, l, n)
-                    },
-                );
-            }
+            } => area_batch(r, r.normal(), *radiance, n, points, out),
             _ => {
                 for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
                     *o = self.estimate(light, DVec2::new(u[0], u[1]));
@@ -402,6 +380,27 @@ impl Technique {
 #[inline]
 fn finite_or_zero(x: f64) -> f64 {
     if x.is_finite() { x } else { 0.0 }
+}
+
+/// [`area_estimate`] of `w`'s samples at every point of `points` into `out`, for a planar
+/// light of unit `normal` (one loop, [`crate::warp::batch::batch_values`]).
+fn area_batch<W: Warp<U = DVec2, X = DVec3>>(
+    w: &W,
+    normal: DVec3,
+    radiance: f64,
+    n: DVec3,
+    points: &[f64],
+    out: &mut [f64],
+) {
+    crate::warp::batch::batch_values(
+        points,
+        out,
+        #[inline(always)]
+        |u| {
+            let s = w.sample(u);
+            area_estimate(s.x, s.pdf, normal, 1.0, radiance, n)
+        },
+    );
 }
 
 /// `Y = L·cos θ·cos θ′/(pdf_A·d²)` of an area sample at `p` (seen from the origin) with the

@@ -357,18 +357,17 @@ pub fn cell_probabilities(
             // of the support that its points all missed (the tip of a small spherical
             // triangle): integrate such cells again on a SLIVER_GRID² grid of sub-cells.
             let ny = y_edges.len().saturating_sub(1);
-            let first = first_pass;
-            let redo: Vec<usize> = (0..first.len())
+            let redo: Vec<usize> = (0..first_pass.len())
                 .filter(|&c| {
                     let (i, j) = (c % nx, c / nx);
-                    first[c].0 == 0.0
+                    first_pass[c].0 == 0.0
                         && [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
                             .iter()
                             .any(|(di, dj)| {
                                 let (a, b) = (i as i64 + di, j as i64 + dj);
                                 (0..nx as i64).contains(&a)
                                     && (0..ny as i64).contains(&b)
-                                    && first[(a + b * nx as i64) as usize].0 > 0.0
+                                    && first_pass[(a + b * nx as i64) as usize].0 > 0.0
                             })
                 })
                 .collect();
@@ -388,7 +387,7 @@ pub fn cell_probabilities(
                     (c, sum)
                 })
                 .collect();
-            let mut results = first;
+            let mut results = first_pass;
             for (c, r) in again {
                 results[c] = r;
             }

@@ -15,58 +15,48 @@ use glam::DVec2;
 /// `out[i] = f(u[i])` for `i` below the shorter length, vectorised where the CPU allows.
 #[inline]
 pub fn batch<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampled<X>], f: F) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: `batch_avx2` only requires AVX2, which the CPU was just found to have.
-            unsafe { batch_avx2(u, out, &f) };
-            return;
-        }
-    }
-    batch_plain(u, out, &f);
+    map_into(u, out, f);
 }
 
 /// `out[i] = f(u)` with `u = (points[2i], points[2i+1])`, for `i` below the shorter length,
 /// vectorised where the CPU allows (as [`batch`]): the estimators' loop over a batch.
 #[inline]
 pub fn batch_values<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: F) {
+    map_into(
+        points.as_chunks::<2>().0,
+        out,
+        #[inline(always)]
+        |u: [f64; 2]| f(DVec2::from(u)),
+    );
+}
+
+/// `out[i] = f(input[i])`: the one loop behind [`batch`] and [`batch_values`], run as its
+/// AVX2 copy when the CPU has AVX2, else as compiled for the baseline.
+#[inline]
+fn map_into<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: F) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: `values_avx2` only requires AVX2, which the CPU was just found to have.
-            unsafe { values_avx2(points, out, &f) };
+            // SAFETY: `map_avx2` only requires AVX2, which the CPU was just found to have.
+            unsafe { map_avx2(input, out, &f) };
             return;
         }
     }
-    values_plain(points, out, &f);
+    map_plain(input, out, &f);
 }
 
 #[inline(always)]
-fn values_plain<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: &F) {
-    for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
-        *o = f(DVec2::new(u[0], u[1]));
+fn map_plain<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: &F) {
+    for (o, &x) in out.iter_mut().zip(input) {
+        *o = f(x);
     }
 }
 
-/// [`values_plain`] compiled with AVX2 enabled.
+/// [`map_plain`] compiled with AVX2 enabled (the warp's `sample` is inlined into it).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn values_avx2<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: &F) {
-    values_plain(points, out, f)
-}
-
-#[inline(always)]
-fn batch_plain<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampled<X>], f: &F) {
-    for (o, &u) in out.iter_mut().zip(u) {
-        *o = f(u);
-    }
-}
-
-/// [`batch_plain`] compiled with AVX2 enabled (the warp's `sample` is inlined into it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn batch_avx2<U: Copy, X: Copy, F: Fn(U) -> Sampled<X>>(u: &[U], out: &mut [Sampled<X>], f: &F) {
-    batch_plain(u, out, f)
+fn map_avx2<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: &F) {
+    map_plain(input, out, f)
 }
 
 /// The [`Warp::sample_batch`](super::Warp::sample_batch) of a warp whose `sample` is
@@ -123,7 +113,7 @@ mod tests {
         let mut a = vec![w.sample(u[0]); u.len()];
         let mut b = a.clone();
         w.sample_batch(&u, &mut a);
-        batch_plain(&u, &mut b, &one);
+        map_plain(&u, &mut b, &one);
         for (i, &ui) in u.iter().enumerate() {
             let s = w.sample(ui);
             assert_eq!(a[i], s, "{name}: sample_batch differs at u = {ui}");
