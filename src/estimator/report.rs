@@ -173,10 +173,11 @@ pub fn report_from_run(
     // Carlo theory, methods and examples", §17.2, replicated randomised QMC).
     let mut std_error = finite(m.std_error()).unwrap_or(0.0);
     let plain_z = v.reasons.is_empty() && v.verdict != Verdict::Unreliable;
-    if points != PointSet::Independent && plain_z {
-        if let Some(se) = replicate_verdict(points, &r.batch_means, m.count(), exact, &mut v) {
-            std_error = se;
-        }
+    if points != PointSet::Independent
+        && plain_z
+        && let Some(se) = replicate_verdict(points, &r.batch_means, m.count(), exact, &mut v)
+    {
+        std_error = se;
     }
     let variance = m.variance().max(0.0);
     let ci = variance_ci(m, CI_LEVEL);
