@@ -7,6 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
+use mclab::points::lanes::StreamLanes;
 use mclab::points::stream::{batch_rng, uniform};
 use mclab::warp::Warp;
 use mclab::warp::alias::AliasTable;
@@ -55,15 +56,13 @@ fn bench_batch<W: Warp<U = DVec2>>(c: &mut Criterion, name: &str, w: &W)
 where
     W::X: Copy + Default,
 {
-    let mut rng = batch_rng(SEED, 3);
+    let mut lanes = StreamLanes::batches(SEED, 3);
     let (mut u, mut out) = batch_buffers::<W>();
     let mut g = c.benchmark_group("batch");
     g.throughput(criterion::Throughput::Elements(BATCH as u64));
     g.bench_function(name, |b| {
         b.iter(|| {
-            for v in u.iter_mut() {
-                *v = DVec2::new(uniform(&mut rng), uniform(&mut rng));
-            }
+            lanes.fill_points(&mut u);
             w.sample_batch(&u, &mut out);
             black_box(&out);
         })
@@ -118,7 +117,7 @@ fn cpu_batch<W: Warp<U = DVec2>>(name: &str, w: &W, x0: fn(&W::X) -> f64)
 where
     W::X: Copy + Default,
 {
-    let mut rng = batch_rng(SEED, 2);
+    let mut lanes = StreamLanes::batches(SEED, 2);
     let (mut u, mut out) = batch_buffers::<W>();
     let batches = CPU_SAMPLES / BATCH as u64;
     let Some(t0) = thread_cpu_seconds() else {
@@ -126,9 +125,7 @@ where
     };
     let mut acc = 0.0;
     for _ in 0..batches {
-        for v in u.iter_mut() {
-            *v = DVec2::new(uniform(&mut rng), uniform(&mut rng));
-        }
+        lanes.fill_points(&mut u);
         w.sample_batch(&u, &mut out);
         acc += out.iter().map(|s| s.pdf + x0(&s.x)).sum::<f64>();
     }
@@ -154,6 +151,25 @@ fn cpu_table() {
     cpu_ns("rng (two uniforms)", CPU_SAMPLES, || {
         uniform(&mut rng) + uniform(&mut rng)
     });
+    {
+        let mut lanes = StreamLanes::batches(SEED, 4);
+        let mut u = vec![DVec2::ZERO; BATCH];
+        let batches = CPU_SAMPLES / BATCH as u64;
+        if let Some(t0) = thread_cpu_seconds() {
+            let mut acc = 0.0;
+            for _ in 0..batches {
+                lanes.fill_points(&mut u);
+                acc += u[BATCH - 1].x;
+            }
+            let t1 = thread_cpu_seconds().unwrap_or(t0);
+            black_box(acc);
+            println!(
+                "cpu-time {:<32} {:>8.2} ns/sample",
+                "rng lanes (two uniforms, batch)",
+                (t1 - t0) * 1e9 / (batches * BATCH as u64) as f64
+            );
+        }
+    }
     fn pdf_plus_x<W: Warp<U = DVec2, X = DVec3>>(w: &W, u: DVec2) -> f64 {
         let s = w.sample(u);
         s.pdf + s.x.x
@@ -226,6 +242,19 @@ fn benches(c: &mut Criterion) {
     c.bench_function("rng (two uniforms)", |b| {
         b.iter(|| black_box(DVec2::new(uniform(&mut rng), uniform(&mut rng))))
     });
+    {
+        let mut lanes = StreamLanes::batches(SEED, 5);
+        let mut u = vec![DVec2::ZERO; BATCH];
+        let mut g = c.benchmark_group("batch");
+        g.throughput(criterion::Throughput::Elements(BATCH as u64));
+        g.bench_function("rng lanes (two uniforms)", |b| {
+            b.iter(|| {
+                lanes.fill_points(&mut u);
+                black_box(&u);
+            })
+        });
+        g.finish();
+    }
     bench_2d(
         c,
         "uniform-disk-polar",

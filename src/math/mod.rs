@@ -2,6 +2,7 @@
 
 mod float;
 mod frame;
+pub mod simd;
 mod spherical;
 mod sum;
 mod trig;

@@ -5,6 +5,7 @@
 //! `[0, 1)` per sample, from the batch's stream alone, so the result of a batch depends on
 //! `(seed, k)` and nothing else.
 
+pub mod lanes;
 pub mod stream;
 
 use rand::Rng;

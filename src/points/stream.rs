@@ -33,6 +33,18 @@ pub fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     ((rng.next_u64() >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
+/// The uniform `f64` of one `u64` that [`uniform`] gives, `(x ≫ 11)·2⁻⁵³`, by bit operations
+/// that vectorise (no integer-to-float conversion, which x86 vector units lack below
+/// AVX-512): the top 52 bits `h` placed in the significand of `1 + h·2⁻⁵²`, minus one
+/// (exact), plus the 53rd bit's `2⁻⁵³` chosen by a mask; the sum `(2h + b)·2⁻⁵³` has 53
+/// significant bits at most, so it is exact too.
+#[inline(always)]
+pub fn unit_f64(x: u64) -> f64 {
+    let hi = f64::from_bits((x >> 12) | 0x3ff0_0000_0000_0000) - 1.0;
+    let lo = f64::from_bits(((x >> 11) & 1).wrapping_neg() & 0x3ca0_0000_0000_0000);
+    hi + lo
+}
+
 /// A uniform integer in `[0, n)` by Lemire's multiply-shift with rejection (unbiased), `n > 0`.
 #[inline]
 pub fn below<R: Rng + ?Sized>(rng: &mut R, n: u64) -> u64 {
@@ -79,6 +91,21 @@ mod tests {
             uniform(&mut Const(u64::MAX)),
             crate::math::ONE_MINUS_EPSILON
         );
+    }
+
+    /// `unit_f64` is `uniform`'s value for every bit pattern tried: the ends, each single bit,
+    /// and random words.
+    #[test]
+    fn unit_f64_is_uniforms_value() {
+        let via_i64 = |x: u64| ((x >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64);
+        let mut r = batch_rng(5, 6);
+        let words = [0, u64::MAX, 1 << 11, 1 << 12, (1 << 11) - 1]
+            .into_iter()
+            .chain((0..64).map(|b| 1u64 << b))
+            .chain((0..100_000).map(|_| r.next_u64()));
+        for x in words {
+            assert_eq!(unit_f64(x).to_bits(), via_i64(x).to_bits(), "{x:#x}");
+        }
     }
 
     #[test]

@@ -4,12 +4,12 @@
 //! A warp's `sample` is branch-free arithmetic (selects, square roots, polynomials), so a
 //! loop over many points vectorises: lane `i` of a vector register carries point `i`. The
 //! x86-64 baseline has 2-wide SSE2 vectors; [`batch`] also compiles the loop for AVX2
-//! (4 lanes) and picks that copy when `is_x86_feature_detected!("avx2")` says the CPU has
-//! it. Both copies perform the same IEEE-754 operations in the same order on every point
+//! (4 lanes) and runs that copy when the CPU has it ([`crate::math::simd`]). All copies perform the same IEEE-754 operations in the same order on every point
 //! (no fused multiply-add is enabled, and Rust never reassociates floating point), so the
-//! samples are the same bits on every machine and either path.
+//! samples are the same bits on every machine and every path.
 
 use super::Sampled;
+use crate::math::simd::{self, Width};
 use glam::DVec2;
 
 /// `out[i] = f(u[i])` for `i` below the shorter length, vectorised where the CPU allows.
@@ -30,33 +30,13 @@ pub fn batch_values<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: F) 
     );
 }
 
-/// `out[i] = f(input[i])`: the one loop behind [`batch`] and [`batch_values`], run as its
-/// AVX2 copy when the CPU has AVX2, else as compiled for the baseline.
+/// `out[i] = f(input[i])`: the one loop behind [`batch`] and [`batch_values`], run as the
+/// AVX2 copy where the CPU has it ([`simd::map_with_width`] says why not AVX-512).
 #[inline]
 fn map_into<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: F) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: `map_avx2` only requires AVX2, which the CPU was just found to have.
-            unsafe { map_avx2(input, out, &f) };
-            return;
-        }
+    if simd::map_with_width(Width::Avx512, input, out, &f).is_err() && simd::map_with_width(Width::Avx2, input, out, &f).is_err() {
+        let _ = simd::map_with_width(Width::Baseline, input, out, &f);
     }
-    map_plain(input, out, &f);
-}
-
-#[inline(always)]
-fn map_plain<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: &F) {
-    for (o, &x) in out.iter_mut().zip(input) {
-        *o = f(x);
-    }
-}
-
-/// [`map_plain`] compiled with AVX2 enabled (the warp's `sample` is inlined into it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn map_avx2<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: &F) {
-    map_plain(input, out, f)
 }
 
 /// The [`Warp::sample_batch`](super::Warp::sample_batch) of a warp whose `sample` is
@@ -65,7 +45,12 @@ macro_rules! vectorised_sample_batch {
     () => {
         #[inline]
         fn sample_batch(&self, u: &[Self::U], out: &mut [$crate::warp::Sampled<Self::X>]) {
-            $crate::warp::batch::batch(u, out, |u| self.sample(u));
+            $crate::warp::batch::batch(
+                u,
+                out,
+                #[inline(always)]
+                |u| self.sample(u),
+            );
         }
     };
 }
@@ -102,8 +87,8 @@ mod tests {
         u
     }
 
-    /// `sample_batch` (the AVX2 copy where the CPU has it) and the plain loop both give
-    /// `sample`'s bits at every point.
+    /// `sample_batch` and the loop compiled for each vector width this CPU has all give
+    /// `sample`'s bits at every point (pdf included).
     fn same_bits<W: Warp<U = DVec2>>(w: &W, name: &str)
     where
         W::X: PartialEq + std::fmt::Debug,
@@ -111,18 +96,23 @@ mod tests {
         let u = points();
         let one = |u: DVec2| w.sample(u);
         let mut a = vec![w.sample(u[0]); u.len()];
-        let mut b = a.clone();
         w.sample_batch(&u, &mut a);
-        map_plain(&u, &mut b, &one);
+        let mut by_width = Vec::new();
+        for width in Width::ALL {
+            let mut b = a.clone();
+            if simd::map_with_width(width, &u, &mut b, &one).is_ok() {
+                by_width.push((width, b));
+            }
+        }
+        assert!(by_width.len() >= 2 || !cfg!(target_arch = "x86_64") || !Width::Avx2.available());
         for (i, &ui) in u.iter().enumerate() {
             let s = w.sample(ui);
             assert_eq!(a[i], s, "{name}: sample_batch differs at u = {ui}");
-            assert_eq!(b[i], s, "{name}: plain loop differs at u = {ui}");
-            assert_eq!(
-                a[i].pdf.to_bits(),
-                s.pdf.to_bits(),
-                "{name} pdf bits at {ui}"
-            );
+            assert_eq!(a[i].pdf.to_bits(), s.pdf.to_bits(), "{name} pdf bits at {ui}");
+            for (width, b) in &by_width {
+                assert_eq!(b[i], s, "{name}: the {width:?} loop differs at u = {ui}");
+                assert_eq!(b[i].pdf.to_bits(), s.pdf.to_bits(), "{name} {width:?} pdf at {ui}");
+            }
         }
     }
 

@@ -135,7 +135,7 @@ impl Warp for UniformDiskPolar {
 
     super::batch::vectorised_sample_batch!();
 
-    #[inline]
+    #[inline(always)] // into the vector loop of `sample_batch`
     fn sample(&self, u: DVec2) -> Sampled<DVec2> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
         let r = self.radius * u.x.sqrt();
@@ -224,7 +224,7 @@ impl Warp for UniformDiskConcentric {
 
     super::batch::vectorised_sample_batch!();
 
-    #[inline]
+    #[inline(always)] // into the vector loop of `sample_batch`
     fn sample(&self, u: DVec2) -> Sampled<DVec2> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
         Sampled {

@@ -50,7 +50,7 @@ impl Warp for UniformHemisphere {
 
     super::batch::vectorised_sample_batch!();
 
-    #[inline]
+    #[inline(always)] // into the vector loop of `sample_batch`
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
         let z = u.x;
@@ -117,7 +117,7 @@ impl Warp for CosineHemisphere {
 
     super::batch::vectorised_sample_batch!();
 
-    #[inline]
+    #[inline(always)] // into the vector loop of `sample_batch`
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
         let d = concentric(u);
@@ -182,7 +182,7 @@ impl Warp for CosineHemisphereInversion {
 
     super::batch::vectorised_sample_batch!();
 
-    #[inline]
+    #[inline(always)] // into the vector loop of `sample_batch`
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
         let z = (1.0 - u.x).sqrt();

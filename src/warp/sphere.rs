@@ -54,7 +54,7 @@ impl Warp for UniformSphere {
 
     super::batch::vectorised_sample_batch!();
 
-    #[inline]
+    #[inline(always)] // into the vector loop of `sample_batch`
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
         let z = 1.0 - 2.0 * u.x;
