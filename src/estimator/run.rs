@@ -2,7 +2,7 @@
 //! in batch order, so the result depends on the seed alone.
 
 use super::{Estimator, Tally};
-use crate::points::{PointSet, SOBOL_MAX_BATCH, stream::batch_rng};
+use crate::points::{PointSet, SOBOL_MAX_BATCH, lanes::LANES, stream::batch_rng};
 use crate::stats::moments::Moments;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -42,12 +42,7 @@ pub fn batch_moments<E: Estimator + ?Sized>(
 ) -> Tally {
     let mut rng = batch_rng(seed, k);
     points.fill(&mut rng, n, est.dims(), buf);
-    let mut t = Tally::default();
-    est.accumulate(buf, &mut t);
-    if n as u64 == BATCH {
-        t.batch_means.push(t.moments.mean());
-    }
-    t
+    batch_tally(est, buf, n)
 }
 
 /// Samples per chunk: [`GROUP`] batches of [`BATCH`] (`2²⁰`), the unit of work a sharded
@@ -78,16 +73,41 @@ pub fn chunk_tally<E: Estimator + ?Sized>(
     let batches = samples.div_ceil(BATCH);
     let first = c * GROUP;
     let last = (first + GROUP).min(batches);
-    let parts: Vec<Tally> = (first..last)
+    let groups: Vec<u64> = (first..last).step_by(LANES).collect();
+    let parts: Vec<Vec<Tally>> = groups
         .into_par_iter()
-        .map_init(Vec::new, |buf, k| {
-            let n = (samples - k * BATCH).min(BATCH) as usize;
-            batch_moments(est, points, seed, k, n, buf)
-        })
+        .map_init(
+            || std::array::from_fn::<Vec<f64>, LANES, _>(|_| Vec::new()),
+            |bufs, k0| {
+                let ks: Vec<u64> = (k0..(k0 + LANES as u64).min(last)).collect();
+                let n = |k: u64| (samples - k * BATCH).min(BATCH) as usize;
+                points.fill_batches(
+                    seed,
+                    k0,
+                    &ks.iter().map(|&k| n(k)).collect::<Vec<_>>(),
+                    est.dims(),
+                    bufs,
+                );
+                ks.iter()
+                    .zip(bufs.iter())
+                    .map(|(&k, buf)| batch_tally(est, buf, n(k)))
+                    .collect()
+            },
+        )
         .collect();
     let mut t = Tally::default();
-    for p in &parts {
+    for p in parts.iter().flatten() {
         t.merge(p);
+    }
+    t
+}
+
+/// The tally of one batch of `n` samples whose points are `buf`.
+fn batch_tally<E: Estimator + ?Sized>(est: &E, buf: &[f64], n: usize) -> Tally {
+    let mut t = Tally::default();
+    est.accumulate(buf, &mut t);
+    if n as u64 == BATCH {
+        t.batch_means.push(t.moments.mean());
     }
     t
 }

@@ -36,7 +36,8 @@ impl Width {
             Width::Avx2 => std::is_x86_feature_detected!("avx2"),
             #[cfg(target_arch = "x86_64")]
             Width::Avx512 => {
-                std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512dq")
+                std::is_x86_feature_detected!("avx512f")
+                    && std::is_x86_feature_detected!("avx512dq")
             }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
@@ -70,8 +71,7 @@ pub fn widest<R, F: FnOnce() -> R>(f: F) -> R {
 /// The slices are the copy's own arguments, so LLVM knows `out` aliases nothing else (a
 /// `&mut` argument) and vectorises the loop without run-time overlap checks; a closure that
 /// captured them would hide that, and loops reading the warp's fields through `&self` then
-/// stay scalar. [`crate::warp::batch`] uses it up to AVX2: with AVX-512 enabled LLVM's cost
-/// model leaves these loops scalar (measured in docs/warps.md), so that copy is not used.
+/// stay scalar (seen in the AVX2 and AVX-512 copies of the warp loops before this shape).
 #[inline(always)]
 pub fn map_with_width<I: Copy, O, F: Fn(I) -> O>(
     width: Width,

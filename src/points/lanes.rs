@@ -58,7 +58,10 @@ impl StreamLanes {
         let [s0, s1, s2, s3] = &mut self.s;
         let mut out = [0u64; LANES];
         for j in 0..LANES {
-            out[j] = s0[j].wrapping_add(s3[j]).rotate_left(23).wrapping_add(s0[j]);
+            out[j] = s0[j]
+                .wrapping_add(s3[j])
+                .rotate_left(23)
+                .wrapping_add(s0[j]);
         }
         let t = s1.map(|x| x << 17);
         for j in 0..LANES {
@@ -233,7 +236,11 @@ mod tests {
                 for (j, b) in bufs.iter().enumerate() {
                     let mut g = batch_rng(SEED, 3 + j as u64);
                     for (t, &x) in b.iter().enumerate() {
-                        assert_eq!(x.to_bits(), uniform(&mut g).to_bits(), "{width:?} lane {j} #{t}");
+                        assert_eq!(
+                            x.to_bits(),
+                            uniform(&mut g).to_bits(),
+                            "{width:?} lane {j} #{t}"
+                        );
                     }
                 }
             }
@@ -251,7 +258,11 @@ mod tests {
             let mut x = vec![0.0; 2 * u.len()];
             StreamLanes::batches(SEED, 9).fill_interleaved_plain(&mut x);
             for (i, p) in u.iter().enumerate() {
-                assert_eq!(*p, DVec2::new(x[2 * i], x[2 * i + 1]), "{width:?} point {i}");
+                assert_eq!(
+                    *p,
+                    DVec2::new(x[2 * i], x[2 * i + 1]),
+                    "{width:?} point {i}"
+                );
             }
         }
     }

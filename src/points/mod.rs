@@ -83,6 +83,41 @@ impl PointSet {
     }
 }
 
+impl PointSet {
+    /// Fills `bufs[j]` with the points of batch `first + j` of a run seeded `seed`, `ns[j]`
+    /// points of `dims` numbers, for `j < ns.len() ≤ LANES`: the same bits as
+    /// [`PointSet::fill`] from each batch's own stream ([`stream::batch_rng`]). Independent
+    /// points come from the batches' streams stepped together ([`lanes::StreamLanes`]);
+    /// the other point sets fill batch by batch.
+    pub fn fill_batches(
+        self,
+        seed: u64,
+        first: u64,
+        ns: &[usize],
+        dims: usize,
+        bufs: &mut [Vec<f64>; lanes::LANES],
+    ) {
+        assert!(ns.len() <= lanes::LANES, "at most LANES batches at once");
+        match self {
+            PointSet::Independent => {
+                for (j, b) in bufs.iter_mut().enumerate() {
+                    b.clear();
+                    b.resize(ns.get(j).map_or(0, |&n| n * dims), 0.0);
+                }
+                let mut l = lanes::StreamLanes::batches(seed, first);
+                let mut outs = bufs.each_mut().map(|b| b.as_mut_slice());
+                l.fill_each(&mut outs);
+            }
+            _ => {
+                for (j, &n) in ns.iter().enumerate() {
+                    let mut rng = stream::batch_rng(seed, first + j as u64);
+                    self.fill(&mut rng, n, dims, &mut bufs[j]);
+                }
+            }
+        }
+    }
+}
+
 fn fill_stratified(rng: &mut Xoshiro256PlusPlus, n: usize, dims: usize, out: &mut [f64]) {
     let nx = (1..=n.isqrt())
         .rev()
@@ -126,6 +161,24 @@ fn shuffle(rng: &mut Xoshiro256PlusPlus, v: &mut [usize]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `fill_batches` gives every batch the points `fill` gives it from its own stream, for
+    /// each point set, a full group and a short one with a short last batch.
+    #[test]
+    fn fill_batches_is_fill_per_batch() {
+        const SEED: u64 = 0x5eed_f111;
+        for p in PointSet::ALL {
+            for ns in [vec![64usize; lanes::LANES], vec![64, 64, 17]] {
+                let mut bufs: [Vec<f64>; lanes::LANES] = std::array::from_fn(|_| Vec::new());
+                p.fill_batches(SEED, 5, &ns, 3, &mut bufs);
+                for (j, &n) in ns.iter().enumerate() {
+                    let mut one = Vec::new();
+                    p.fill(&mut stream::batch_rng(SEED, 5 + j as u64), n, 3, &mut one);
+                    assert_eq!(bufs[j], one, "{p:?} batch {j}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn names_round_trip() {

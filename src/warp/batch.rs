@@ -4,7 +4,8 @@
 //! A warp's `sample` is branch-free arithmetic (selects, square roots, polynomials), so a
 //! loop over many points vectorises: lane `i` of a vector register carries point `i`. The
 //! x86-64 baseline has 2-wide SSE2 vectors; [`batch`] also compiles the loop for AVX2
-//! (4 lanes) and runs that copy when the CPU has it ([`crate::math::simd`]). All copies perform the same IEEE-754 operations in the same order on every point
+//! (4 lanes) and AVX-512 (8 lanes) and runs the widest copy the CPU has
+//! ([`crate::math::simd`]). All copies perform the same IEEE-754 operations in the same order on every point
 //! (no fused multiply-add is enabled, and Rust never reassociates floating point), so the
 //! samples are the same bits on every machine and every path.
 
@@ -31,12 +32,14 @@ pub fn batch_values<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: F) 
 }
 
 /// `out[i] = f(input[i])`: the one loop behind [`batch`] and [`batch_values`], run as the
-/// AVX2 copy where the CPU has it ([`simd::map_with_width`] says why not AVX-512).
+/// copy compiled for the widest vector unit the CPU has ([`simd::map_with_width`]).
 #[inline]
 fn map_into<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: F) {
-    if simd::map_with_width(Width::Avx512, input, out, &f).is_err() && simd::map_with_width(Width::Avx2, input, out, &f).is_err() {
-        let _ = simd::map_with_width(Width::Baseline, input, out, &f);
-    }
+    let ran = Width::ALL
+        .into_iter()
+        .rev()
+        .any(|w| simd::map_with_width(w, input, out, &f).is_ok());
+    debug_assert!(ran, "the baseline copy always runs");
 }
 
 /// The [`Warp::sample_batch`](super::Warp::sample_batch) of a warp whose `sample` is
@@ -108,10 +111,18 @@ mod tests {
         for (i, &ui) in u.iter().enumerate() {
             let s = w.sample(ui);
             assert_eq!(a[i], s, "{name}: sample_batch differs at u = {ui}");
-            assert_eq!(a[i].pdf.to_bits(), s.pdf.to_bits(), "{name} pdf bits at {ui}");
+            assert_eq!(
+                a[i].pdf.to_bits(),
+                s.pdf.to_bits(),
+                "{name} pdf bits at {ui}"
+            );
             for (width, b) in &by_width {
                 assert_eq!(b[i], s, "{name}: the {width:?} loop differs at u = {ui}");
-                assert_eq!(b[i].pdf.to_bits(), s.pdf.to_bits(), "{name} {width:?} pdf at {ui}");
+                assert_eq!(
+                    b[i].pdf.to_bits(),
+                    s.pdf.to_bits(),
+                    "{name} {width:?} pdf at {ui}"
+                );
             }
         }
     }
