@@ -65,8 +65,8 @@ pub fn widest<R, F: FnOnce() -> R>(f: F) -> R {
     }
 }
 
-/// `out[i] = f(input[i])` for `i` below the shorter length, compiled for `width` (`Err(())`
-/// when this CPU cannot run that copy).
+/// `out[i] = f(input[i])` for `i` below the shorter length, compiled for `width`; `false`
+/// (and nothing done) when this CPU cannot run that copy.
 ///
 /// The slices are the copy's own arguments, so LLVM knows `out` aliases nothing else (a
 /// `&mut` argument) and vectorises the loop without run-time overlap checks; a closure that
@@ -78,9 +78,9 @@ pub fn map_with_width<I: Copy, O, F: Fn(I) -> O>(
     input: &[I],
     out: &mut [O],
     f: &F,
-) -> Result<(), ()> {
+) -> bool {
     if !width.available() {
-        return Err(());
+        return false;
     }
     match width {
         Width::Baseline => map(input, out, f),
@@ -91,9 +91,9 @@ pub fn map_with_width<I: Copy, O, F: Fn(I) -> O>(
         #[cfg(target_arch = "x86_64")]
         Width::Avx512 => unsafe { map_avx512(input, out, f) },
         #[cfg(not(target_arch = "x86_64"))]
-        _ => return Err(()),
+        _ => return false,
     }
-    Ok(())
+    true
 }
 
 #[inline(always)]

@@ -53,8 +53,6 @@ impl StreamLanes {
     /// The next output of every lane.
     #[inline(always)]
     pub fn next_u64s(&mut self) -> [u64; LANES] {
-        // One operation per statement, over all lanes: each loop is one vector instruction
-        // once unrolled (interleaving the lanes' whole updates makes LLVM shuffle them).
         let [s0, s1, s2, s3] = &mut self.s;
         let mut out = [0u64; LANES];
         for j in 0..LANES {
@@ -62,24 +60,12 @@ impl StreamLanes {
                 .wrapping_add(s3[j])
                 .rotate_left(23)
                 .wrapping_add(s0[j]);
-        }
-        let t = s1.map(|x| x << 17);
-        for j in 0..LANES {
+            let t = s1[j] << 17;
             s2[j] ^= s0[j];
-        }
-        for j in 0..LANES {
             s3[j] ^= s1[j];
-        }
-        for j in 0..LANES {
             s1[j] ^= s2[j];
-        }
-        for j in 0..LANES {
             s0[j] ^= s3[j];
-        }
-        for j in 0..LANES {
-            s2[j] ^= t[j];
-        }
-        for j in 0..LANES {
+            s2[j] ^= t;
             s3[j] = s3[j].rotate_left(45);
         }
         out

@@ -38,7 +38,7 @@ fn map_into<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: F) {
     let ran = Width::ALL
         .into_iter()
         .rev()
-        .any(|w| simd::map_with_width(w, input, out, &f).is_ok());
+        .any(|w| simd::map_with_width(w, input, out, &f));
     debug_assert!(ran, "the baseline copy always runs");
 }
 
@@ -103,7 +103,7 @@ mod tests {
         let mut by_width = Vec::new();
         for width in Width::ALL {
             let mut b = a.clone();
-            if simd::map_with_width(width, &u, &mut b, &one).is_ok() {
+            if simd::map_with_width(width, &u, &mut b, &one) {
                 by_width.push((width, b));
             }
         }
