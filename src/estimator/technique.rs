@@ -384,7 +384,7 @@ fn finite_or_zero(x: f64) -> f64 {
 
 /// [`area_estimate`] of `w`'s samples at every point of `points` into `out`, for a planar
 /// light of unit `normal` (one loop, [`crate::warp::batch::batch_values`]).
-fn area_batch<W: Warp<U = DVec2, X = DVec3>>(
+fn area_batch<W: Warp<U = DVec2, X = DVec3> + Copy>(
     w: &W,
     normal: DVec3,
     radiance: f64,
@@ -392,11 +392,14 @@ fn area_batch<W: Warp<U = DVec2, X = DVec3>>(
     points: &[f64],
     out: &mut [f64],
 ) {
+    // Everything the loop reads is copied into the closure: through references LLVM cannot
+    // hoist the loads, and turns them into gathers.
+    let w = *w;
     crate::warp::batch::batch_values(
         points,
         out,
         #[inline(always)]
-        |u| {
+        move |u| {
             let s = w.sample(u);
             area_estimate(s.x, s.pdf, normal, 1.0, radiance, n)
         },

@@ -144,6 +144,16 @@ impl Moments {
     /// assert!((a.variance() - b.variance()).abs() <= 1e-12 * b.variance());
     /// ```
     pub fn from_batch(xs: &[f64]) -> Self {
+        crate::math::simd::widest(
+            #[inline(always)]
+            || Self::from_batch_plain(xs),
+        )
+    }
+
+    /// [`Moments::from_batch`] as compiled for whichever vector width calls it: four
+    /// accumulators per sum, so every width performs the same operations in the same order.
+    #[inline(always)]
+    fn from_batch_plain(xs: &[f64]) -> Self {
         if xs.is_empty() {
             return Self::new();
         }
@@ -421,6 +431,27 @@ impl Moments {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `from_batch` gives the same bits on every vector width this CPU has (the copies
+    /// perform the same operations in the same order).
+    #[test]
+    fn from_batch_is_the_same_on_every_width() {
+        use crate::math::simd::{Width, with_width};
+        let mut r = crate::points::stream::batch_rng(0x5eed_3030, 0);
+        let xs: Vec<f64> = (0..4099)
+            .map(|i| {
+                let u = crate::points::stream::uniform(&mut r);
+                if i % 7 == 0 { 0.0 } else { (u - 0.3) * 1e3 }
+            })
+            .collect();
+        let base = with_width(Width::Baseline, || Moments::from_batch_plain(&xs)).ok();
+        assert_eq!(Some(Moments::from_batch(&xs)), base);
+        for w in Width::ALL {
+            if let Ok(m) = with_width(w, || Moments::from_batch_plain(&xs)) {
+                assert_eq!(Some(m), base, "{w:?}");
+            }
+        }
+    }
 
     fn close(a: f64, b: f64, rel: f64) -> bool {
         (a - b).abs() <= rel * b.abs().max(f64::MIN_POSITIVE)

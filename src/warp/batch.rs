@@ -27,7 +27,7 @@ pub fn batch_values<F: Fn(DVec2) -> f64>(points: &[f64], out: &mut [f64], f: F) 
         points.as_chunks::<2>().0,
         out,
         #[inline(always)]
-        |u: [f64; 2]| f(DVec2::from(u)),
+        move |u: [f64; 2]| f(DVec2::from(u)),
     );
 }
 
@@ -48,11 +48,14 @@ macro_rules! vectorised_sample_batch {
     () => {
         #[inline]
         fn sample_batch(&self, u: &[Self::U], out: &mut [$crate::warp::Sampled<Self::X>]) {
+            // A copy of the warp in the closure: read through `self` its fields are
+            // reloaded (or gathered) in the loop.
+            let w = *self;
             $crate::warp::batch::batch(
                 u,
                 out,
                 #[inline(always)]
-                |u| self.sample(u),
+                move |u| w.sample(u),
             );
         }
     };
