@@ -60,8 +60,14 @@ impl<C: LightCase + Send + Sync> Estimator for Single<C> {
 
     /// As the default, with the batch's values from [`Technique::estimate_batch`].
     fn accumulate(&self, points: &[f64], t: &mut Tally) {
-        let mut ys = vec![0.0; points.len() / 2];
-        self.technique.estimate_batch(&self.light, points, &mut ys);
-        t.moments.merge(&Moments::from_batch(&ys));
+        thread_local! {
+            /// The batch's values, kept per thread between batches (every one is overwritten).
+            static YS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        YS.with_borrow_mut(|ys| {
+            ys.resize(points.len() / 2, 0.0);
+            self.technique.estimate_batch(&self.light, points, ys);
+            t.moments.merge(&Moments::from_batch(ys));
+        });
     }
 }

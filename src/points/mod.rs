@@ -100,8 +100,8 @@ impl PointSet {
         assert!(ns.len() <= lanes::LANES, "at most LANES batches at once");
         match self {
             PointSet::Independent => {
+                // Every number is overwritten, so a buffer of the right length is not cleared.
                 for (j, b) in bufs.iter_mut().enumerate() {
-                    b.clear();
                     b.resize(ns.get(j).map_or(0, |&n| n * dims), 0.0);
                 }
                 let mut l = lanes::StreamLanes::batches(seed, first);
