@@ -541,29 +541,16 @@ fn edge_cell_probabilities_are_exact() {
     assert!(worst <= 1e-9, "{worst}");
 }
 
-/// Cases whose fine-grid cell probabilities, at the chi-square's `CELL_TOLERANCE`, miss
-/// `Σp = 1` by more than 1e-6 (measured): reported to the lead, checked here only to 1e-4.
-/// A tighter cubature (rel 1e-10, 200 000 evaluations per cell, 70 s) fixes the default
-/// spherical rectangle (1 − 3.1e-6 → within 1e-6) but not the other two (1 + 8.0e-6 and
-/// 1 − 1.7e-5), so those are not (only) the cubature's cap.
-const KNOWN_INTEGRAL_DEFECTS: &[&str] = &[
-    "uniform-disk-area center=1000,-500,3 normal=1,2,0.1 radius=1e-6",
-    "spherical-rectangle",
-    "spherical-rectangle center=5,0,0.6 edge_u=1,0,0 edge_v=0,1,0",
-];
-
 /// `∫pdf = 1` over each chart, from the family's own fine-grid expected counts: `Σp` within
-/// 1e-6 of 1 (1e-4 for [`KNOWN_INTEGRAL_DEFECTS`]). Catches a pdf not normalised, a chart
-/// that misses part of the support, or a wrong Jacobian. Returns the failures.
+/// 1e-6 of 1, every case. Catches a pdf not normalised, a chart that misses part of the
+/// support, a wrong Jacobian, or cell probabilities that lose slivers along a support edge
+/// (the three cases that missed before session 3: a disk of 10⁻⁶ at 1118, +7.4e-6; the
+/// default and the grazing spherical rectangle, −3.1e-6 and −1.1e-5). Returns the failures.
 fn check_integral(label: &str, r: &mclab::catalog::warp_test::WarpTestReport) -> Option<String> {
     let h = r.histogram.as_ref()?;
     let sum = h.expected.iter().sum::<f64>() / r.samples as f64;
-    let known = KNOWN_INTEGRAL_DEFECTS.contains(&label);
-    if known {
-        println!("    known defect: Σp − 1 = {:.2e}", sum - 1.0);
-    }
-    let tol = if known { 1e-4 } else { 1e-6 };
-    ((sum - 1.0).abs() > tol).then(|| format!("{label}: ∫pdf = Σp = {sum:.12}"))
+    println!("    Σp − 1 = {:.2e}", sum - 1.0);
+    ((sum - 1.0).abs() > 1e-6).then(|| format!("{label}: ∫pdf = Σp = {sum:.12}"))
 }
 
 /// Seed of the round-trip and consistency checks.

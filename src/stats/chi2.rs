@@ -48,7 +48,7 @@
 //! [^pearson]: Pearson 1900, "On the criterion that a given system of deviations from the
 //!     probable…", Phil. Mag. 50(302).
 
-use super::quadrature::{Tolerance, integrate_1d, integrate_2d};
+use super::quadrature::{Quadrature, Tolerance, integrate_1d, integrate_2d, integrate_2d_edges};
 use crate::error::ParamError;
 use crate::math::NeumaierSum;
 use glam::DVec2;
@@ -343,53 +343,49 @@ pub fn cell_probabilities(
             .collect(),
         Layout::TwoD { x_edges, y_edges } => {
             let nx = x_edges.len().saturating_sub(1);
-            let first_pass: Vec<(f64, f64, bool)> = (0..layout.cells())
+            let ny = y_edges.len().saturating_sub(1);
+            let bounds = |c: usize| {
+                let (i, j) = (c % nx, c / nx);
+                (
+                    DVec2::new(x_edges[i], y_edges[j]),
+                    DVec2::new(x_edges[i + 1], y_edges[j + 1]),
+                )
+            };
+            let first_pass: Vec<Quadrature> = (0..layout.cells())
                 .into_par_iter()
                 .map(|c| {
-                    let (i, j) = (c % nx, c / nx);
-                    let lo = DVec2::new(x_edges[i], y_edges[j]);
-                    let hi = DVec2::new(x_edges[i + 1], y_edges[j + 1]);
-                    let q = integrate_2d(density, lo, hi, tol);
-                    (q.value, q.error, q.converged)
+                    let (lo, hi) = bounds(c);
+                    integrate_2d(density, lo, hi, tol)
                 })
                 .collect();
-            // A cell the cubature found empty beside one it did not may still hold a sliver
-            // of the support that its points all missed (the tip of a small spherical
-            // triangle): integrate such cells again on a SLIVER_GRID² grid of sub-cells.
-            let ny = y_edges.len().saturating_sub(1);
+            // Cells where the cubature saw a jump (a support edge), and their eight
+            // neighbours (an edge that only clips a neighbour between its points, or a
+            // polygon's tip poking into it, continues from a cell where it was seen), are
+            // integrated again edge by edge: iterated 1D integrals that locate each jump.
+            let edge_cell = |i: i64, j: i64| {
+                (0..nx as i64).contains(&i)
+                    && (0..ny as i64).contains(&j)
+                    && first_pass[(i + j * nx as i64) as usize].jump
+            };
             let redo: Vec<usize> = (0..first_pass.len())
                 .filter(|&c| {
-                    let (i, j) = (c % nx, c / nx);
-                    first_pass[c].0 == 0.0
-                        && [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
-                            .iter()
-                            .any(|(di, dj)| {
-                                let (a, b) = (i as i64 + di, j as i64 + dj);
-                                (0..nx as i64).contains(&a)
-                                    && (0..ny as i64).contains(&b)
-                                    && first_pass[(a + b * nx as i64) as usize].0 > 0.0
-                            })
+                    let (i, j) = ((c % nx) as i64, (c / nx) as i64);
+                    (-1..=1).any(|di| (-1..=1).any(|dj| edge_cell(i + di, j + dj)))
                 })
                 .collect();
-            let again: Vec<(usize, (f64, f64, bool))> = redo
+            let again: Vec<(usize, Quadrature)> = redo
                 .par_iter()
                 .map(|&c| {
-                    let (i, j) = (c % nx, c / nx);
-                    let lo = DVec2::new(x_edges[i], y_edges[j]);
-                    let h = (DVec2::new(x_edges[i + 1], y_edges[j + 1]) - lo) / SLIVER_GRID as f64;
-                    let mut sum = (0.0, 0.0, true);
-                    for k in 0..SLIVER_GRID * SLIVER_GRID {
-                        let a =
-                            lo + h * DVec2::new((k % SLIVER_GRID) as f64, (k / SLIVER_GRID) as f64);
-                        let q = integrate_2d(density, a, a + h, tol);
-                        sum = (sum.0 + q.value, sum.1 + q.error, sum.2 && q.converged);
-                    }
-                    (c, sum)
+                    let (lo, hi) = bounds(c);
+                    (c, integrate_2d_edges(density, lo, hi, tol))
                 })
                 .collect();
-            let mut results = first_pass;
-            for (c, r) in again {
-                results[c] = r;
+            let mut results: Vec<(f64, f64, bool)> = first_pass
+                .iter()
+                .map(|q| (q.value, q.error, q.converged))
+                .collect();
+            for (c, q) in again {
+                results[c] = (q.value, q.error, q.converged);
             }
             results
         }
@@ -407,10 +403,6 @@ pub fn cell_probabilities(
         all_converged: results.iter().all(|r| r.2),
     }
 }
-
-/// Sub-cells per axis with which [`cell_probabilities`] integrates again a cell it found
-/// empty next to a non-empty one.
-pub const SLIVER_GRID: usize = 16;
 
 /// Options of [`chi2_test`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -77,6 +77,10 @@ pub struct Quadrature {
     pub evals: usize,
     /// Whether `error ≤ max(tol.abs, tol.rel·|value|)` was reached within the cap.
     pub converged: bool,
+    /// Whether some piece showed a jump: a support edge (some of its interior points zero,
+    /// others not) or a rim value far outside the range of its interior values. Cells with a
+    /// jump are what [`integrate_2d_edges`] is for.
+    pub jump: bool,
 }
 
 // Gauss–Kronrod 15-point nodes on [−1, 1] (non-negative half, descending) and weights, with the
@@ -115,6 +119,10 @@ struct Piece1 {
     b: f64,
     value: f64,
     error: f64,
+    jump: bool,
+    /// Two adjacent nodes, the first where `f` is zero and the second where it is not,
+    /// when the piece holds a support edge between them.
+    bracket: Option<(f64, f64)>,
 }
 
 /// A piece of the queue, ordered by error estimate (largest first); NaN errors come first so
@@ -140,7 +148,7 @@ impl<T> Ord for ByError<T> {
 }
 
 /// The 15-point Kronrod rule on `[a, b]` with QUADPACK's error estimate.
-fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> Piece1 {
+fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool) -> Piece1 {
     let center = 0.5 * (a + b);
     let half = 0.5 * (b - a);
     let fc = f(center);
@@ -173,7 +181,57 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> Piece1 {
     if res_abs > f64::MIN_POSITIVE / (50.0 * f64::EPSILON) {
         error = error.max(50.0 * f64::EPSILON * res_abs);
     }
-    Piece1 { a, b, value, error }
+    // A support edge inside the interval (a node zero beside one that is not): the
+    // Kronrod–Gauss difference of a step can vanish by accident of where the step falls
+    // between nodes, so it is not trusted. What the step can move is bounded by the
+    // interval's length times the step's height, taken as the non-zero value beside the
+    // zero; bisection halves that bound, so the edge is located geometrically. (A function
+    // that falls continuously to zero there has a small value beside it, and the bound
+    // shrinks faster than the interval.)
+    let mut nodes = [(center, fc); 15];
+    for (j, &(f1, f2)) in fv.iter().enumerate() {
+        nodes[j] = (center - half * XGK[j], f1);
+        nodes[14 - j] = (center + half * XGK[j], f2);
+    }
+    let (mut step, mut bracket) = (f64::NEG_INFINITY, None);
+    for w in nodes.windows(2) {
+        let ((x0, f0), (x1, f1)) = (w[0], w[1]);
+        if (f0 == 0.0) != (f1 == 0.0) && f0.abs().max(f1.abs()) > step {
+            step = f0.abs().max(f1.abs());
+            bracket = Some(if f0 == 0.0 { (x0, x1) } else { (x1, x0) });
+        }
+    }
+    let jump = step > f64::NEG_INFINITY;
+    if jump && steps {
+        error = error.max(step * (b - a).abs());
+    }
+    Piece1 {
+        a,
+        b,
+        value,
+        error,
+        jump,
+        bracket: if steps { bracket } else { None },
+    }
+}
+
+/// Where `f` turns from zero (at `zero`) to non-zero (at `nonzero`): bisection to adjacent
+/// floats, or 64 halvings.
+fn locate_edge(f: &impl Fn(f64) -> f64, mut zero: f64, mut nonzero: f64) -> (f64, usize) {
+    let mut evals = 0;
+    for _ in 0..64 {
+        let mid = 0.5 * (zero + nonzero);
+        if mid == zero || mid == nonzero {
+            break;
+        }
+        evals += 1;
+        if f(mid) == 0.0 {
+            zero = mid;
+        } else {
+            nonzero = mid;
+        }
+    }
+    (0.5 * (zero + nonzero), evals)
 }
 
 /// `∫ₐᵇ f(x) dx` by adaptive Gauss–Kronrod (7–15) with global subdivision.
@@ -193,41 +251,101 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> Piece1 {
 ///
 /// [^kronrod]: Piessens et al. 1983, "QUADPACK", routines QK15 and QAG.
 pub fn integrate_1d(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: Tolerance) -> Quadrature {
+    integrate_1d_from(f, a, b, 1, tol)
+}
+
+/// [`integrate_1d`] starting from `pieces ≥ 1` equal intervals instead of one: `15·pieces`
+/// first evaluations, so that a piece of support narrower than one interval's node spacing
+/// is seen from the start.
+///
+/// # Example
+/// ```
+/// use mclab::stats::quadrature::{integrate_1d_from, Tolerance};
+/// // support [0.40, 0.41] falls between the 15 nodes of one rule on [0, 1]
+/// let f = |x: f64| if (0.40..0.41).contains(&x) { 1.0 } else { 0.0 };
+/// let q = integrate_1d_from(f, 0.0, 1.0, 16, Tolerance::default());
+/// assert!((q.value - 0.01).abs() < 1e-13 && q.jump);
+/// ```
+pub fn integrate_1d_from(
+    f: impl Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    pieces: usize,
+    tol: Tolerance,
+) -> Quadrature {
+    adaptive_1d(f, a, b, pieces, tol, true)
+}
+
+/// [`integrate_1d_from`], with the step bound of a support edge (`steps`) or without it
+/// (for an integrand known to be continuous where it falls to zero).
+fn adaptive_1d(
+    f: impl Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    pieces: usize,
+    tol: Tolerance,
+    steps: bool,
+) -> Quadrature {
     debug_assert!(a.is_finite() && b.is_finite(), "finite bounds");
+    debug_assert!(pieces >= 1);
     if a == b {
         return Quadrature {
             value: 0.0,
             error: 0.0,
             evals: 0,
             converged: true,
+            jump: false,
         };
     }
     if b < a {
-        let q = integrate_1d(f, b, a, tol);
+        let q = adaptive_1d(f, b, a, pieces, tol, steps);
         return Quadrature {
             value: -q.value,
             ..q
         };
     }
-    let first = gk15(&f, a, b);
-    let mut evals = 15;
-    let mut value = first.value;
-    let mut error = first.error;
+    let pieces = pieces.max(1);
+    let mut evals = 0;
+    let (mut value, mut error) = (0.0, 0.0);
+    let mut jump = false;
     let mut queue = BinaryHeap::new();
-    queue.push(ByError(first.error, first));
+    for k in 0..pieces {
+        let x0 = a + (b - a) * (k as f64 / pieces as f64);
+        let x1 = if k + 1 == pieces {
+            b
+        } else {
+            a + (b - a) * ((k + 1) as f64 / pieces as f64)
+        };
+        let p = gk15(&f, x0, x1, steps);
+        evals += 15;
+        value += p.value;
+        error += p.error;
+        jump |= p.jump;
+        queue.push(ByError(p.error, p));
+    }
     let mut done: Vec<Piece1> = Vec::new();
     while !tol.met(error, value) && evals + 30 <= tol.max_evals {
         let Some(ByError(_, worst)) = queue.pop() else {
             break;
         };
-        let mid = 0.5 * (worst.a + worst.b);
+        // A piece holding a support edge is split at the edge, located by bisection on
+        // point values (one evaluation a halving), rather than at its midpoint.
+        let mut mid = 0.5 * (worst.a + worst.b);
+        if let Some((z, nz)) = worst.bracket {
+            let (edge, n) = locate_edge(&f, z, nz);
+            evals += n;
+            if edge > worst.a && edge < worst.b {
+                mid = edge;
+            }
+        }
         if !(mid > worst.a && mid < worst.b) {
             done.push(worst);
             continue;
         }
-        let left = gk15(&f, worst.a, mid);
-        let right = gk15(&f, mid, worst.b);
+        let left = gk15(&f, worst.a, mid, steps);
+        let right = gk15(&f, mid, worst.b, steps);
         evals += 30;
+        jump |= left.jump || right.jump;
         value += left.value + right.value - worst.value;
         error += left.error + right.error - worst.error;
         queue.push(ByError(left.error, left));
@@ -244,6 +362,7 @@ pub fn integrate_1d(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: Tolerance) -> Q
         error,
         evals,
         converged: error <= tol.goal(value),
+        jump,
     }
 }
 
@@ -255,6 +374,7 @@ struct Piece2 {
     value: f64,
     error: f64,
     axis: usize,
+    jump: bool,
 }
 
 /// Evaluations per rectangle: 17 for the rule, 8 on the rim.
@@ -291,8 +411,20 @@ fn genz_malik(f: &impl Fn(DVec2) -> f64, center: DVec2, half: DVec2) -> Piece2 {
         at(0.0, GM_L4),
         at(0.0, -GM_L4),
     );
-    let s4 = at(GM_L4, GM_L4) + at(-GM_L4, GM_L4) + at(GM_L4, -GM_L4) + at(-GM_L4, -GM_L4);
-    let s5 = at(GM_L5, GM_L5) + at(-GM_L5, GM_L5) + at(GM_L5, -GM_L5) + at(-GM_L5, -GM_L5);
+    let d4 = [
+        at(GM_L4, GM_L4),
+        at(-GM_L4, GM_L4),
+        at(GM_L4, -GM_L4),
+        at(-GM_L4, -GM_L4),
+    ];
+    let d5 = [
+        at(GM_L5, GM_L5),
+        at(-GM_L5, GM_L5),
+        at(GM_L5, -GM_L5),
+        at(-GM_L5, -GM_L5),
+    ];
+    let s4 = d4.iter().sum::<f64>();
+    let s5 = d5.iter().sum::<f64>();
     let s2 = f2xp + f2xm + f2yp + f2ym;
     let s3 = f3xp + f3xm + f3yp + f3ym;
     let volume = 4.0 * half.x * half.y;
@@ -337,15 +469,21 @@ fn genz_malik(f: &impl Fn(DVec2) -> f64, center: DVec2, half: DVec2) -> Piece2 {
         .fold(0.0, f64::max);
     // What the rule cannot see is the rim strip outside `[−λ₄, λ₄]²`: a fraction
     // `1 − λ₄² = 1/10` of the rectangle, the bound used for the missed mass.
-    if excess > 2.0 * (hi - lo) {
+    let rim_jump = excess > 2.0 * (hi - lo);
+    if rim_jump {
         error = error.max((1.0 - GM_L4 * GM_L4) * volume * excess);
     }
+    // A support edge through the interior: some rule points zero, others not (a smooth
+    // density vanishing on the rectangle's boundary only zeroes rim points).
+    let rule = interior.iter().chain(&d4).chain(&d5);
+    let edge = rule.clone().any(|&v| v == 0.0) && rule.into_iter().any(|&v| v != 0.0);
     Piece2 {
         center,
         half,
         value,
         error,
         axis,
+        jump: rim_jump || edge,
     }
 }
 
@@ -384,6 +522,7 @@ pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Toleran
             error: 0.0,
             evals: 0,
             converged: true,
+            jump: false,
         };
     }
     let sign = if (hi.x < lo.x) != (hi.y < lo.y) {
@@ -393,6 +532,7 @@ pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Toleran
     };
     let (lo, hi) = (lo.min(hi), lo.max(hi));
     let first = genz_malik(&f, 0.5 * (lo + hi), 0.5 * (hi - lo));
+    let mut jump = first.jump;
     let mut evals = RULE_2D_EVALS;
     let mut value = first.value;
     let mut error = first.error;
@@ -418,6 +558,7 @@ pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Toleran
         let mut p1 = genz_malik(&f, c1, half);
         let mut p2 = genz_malik(&f, c2, half);
         evals += 2 * RULE_2D_EVALS;
+        jump |= p1.jump || p2.jump;
         // What the split changed is evidence of error the parent's rule did not see: a child
         // whose points all agree (a support edge clipping its rim) keeps half of it.
         let change = 0.5 * (p1.value + p2.value - worst.value).abs();
@@ -439,6 +580,129 @@ pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Toleran
         error,
         evals,
         converged: error <= tol.goal(value),
+        jump,
+    }
+}
+
+/// Pieces each axis of [`integrate_2d_edges`] starts from.
+pub const EDGE_PIECES: usize = 8;
+
+/// `∬ f` over the rectangle `[lo.x, hi.x] × [lo.y, hi.y]` for an `f` with jumps inside it
+/// (a support edge crossing the rectangle), as the iterated integral `∫ g(y) dy` with
+/// `g(y) = ∫ f(x, y) dx`, both by [`integrate_1d_from`] from [`EDGE_PIECES`] intervals.
+///
+/// # Mapping
+/// On each line `y` the edge is a jump in `x`: Gauss–Kronrod bisection, whose error estimate
+/// does not trust a rule that straddles a support edge (some nodes zero, others not) and
+/// bounds it by length × largest value, locates it geometrically (about 30 evaluations a
+/// halving) instead of refining a cubature along the whole curve (error `∝ 1/evals`). `g` is
+/// continuous where the edge is not parallel to `x`, with kinks and square roots where it
+/// turns; the outer integral refines toward those, and toward jumps of `g` along `y` (an
+/// edge parallel to `x`) by the same rule. The inner integrals get `tol.abs / (10·height)`
+/// and `tol.rel / 10`, so their errors stay below the outer goal; `tol.max_evals` caps each
+/// inner integral, and the outer one at `tol.max_evals / 15` lines. `converged` is that of
+/// the outer integral and every inner one; `error` is the outer estimate plus the height
+/// times the largest inner estimate. Starting from `8 × 8` intervals (`15·8` nodes a side)
+/// sees a piece of support entering the rectangle through a side over `1/120` of its length
+/// (a polygon's tip); narrower ones may be missed, a limit of any rule that only evaluates
+/// the integrand. Reversed bounds integrate with the sign of the orientation.
+///
+/// # Example
+/// ```
+/// use glam::DVec2;
+/// use mclab::stats::quadrature::{integrate_2d_edges, Tolerance};
+/// // the unit disk's quarter in [0, 1]²: area π/4
+/// let f = |p: DVec2| if p.length_squared() < 1.0 { 1.0 } else { 0.0 };
+/// let q = integrate_2d_edges(f, DVec2::ZERO, DVec2::ONE, Tolerance::default());
+/// assert!((q.value - std::f64::consts::FRAC_PI_4).abs() < 1e-11 && q.jump);
+/// ```
+pub fn integrate_2d_edges(
+    f: impl Fn(DVec2) -> f64,
+    lo: DVec2,
+    hi: DVec2,
+    tol: Tolerance,
+) -> Quadrature {
+    debug_assert!(lo.is_finite() && hi.is_finite(), "finite bounds");
+    if lo.x == hi.x || lo.y == hi.y {
+        return Quadrature {
+            value: 0.0,
+            error: 0.0,
+            evals: 0,
+            converged: true,
+            jump: false,
+        };
+    }
+    let sign = if (hi.x < lo.x) != (hi.y < lo.y) {
+        -1.0
+    } else {
+        1.0
+    };
+    let (lo, hi) = (lo.min(hi), lo.max(hi));
+    // Outer along y first; if that does not converge (the edge runs nearly along x
+    // somewhere, so `g(y)` has a square root inside the rectangle), along x instead, where
+    // the same edge is a smooth function of the outer coordinate. The better-converged of
+    // the two (by error estimate) is kept: a choice made from the integrand alone.
+    let by_y = iterated(&f, lo, hi, tol, false);
+    let q = if by_y.converged {
+        by_y
+    } else {
+        let by_x = iterated(&f, lo, hi, tol, true);
+        let evals = by_y.evals + by_x.evals;
+        let best = if by_x.error < by_y.error { by_x } else { by_y };
+        Quadrature { evals, ..best }
+    };
+    Quadrature {
+        value: sign * q.value,
+        ..q
+    }
+}
+
+/// `∫ (∫ f dx) dy` over `[lo, hi]` (or `∫ (∫ f dy) dx` with `swap`), for
+/// [`integrate_2d_edges`].
+fn iterated(f: &impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Tolerance, swap: bool) -> Quadrature {
+    let (lo, hi, at) = if swap {
+        let flip = |p: DVec2| DVec2::new(p.y, p.x);
+        (flip(lo), flip(hi), flip as fn(DVec2) -> DVec2)
+    } else {
+        (lo, hi, (|p| p) as fn(DVec2) -> DVec2)
+    };
+    let inner_tol = Tolerance {
+        abs: tol.abs / (10.0 * (hi.y - lo.y)),
+        rel: tol.rel / 10.0,
+        max_evals: tol.max_evals,
+    };
+    let outer_tol = Tolerance {
+        max_evals: (tol.max_evals / 100).max(15 * EDGE_PIECES),
+        ..tol
+    };
+    let evals = std::cell::Cell::new(0usize);
+    let inner_error = std::cell::Cell::new(0.0f64);
+    let inner_converged = std::cell::Cell::new(true);
+    let inner_jump = std::cell::Cell::new(false);
+    let g = |y: f64| {
+        let q = integrate_1d_from(
+            |x| f(at(DVec2::new(x, y))),
+            lo.x,
+            hi.x,
+            EDGE_PIECES,
+            inner_tol,
+        );
+        evals.set(evals.get() + q.evals);
+        inner_error.set(inner_error.get().max(q.error));
+        inner_converged.set(inner_converged.get() && q.converged);
+        inner_jump.set(inner_jump.get() || q.jump);
+        q.value
+    };
+    // `g` is continuous where the edge meets a line `y` at an angle, and falls to zero
+    // continuously (like a square root where the edge turns): the step bound, right for
+    // the inner jumps, would only make the outer integral crawl toward those ends.
+    let q = adaptive_1d(g, lo.y, hi.y, EDGE_PIECES, outer_tol, false);
+    Quadrature {
+        value: q.value,
+        error: q.error + (hi.y - lo.y) * inner_error.get(),
+        evals: evals.get(),
+        converged: q.converged && inner_converged.get(),
+        jump: q.jump || inner_jump.get(),
     }
 }
 

@@ -284,6 +284,12 @@ pub struct DiskArea {
     frame: Frame,
     pdf: f64,
     tolerance: f64,
+    /// How far past `radius` a point still counts as on the disk: the rounding of a
+    /// sampled point, `ε·|c|` (two roundings of at most `ε/2·|cᵢ|` per coordinate of
+    /// `c + x·e₁ + y·e₂`), plus `1e−9·R`. It widens the support, so `∫pdf = (1 + tol/R)²`:
+    /// kept at the rounding bound (not `16ε|c|`, which made `∫pdf − 1 = 7.9e−6` for
+    /// `R = 10⁻⁶` at `|c| = 1118`).
+    radial_tolerance: f64,
 }
 
 impl DiskArea {
@@ -299,6 +305,7 @@ impl DiskArea {
             frame: Frame::from_z(normal),
             pdf,
             tolerance: 1e-9 * radius + 16.0 * f64::EPSILON * center.length(),
+            radial_tolerance: 1e-9 * radius + f64::EPSILON * center.length(),
         })
     }
 
@@ -331,7 +338,7 @@ impl DiskArea {
     #[inline]
     fn local(&self, p: DVec3) -> Option<DVec2> {
         let l = self.frame.to_local(p - self.center);
-        let inside = l.z.abs() <= self.tolerance && l.x.hypot(l.y) <= self.radius + self.tolerance;
+        let inside = l.z.abs() <= self.tolerance && l.x.hypot(l.y) <= self.radius + self.radial_tolerance;
         inside.then(|| DVec2::new(l.x, l.y) / self.radius)
     }
 }
