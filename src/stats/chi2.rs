@@ -948,3 +948,115 @@ mod tests {
         assert_eq!(r.observed, vec![0.0, 1.0]);
     }
 }
+
+#[cfg(test)]
+mod edges {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// The family's cell tolerance (`catalog::warp_test::CELL_TOLERANCE`).
+    const TOL: Tolerance = Tolerance {
+        abs: 1e-12,
+        rel: 1e-9,
+        max_evals: 20_000,
+    };
+
+    /// A disk of radius 0.7 about an irrational centre, normalised, on the family's 64 × 64
+    /// grid of `[−1, 1]²`: its edge crosses about 120 cells.
+    const R: f64 = 0.7;
+    fn centre() -> DVec2 {
+        DVec2::new(0.05 * 2f64.sqrt(), -0.1 / 3f64.sqrt())
+    }
+    fn grid() -> Layout {
+        Layout::uniform_2d(DVec2::splat(-1.0), DVec2::ONE, 64, 64)
+    }
+
+    /// Area of the part of the disk beyond the chord at distance `d` from its centre.
+    fn segment(d: f64) -> f64 {
+        R * R * (d / R).acos() - d * (R * R - d * d).sqrt()
+    }
+
+    /// Σp of the disk indicator and of a half-plane indicator (the disk cut by the line
+    /// `x + y/3 = 0.2`, exact area from the segment formula) to 1e-9 of their exact
+    /// values, where the first pass alone (Genz–Malik refinement per cell, the pre-session-3
+    /// cell probabilities) misses the disk by more than 1e-9 — measured 1.0e-8 relative
+    /// before this pass existed; the bound was set from it.
+    #[test]
+    fn edges_inside_cells_are_integrated_to_1e_9() {
+        let c = centre();
+        let disk = |p: DVec2| {
+            if (p - c).length_squared() < R * R {
+                1.0 / (PI * R * R)
+            } else {
+                0.0
+            }
+        };
+        let cp = cell_probabilities(&grid(), &disk, TOL);
+        let sum = cp.p.iter().sum::<f64>();
+        let Layout::TwoD { x_edges, y_edges } = grid() else {
+            unreachable!()
+        };
+        let first: f64 = (0..64 * 64)
+            .map(|k| {
+                let (i, j) = (k % 64, k / 64);
+                let lo = DVec2::new(x_edges[i], y_edges[j]);
+                let hi = DVec2::new(x_edges[i + 1], y_edges[j + 1]);
+                integrate_2d(disk, lo, hi, TOL).value
+            })
+            .sum();
+        println!(
+            "disk: Σp − 1 = {:.2e} (first pass alone {:.2e})",
+            sum - 1.0,
+            first - 1.0
+        );
+        assert!((sum - 1.0).abs() < 1e-9, "{sum}");
+        assert!((first - 1.0).abs() > 1e-9, "{first}");
+
+        // The half-plane x + y/3 ≥ 0.2 inside the disk: distance of the line from the centre.
+        let n = DVec2::new(1.0, 1.0 / 3.0);
+        let d = (0.2 - n.dot(c)) / n.length();
+        let cut = |p: DVec2| {
+            if (p - c).length_squared() < R * R && n.dot(p) >= 0.2 {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        let cp = cell_probabilities(&grid(), &cut, TOL);
+        let area = cp.p.iter().sum::<f64>();
+        let exact = segment(d);
+        println!("segment: relative error {:.2e}", (area - exact) / exact);
+        assert!((area - exact).abs() < 1e-9 * exact, "{area} vs {exact}");
+    }
+
+    /// A mutant: the disk's density with a sliver of probability 5·10⁻⁶ missing (a segment
+    /// of depth ≈ 3·10⁻⁴ at its edge, inside cells the edge already crosses). `Σp` is found
+    /// at `1 − sliver` to 1e-9, hence `≠ 1` beyond the chi-square's 10⁻⁶.
+    #[test]
+    fn a_missing_sliver_is_found() {
+        let c = centre();
+        let norm = 1.0 / (PI * R * R);
+        // Depth δ such that segment(R − δ)·norm = 5e-6, by bisection on the exact area.
+        let (mut a, mut b) = (0.0, R);
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if segment(m) * norm > 5e-6 { a = m } else { b = m }
+        }
+        let d = 0.5 * (a + b);
+        let missing = segment(d) * norm;
+        let axis = DVec2::new(0.6, 0.8);
+        let mutant = |p: DVec2| {
+            let q = p - c;
+            if q.length_squared() < R * R && q.dot(axis) < d {
+                norm
+            } else {
+                0.0
+            }
+        };
+        let cp = cell_probabilities(&grid(), &mutant, TOL);
+        let sum = cp.p.iter().sum::<f64>();
+        println!("missing {missing:.3e}: Σp − 1 = {:.3e}", sum - 1.0);
+        assert!((sum - (1.0 - missing)).abs() < 1e-9, "{sum}");
+        assert!((sum - 1.0).abs() > MIN_SUM_TOLERANCE);
+    }
+}

@@ -123,6 +123,10 @@ struct Piece1 {
     /// Two adjacent nodes, the first where `f` is zero and the second where it is not,
     /// when the piece holds a support edge between them.
     bracket: Option<(f64, f64)>,
+    /// Whether `f` was looked at on each end (not on an end that is a located edge).
+    ends: (bool, bool),
+    /// Evaluations the rule used.
+    evals: usize,
 }
 
 /// A piece of the queue, ordered by error estimate (largest first); NaN errors come first so
@@ -148,7 +152,7 @@ impl<T> Ord for ByError<T> {
 }
 
 /// The 15-point Kronrod rule on `[a, b]` with QUADPACK's error estimate.
-fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool) -> Piece1 {
+fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (bool, bool)) -> Piece1 {
     let center = 0.5 * (a + b);
     let half = 0.5 * (b - a);
     let fc = f(center);
@@ -188,11 +192,17 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool) -> Piece1 {
     // zero; bisection halves that bound, so the edge is located geometrically. (A function
     // that falls continuously to zero there has a small value beside it, and the bound
     // shrinks faster than the interval.)
-    let mut nodes = [(center, fc); 15];
+    // The ends too (up to two more evaluations, used only here): a step between an end and
+    // the outermost node (0.9915 of the half-width out) is otherwise invisible. An end that
+    // is an edge already located is not looked at again (its value is either side's).
+    let mut nodes = [(center, fc); 17];
     for (j, &(f1, f2)) in fv.iter().enumerate() {
-        nodes[j] = (center - half * XGK[j], f1);
-        nodes[14 - j] = (center + half * XGK[j], f2);
+        nodes[j + 1] = (center - half * XGK[j], f1);
+        nodes[15 - j] = (center + half * XGK[j], f2);
     }
+    let ends = if steps { ends } else { (false, false) };
+    nodes[0] = if ends.0 { (a, f(a)) } else { nodes[1] };
+    nodes[16] = if ends.1 { (b, f(b)) } else { nodes[15] };
     let (mut step, mut bracket) = (f64::NEG_INFINITY, None);
     for w in nodes.windows(2) {
         let ((x0, f0), (x1, f1)) = (w[0], w[1]);
@@ -212,6 +222,8 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool) -> Piece1 {
         error,
         jump,
         bracket: if steps { bracket } else { None },
+        ends,
+        evals: 15 + usize::from(ends.0) + usize::from(ends.1),
     }
 }
 
@@ -305,6 +317,7 @@ fn adaptive_1d(
         };
     }
     let pieces = pieces.max(1);
+    let rule_evals = if steps { 17 } else { 15 };
     let mut evals = 0;
     let (mut value, mut error) = (0.0, 0.0);
     let mut jump = false;
@@ -316,35 +329,36 @@ fn adaptive_1d(
         } else {
             a + (b - a) * ((k + 1) as f64 / pieces as f64)
         };
-        let p = gk15(&f, x0, x1, steps);
-        evals += 15;
+        let p = gk15(&f, x0, x1, steps, (true, true));
+        evals += p.evals;
         value += p.value;
         error += p.error;
         jump |= p.jump;
         queue.push(ByError(p.error, p));
     }
     let mut done: Vec<Piece1> = Vec::new();
-    while !tol.met(error, value) && evals + 30 <= tol.max_evals {
+    while !tol.met(error, value) && evals + 2 * rule_evals <= tol.max_evals {
         let Some(ByError(_, worst)) = queue.pop() else {
             break;
         };
         // A piece holding a support edge is split at the edge, located by bisection on
         // point values (one evaluation a halving), rather than at its midpoint.
         let mut mid = 0.5 * (worst.a + worst.b);
+        let mut at_edge = false;
         if let Some((z, nz)) = worst.bracket {
             let (edge, n) = locate_edge(&f, z, nz);
             evals += n;
             if edge > worst.a && edge < worst.b {
-                mid = edge;
+                (mid, at_edge) = (edge, true);
             }
         }
         if !(mid > worst.a && mid < worst.b) {
             done.push(worst);
             continue;
         }
-        let left = gk15(&f, worst.a, mid, steps);
-        let right = gk15(&f, mid, worst.b, steps);
-        evals += 30;
+        let left = gk15(&f, worst.a, mid, steps, (worst.ends.0, !at_edge));
+        let right = gk15(&f, mid, worst.b, steps, (!at_edge, worst.ends.1));
+        evals += left.evals + right.evals;
         jump |= left.jump || right.jump;
         value += left.value + right.value - worst.value;
         error += left.error + right.error - worst.error;
