@@ -145,9 +145,10 @@ const CATALOG_CASES: &[(&str, &[&str])] = &[
 /// vertex tip lies inside a cell of the chart's last row. The adaptive cubature's 25 points
 /// per rectangle (17 rule points 5% inside, 8 on the rim) all missed the tip, so the cell got
 /// probability 0 while about 10⁻⁴ of the samples landed there: a false rejection (measured
-/// then: 108 samples of 10⁶ in a cell of zero probability at the family's seeds). Now passed
-/// (p = 0.16 and 0.10) since empty cells beside non-empty ones are integrated again on a
-/// sub-grid (`stats::chi2::SLIVER_GRID`).
+/// then: 108 samples of 10⁶ in a cell of zero probability at the family's seeds). Passed
+/// since session 2 (a sub-grid pass over empty cells beside non-empty ones); since session 3
+/// the neighbours of every cell with a jump are integrated edge by edge
+/// (`stats::quadrature::integrate_2d_edges`), which finds the tips too.
 const KNOWN_FAILURES: &[(&str, &[&str])] = &[
     ("spherical-triangle", &["vertices=0,0,1;1e-3,0,1;0,1e-3,1"]),
     (
@@ -343,8 +344,9 @@ fn family_of_every_warp() {
 /// The former false rejections ([`KNOWN_FAILURES`], session 1): a small and a grazing
 /// spherical triangle, where about 10⁻⁴ of the samples landed in a cell whose 25 cubature
 /// points all missed the far vertex's tip, so its probability came out 0. Fixed by
-/// integrating every empty cell beside a non-empty one again on a 16 × 16 sub-grid
-/// (`stats::chi2::SLIVER_GRID`; decided from the pdf alone, not from where samples fell).
+/// integrating every cell with a jump, and its eight neighbours, again as iterated 1D
+/// integrals that locate the edge on each line (`stats::quadrature::integrate_2d_edges`;
+/// decided from the pdf alone, not from where samples fell).
 /// Kept out of the family's count; α is Šidák over these cases' own tests.
 #[test]
 fn spherical_triangle_tips_are_integrated() {

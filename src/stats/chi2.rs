@@ -311,10 +311,16 @@ impl CellProbabilities {
 ///
 /// # Mapping
 /// Each cell is integrated on its own with `tol` (per cell): [`integrate_1d`] for
-/// [`Layout::OneD`] (the density is called with `DVec2::new(x, 0.0)`), [`integrate_2d`] for
-/// [`Layout::TwoD`]. Cells run in parallel (rayon) and are collected in cell order, so the
-/// result does not depend on the thread count. A support edge inside a cell is resolved by
-/// the quadrature's refinement, within its evaluation cap (check `all_converged`).
+/// [`Layout::OneD`] (the density is called with `DVec2::new(x, 0.0)`; a support edge is
+/// located on the line), [`integrate_2d`] for [`Layout::TwoD`]. In 2D, every cell where the
+/// cubature saw a jump (some rule points zero and others not, or a rim value far outside
+/// the interior values), and its eight neighbours (an edge that clips a neighbour between
+/// its 25 points, or a polygon's tip poking into it, continues from a cell where it was
+/// seen), is integrated again by [`integrate_2d_edges`], iterated 1D integrals that locate
+/// the edge on each line: the disk of radius 0.7 on a 64 × 64 grid to `10⁻¹⁴` (the cubature
+/// alone: `10⁻⁸`). Decided from the density alone; cells run in parallel (rayon) and are
+/// collected in cell order, so the result does not depend on the thread count. A cap hit
+/// shows in `all_converged = false` and in `max_error`.
 ///
 /// [`Layout::Discrete`] is not a density's layout (use the pmf directly): the result is all
 /// zeros with `all_converged = false`.

@@ -6,6 +6,11 @@
 //! `max(tol.abs, tol.rel·|value|)` or the next split would exceed `tol.max_evals`. A jump
 //! inside the domain (a support edge, a point or a curve) is handled by refinement: only
 //! the pieces that straddle it keep a large error estimate, so the queue refines toward it.
+//! In 1D a support edge (a node where `f` is zero beside one where it is not, the interval's
+//! ends included) is not left to the rule's error estimate: it is bounded by the step times
+//! the length, located by bisection on point values, and the interval split there, so the
+//! edge costs about 50 evaluations instead of a refinement. In 2D a curve of jumps is what
+//! [`integrate_2d_edges`] is for: iterated 1D integrals, each locating the edge on its line.
 //!
 //! # Example
 //! ```
@@ -252,6 +257,10 @@ fn locate_edge(f: &impl Fn(f64) -> f64, mut zero: f64, mut nonzero: f64) -> (f64
 /// The interval of largest error estimate is bisected until the summed estimate meets
 /// `tol` or the cap is reached[^kronrod]. Intervals too short to bisect in `f64` are set
 /// aside (their error still counts). `b < a` integrates `−∫_b^a`; `a == b` is `0`.
+/// A support edge (a node or an end where `f` is zero, next to one where it is not) makes
+/// the error at least the step's height times the interval's length (the Kronrod–Gauss
+/// difference of a step can vanish by accident), and the interval is split at the edge,
+/// located by bisection on point values to adjacent floats (at most 64 evaluations).
 ///
 /// # Example
 /// ```
@@ -266,9 +275,9 @@ pub fn integrate_1d(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: Tolerance) -> Q
     integrate_1d_from(f, a, b, 1, tol)
 }
 
-/// [`integrate_1d`] starting from `pieces ≥ 1` equal intervals instead of one: `15·pieces`
-/// first evaluations, so that a piece of support narrower than one interval's node spacing
-/// is seen from the start.
+/// [`integrate_1d`] starting from `pieces ≥ 1` equal intervals instead of one: `17·pieces`
+/// first evaluations (15 nodes and the two ends each), so that a piece of support narrower
+/// than one interval's node spacing is seen from the start.
 ///
 /// # Example
 /// ```
@@ -606,20 +615,23 @@ pub const EDGE_PIECES: usize = 8;
 /// `g(y) = ∫ f(x, y) dx`, both by [`integrate_1d_from`] from [`EDGE_PIECES`] intervals.
 ///
 /// # Mapping
-/// On each line `y` the edge is a jump in `x`: Gauss–Kronrod bisection, whose error estimate
-/// does not trust a rule that straddles a support edge (some nodes zero, others not) and
-/// bounds it by length × largest value, locates it geometrically (about 30 evaluations a
-/// halving) instead of refining a cubature along the whole curve (error `∝ 1/evals`). `g` is
-/// continuous where the edge is not parallel to `x`, with kinks and square roots where it
-/// turns; the outer integral refines toward those, and toward jumps of `g` along `y` (an
-/// edge parallel to `x`) by the same rule. The inner integrals get `tol.abs / (10·height)`
-/// and `tol.rel / 10`, so their errors stay below the outer goal; `tol.max_evals` caps each
-/// inner integral, and the outer one at `tol.max_evals / 15` lines. `converged` is that of
-/// the outer integral and every inner one; `error` is the outer estimate plus the height
-/// times the largest inner estimate. Starting from `8 × 8` intervals (`15·8` nodes a side)
-/// sees a piece of support entering the rectangle through a side over `1/120` of its length
-/// (a polygon's tip); narrower ones may be missed, a limit of any rule that only evaluates
-/// the integrand. Reversed bounds integrate with the sign of the orientation.
+/// On each line `y` the edge is a jump in `x`, which [`integrate_1d_from`] locates by
+/// bisection on point values and splits at (it does not trust a rule that straddles a
+/// support edge), instead of a cubature refining along the whole curve (error `∝ 1/evals`).
+/// `g` is continuous where the edge meets the line at an angle, with kinks and square roots
+/// where it turns; the outer integral (plain Gauss–Kronrod: `g` falls to zero continuously,
+/// and a step bound would only make it crawl there) refines toward those. Where the outer
+/// integral along `y` does not converge (an edge nearly along `x`, a square root of `g`
+/// inside the rectangle), the other order is computed too and the one of smaller error
+/// estimate kept: a choice made from the integrand alone. The inner integrals get
+/// `tol.abs / (10·height)` and `tol.rel / 10`, so their errors stay below the outer goal;
+/// `tol.max_evals` caps each inner integral, and the outer one at `tol.max_evals / 100`
+/// lines (at least the first `15·8`). `converged` is that of the outer integral and every
+/// inner one; `error` is the outer estimate plus the height times the largest inner
+/// estimate. Starting from `8 × 8` intervals (`15·8` nodes a side) sees a piece of support
+/// entering the rectangle through a side over about `1/120` of its length (a polygon's
+/// tip); narrower ones may be missed, a limit of any rule that only evaluates the integrand.
+/// Reversed bounds integrate with the sign of the orientation.
 ///
 /// # Example
 /// ```
