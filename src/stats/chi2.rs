@@ -1049,7 +1049,11 @@ mod edges {
         let (mut a, mut b) = (0.0, R);
         for _ in 0..200 {
             let m = 0.5 * (a + b);
-            if segment(m) * norm > 5e-6 { a = m } else { b = m }
+            if segment(m) * norm > 5e-6 {
+                a = m
+            } else {
+                b = m
+            }
         }
         let d = 0.5 * (a + b);
         let missing = segment(d) * norm;

@@ -685,7 +685,13 @@ pub fn integrate_2d_edges(
 
 /// `∫ (∫ f dx) dy` over `[lo, hi]` (or `∫ (∫ f dy) dx` with `swap`), for
 /// [`integrate_2d_edges`].
-fn iterated(f: &impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Tolerance, swap: bool) -> Quadrature {
+fn iterated(
+    f: &impl Fn(DVec2) -> f64,
+    lo: DVec2,
+    hi: DVec2,
+    tol: Tolerance,
+    swap: bool,
+) -> Quadrature {
     let (lo, hi, at) = if swap {
         let flip = |p: DVec2| DVec2::new(p.y, p.x);
         (flip(lo), flip(hi), flip as fn(DVec2) -> DVec2)

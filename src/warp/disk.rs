@@ -338,7 +338,8 @@ impl DiskArea {
     #[inline]
     fn local(&self, p: DVec3) -> Option<DVec2> {
         let l = self.frame.to_local(p - self.center);
-        let inside = l.z.abs() <= self.tolerance && l.x.hypot(l.y) <= self.radius + self.radial_tolerance;
+        let inside =
+            l.z.abs() <= self.tolerance && l.x.hypot(l.y) <= self.radius + self.radial_tolerance;
         inside.then(|| DVec2::new(l.x, l.y) / self.radius)
     }
 }
