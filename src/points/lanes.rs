@@ -159,10 +159,10 @@ impl StreamLanes {
                 *row = lanes.next_uniforms();
             }
             for (j, o) in outs.iter_mut().enumerate() {
-                let dst = &mut o[t0..t0 + TILE];
-                for (t, d) in dst.iter_mut().enumerate() {
-                    *d = tile[t][j];
-                }
+                // Column `j` of the tile as one array: LLVM builds it with shuffles in
+                // registers and stores it whole.
+                let column: [f64; TILE] = std::array::from_fn(|t| tile[t][j]);
+                o[t0..t0 + TILE].copy_from_slice(&column);
             }
             t0 += TILE;
         }

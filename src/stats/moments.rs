@@ -129,8 +129,9 @@ impl Moments {
     /// computing the sample variance", extended to the fourth moment). `c` is of the order of
     /// the first pass's rounding, so the corrections are tiny and the result is at least as
     /// accurate as [`Moments::push`] in order; unlike it, no division and no serial
-    /// dependency per value: each pass keeps four independent partial sums (lane `i mod 4`,
-    /// the tail to its own sum), added in a fixed order, so the bits depend on `xs` alone.
+    /// dependency per value: each pass keeps [`ACC`] independent partial sums (value `i` to sum
+    /// `i mod ACC`, the tail to its own), added in a fixed pairwise order, so the bits depend on
+    /// `xs` alone.
     /// Precondition: every value finite.
     ///
     /// # Example
@@ -150,7 +151,7 @@ impl Moments {
         )
     }
 
-    /// [`Moments::from_batch`] as compiled for whichever vector width calls it: four
+    /// [`Moments::from_batch`] as compiled for whichever vector width calls it: [`ACC`]
     /// accumulators per sum, so every width performs the same operations in the same order.
     #[inline(always)]
     fn from_batch_plain(xs: &[f64]) -> Self {
@@ -158,10 +159,10 @@ impl Moments {
             return Self::new();
         }
         let nf = xs.len() as f64;
-        let mut chunks = xs.chunks_exact(4);
-        let mut s = [0.0f64; 4];
+        let mut chunks = xs.chunks_exact(ACC);
+        let mut s = [0.0f64; ACC];
         for c in &mut chunks {
-            for k in 0..4 {
+            for k in 0..ACC {
                 s[k] += c[k];
             }
         }
@@ -169,13 +170,13 @@ impl Moments {
         for &x in chunks.remainder() {
             tail += x;
         }
-        let mean0 = (((s[0] + s[1]) + (s[2] + s[3])) + tail) / nf;
-        let (mut a1, mut a2, mut a3, mut a4) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
-        let mut nonzero = [0u64; 4];
-        let mut max_abs = [0.0f64; 4];
-        let mut chunks = xs.chunks_exact(4);
+        let mean0 = (tree_sum(s) + tail) / nf;
+        let (mut a1, mut a2, mut a3, mut a4) = ([0.0f64; ACC], [0.0; ACC], [0.0; ACC], [0.0; ACC]);
+        let mut nonzero = [0u64; ACC];
+        let mut max_abs = [0.0f64; ACC];
+        let mut chunks = xs.chunks_exact(ACC);
         for c in &mut chunks {
-            for k in 0..4 {
+            for k in 0..ACC {
                 let d = c[k] - mean0;
                 let d2 = d * d;
                 a1[k] += d;
@@ -199,8 +200,12 @@ impl Moments {
             t_nonzero += u64::from(x != 0.0);
             t_max = t_max.max(x.abs());
         }
-        let total = |a: [f64; 4], t: f64| ((a[0] + a[1]) + (a[2] + a[3])) + t;
-        let (s1, s2, s3, s4) = (total(a1, t1), total(a2, t2), total(a3, t3), total(a4, t4));
+        let (s1, s2, s3, s4) = (
+            tree_sum(a1) + t1,
+            tree_sum(a2) + t2,
+            tree_sum(a3) + t3,
+            tree_sum(a4) + t4,
+        );
         let c = s1 / nf;
         let mut m = Self {
             n: xs.len() as u64,
@@ -426,6 +431,24 @@ impl Moments {
             1.0
         }
     }
+}
+
+/// Partial sums per pass of [`Moments::from_batch`]: enough independent chains to hide the
+/// latency of a floating-point add (4 cycles) behind two or four vector adds per cycle.
+pub const ACC: usize = 16;
+
+/// `((a₀ + a₁) + (a₂ + a₃)) + …`: the pairwise sum of the partial sums, in a fixed order.
+#[inline(always)]
+fn tree_sum(a: [f64; ACC]) -> f64 {
+    let mut w = a;
+    let mut n = ACC;
+    while n > 1 {
+        n /= 2;
+        for i in 0..n {
+            w[i] = w[2 * i] + w[2 * i + 1];
+        }
+    }
+    w[0]
 }
 
 #[cfg(test)]
