@@ -1,7 +1,10 @@
-//! Criterion benches of every warp: ns per sample, random numbers included (each iteration
-//! draws `u` from a Xoshiro256++ stream, then warps it), one thread, concrete types (no
-//! dynamic dispatch). Budget (issue 2): cosine hemisphere, concentric disk and cone
-//! ≤ 10 ns per sample. `rng` alone is the cost of drawing `u`, for reference.
+//! Criterion benches of every warp: ns per sample, random numbers included, one thread,
+//! concrete types (no dynamic dispatch). One `sample` at a time draws `u` from one
+//! Xoshiro256++ stream; the `batch` group draws a batch of 4096 points from eight streams
+//! stepped together ([`StreamLanes::fill_points`]) and warps them with
+//! [`Warp::sample_batch`] (one vectorised loop), the way the estimators run. Budget
+//! (issue 2): cosine hemisphere, concentric disk and cone ≤ 10 ns per sample. `rng` alone is
+//! the cost of drawing `u`, for reference.
 //!
 //! Run: `cargo bench --bench warps` (results and the machine in docs/warps.md).
 
@@ -111,8 +114,9 @@ fn cpu_2d<W: Warp<U = DVec2>>(name: &str, w: &W, pdf_of: fn(&W, DVec2) -> f64) {
 }
 
 /// ns of CPU time per sample of `w` in batches of [`BATCH`]: the batch's points are drawn
-/// first (`u` from the stream, included in the time), then warped in one loop by
-/// [`Warp::sample_batch`], the way the estimators run (`estimator::run`).
+/// first (from eight streams stepped together, [`StreamLanes::fill_points`], included in
+/// the time), then warped in one loop by [`Warp::sample_batch`], the way the estimators run
+/// (`estimator::run`).
 fn cpu_batch<W: Warp<U = DVec2>>(name: &str, w: &W, x0: fn(&W::X) -> f64)
 where
     W::X: Copy + Default,
