@@ -21,3 +21,4 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
+pub mod wavefront;

@@ -5,6 +5,7 @@ use super::film::{Film, Moments, Region};
 use super::image_io::{FloatFormat, output_paths, png_bytes};
 use super::integrator::{Integrator, RayCount, Sampler};
 use super::scene::Scene;
+use super::wavefront::Wavefront;
 use crate::output::write_atomic;
 use crate::points::stream::{batch_rng, stream_seed};
 use rayon::prelude::*;
@@ -53,7 +54,7 @@ pub fn tiles(width: u32, height: u32) -> Vec<(u32, u32, u32, u32)> {
 }
 
 /// The moments of batch `b` (of [`batch_count`]`(spp)`) of pixel `(x, y)`: its
-/// [`SPP_BATCH`] samples (fewer in the last batch) pushed in order.
+/// [`SPP_BATCH`] samples (fewer in the last batch), summarised by [`Moments::from_batch`].
 #[inline]
 fn pixel_batch(
     scene: &Scene,
@@ -66,17 +67,18 @@ fn pixel_batch(
 ) -> Moments {
     let index = y as u64 * scene.camera.width as u64 + x as u64;
     let mut sampler = Sampler::new(pixel_batch_rng(seed, index, b));
-    let n = (spp - b * SPP_BATCH).min(SPP_BATCH);
-    let mut m = Moments::new();
-    for _ in 0..n {
+    let n = (spp - b * SPP_BATCH).min(SPP_BATCH) as usize;
+    let mut values = [0.0; SPP_BATCH as usize];
+    for v in &mut values[..n] {
         let ray = scene.camera.generate_ray(x, y, sampler.get_2d());
-        m.push(integrator.li(scene, ray, &mut sampler, rays));
+        *v = integrator.li(scene, ray, &mut sampler, rays);
     }
-    m
+    Moments::from_batch(&values[..n])
 }
 
 /// The per-pixel moments of batch `b` over the tile `(x0, y0, x1, y1)` (row-major inside the
-/// tile), and the rays traced: one unit of a sharded render (docs/distributed.md).
+/// tile), and the rays traced: one unit of a sharded render (docs/distributed.md). Traced by
+/// the [`Wavefront`] renderer where it applies (the same bits), else pixel by pixel.
 pub fn tile_batch(
     scene: &Scene,
     integrator: &Integrator,
@@ -86,6 +88,23 @@ pub fn tile_batch(
     b: u64,
 ) -> (Vec<Moments>, u64) {
     debug_assert!(b < batch_count(spp));
+    match Wavefront::new(scene, integrator) {
+        Some(w) => w.tile_batch(scene, spp, seed, tile, b),
+        None => tile_batch_scalar(scene, integrator, spp, seed, tile, b),
+    }
+}
+
+/// [`tile_batch`] pixel by pixel, whatever the scene (for tests: the wavefront renderer
+/// must give the same bits).
+#[doc(hidden)]
+pub fn tile_batch_scalar(
+    scene: &Scene,
+    integrator: &Integrator,
+    spp: u64,
+    seed: u64,
+    tile: (u32, u32, u32, u32),
+    b: u64,
+) -> (Vec<Moments>, u64) {
     let (x0, y0, x1, y1) = tile;
     let mut rays = RayCount::default();
     let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
@@ -142,9 +161,25 @@ pub fn render(
     let (w, h) = (scene.camera.width, scene.camera.height);
     let tiles = tiles(w, h);
     let batches = batch_count(spp);
+    let wave = Wavefront::new(scene, integrator);
     let done: Vec<(Vec<Moments>, u64)> = tiles
         .par_iter()
         .map(|&(x0, y0, x1, y1)| {
+            if let Some(w) = &wave {
+                // Batch by batch over the tile, merged per pixel in batch order: the same
+                // operations on each pixel's moments as the loop below.
+                let mut out = vec![Moments::new(); ((x1 - x0) * (y1 - y0)) as usize];
+                let mut rays = 0;
+                for b in 0..batches {
+                    let (m, r) = w.tile_batch(scene, spp, seed, (x0, y0, x1, y1), b);
+                    for (acc, m) in out.iter_mut().zip(&m) {
+                        acc.merge(m);
+                    }
+                    rays += r;
+                }
+                on_tile();
+                return (out, rays);
+            }
             let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
             let mut rays = RayCount::default();
             for y in y0..y1 {
