@@ -80,8 +80,15 @@ impl Camera {
     /// The ray through pixel `(x, y)` at jitter `u ∈ [0,1)²` (`u.x` across, `u.y` down).
     #[inline]
     pub fn generate_ray(&self, x: u32, y: u32, u: DVec2) -> Ray {
-        let sx = (x as f64 + u.x) * self.inv_size.x - 1.0;
-        let sy = 1.0 - (y as f64 + u.y) * self.inv_size.y;
+        self.ray_through(x as f64, y as f64, u)
+    }
+
+    /// [`Camera::generate_ray`] with the pixel's column and row given as `f64` (exact
+    /// integers): the same ray, bit for bit, for loops over many pixels at once.
+    #[inline(always)]
+    pub fn ray_through(&self, x: f64, y: f64, u: DVec2) -> Ray {
+        let sx = (x + u.x) * self.inv_size.x - 1.0;
+        let sy = 1.0 - (y + u.y) * self.inv_size.y;
         let d = self.forward + self.right * sx + self.up * sy;
         Ray::new(self.eye, d.normalize())
     }

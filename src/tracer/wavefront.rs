@@ -28,7 +28,9 @@
 use super::integrator::{Integrator, IntegratorKind, Mutant};
 use super::light::Light;
 use super::material::Bsdf;
-use super::ray::{P_ERROR_REL, Ray, offset_ray_origin};
+use super::ray::{P_ERROR_REL, Ray};
+#[cfg(doc)]
+use super::ray::offset_ray_origin;
 use super::render::{SPP_BATCH, TILE};
 use super::sampling::{AreaSampler, cosine_hemisphere};
 use super::scene::Scene;
@@ -96,6 +98,9 @@ pub struct Wavefront {
 struct Lanes {
     /// Xoshiro256++ states.
     s: [[u64; L]; 4],
+    /// Pixel column and row (as `f64`) of tile lane `i`.
+    xf: [f64; L],
+    yf: [f64; L],
     /// Pixel (lane of the tile) of each path.
     pix: [u32; L],
     o: [[f64; L]; 3],
@@ -136,10 +141,9 @@ fn xoshiro_state(z: u64) -> [u64; 4] {
     [0, 1, 2, 3].map(|k: u64| splitmix64(z.wrapping_add(k.wrapping_mul(PHI))))
 }
 
-/// One Xoshiro256++ output from lane `i`'s state, as a uniform number in `[0, 1)`
-/// ([`crate::points::stream::uniform`]'s conversion).
+/// One Xoshiro256++ step of lane `i`: the output and the next state.
 #[inline(always)]
-fn draw(s: &mut [[u64; L]; 4], i: usize) -> f64 {
+fn step(s: &[[u64; L]; 4], i: usize) -> (u64, [u64; 4]) {
     let (s0, s1, s2, s3) = (s[0][i], s[1][i], s[2][i], s[3][i]);
     let x = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
     let t = s1 << 17;
@@ -149,11 +153,46 @@ fn draw(s: &mut [[u64; L]; 4], i: usize) -> f64 {
     let s0 = s0 ^ s3;
     let s2 = s2 ^ t;
     let s3 = s3.rotate_left(45);
-    s[0][i] = s0;
-    s[1][i] = s1;
-    s[2][i] = s2;
-    s[3][i] = s3;
-    ((x >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64)
+    (x, [s0, s1, s2, s3])
+}
+
+/// [`crate::points::stream::uniform`]'s value of the output `x`, `⌊x/2¹¹⌋·2⁻⁵³`, by integer
+/// operations and exact float additions (no 64-bit integer conversion, which AVX2 lacks):
+/// the top 21 and low 32 bits of `v = ⌊x/2¹¹⌋` become exact floats by the `2⁸⁴`/`2⁵²`
+/// exponent trick, and their sum is `v` exactly (`v < 2⁵³`).
+#[inline(always)]
+fn to_unit(x: u64) -> f64 {
+    const TWO52: f64 = 4503599627370496.0;
+    const TWO84: f64 = 19342813113834066795298816.0;
+    let v = x >> 11;
+    let hi = f64::from_bits(0x4530_0000_0000_0000 | (v >> 32)) - TWO84;
+    let lo = f64::from_bits(0x4330_0000_0000_0000 | (v & 0xffff_ffff)) - TWO52;
+    (hi + lo) * (1.0 / (1u64 << 53) as f64)
+}
+
+/// One uniform number for each lane below `n` into `out`, from the lane's stream.
+#[inline(always)]
+fn draw_all(s: &mut [[u64; L]; 4], n: usize, out: &mut [f64; L]) {
+    for i in 0..n.min(L) {
+        let (x, next) = step(s, i);
+        for k in 0..4 {
+            s[k][i] = next[k];
+        }
+        out[i] = to_unit(x);
+    }
+}
+
+/// One uniform number for each lane below `n` with `mask` set (the others' streams stay).
+#[inline(always)]
+fn draw_masked(s: &mut [[u64; L]; 4], mask: &[bool; L], n: usize, out: &mut [f64; L]) {
+    for i in 0..n.min(L) {
+        let (x, next) = step(s, i);
+        let m = mask[i];
+        for k in 0..4 {
+            s[k][i] = if m { next[k] } else { s[k][i] };
+        }
+        out[i] = to_unit(x);
+    }
 }
 
 #[inline(always)]
@@ -168,26 +207,70 @@ fn set3(a: &mut [[f64; L]; 3], i: usize, v: DVec3) {
     a[2][i] = v.z;
 }
 
-/// [`Shape::intersect_t`] of a planar shape without branches: `t` and whether it counts
-/// (`0 < t < t_max` and inside), with the same operations as the per-pixel test.
+/// [`Shape::intersect_t`] of a planar shape (`center`, `n`, inside test `inside` of the hit
+/// point relative to `center`) without branches: `t` and whether it counts (`0 < t <
+/// t_max` and inside), by the same operations as the per-pixel test.
 #[inline(always)]
-fn planar_t(obj: &Object, o: DVec3, d: DVec3, t_max: f64) -> (f64, bool) {
-    let denom = d.dot(obj.n);
-    let num = (obj.center - o).dot(obj.n);
-    let reject = (denom == 0.0) | ((num > 0.0) != (denom > 0.0)) | (num.abs() >= t_max * denom.abs());
+fn plane_hit(
+    center: DVec3,
+    n: DVec3,
+    o: DVec3,
+    d: DVec3,
+    t_max: f64,
+    inside: impl Fn(DVec3) -> bool,
+) -> (f64, bool) {
+    let denom = d.dot(n);
+    let num = (center - o).dot(n);
+    let reject =
+        (denom == 0.0) | ((num > 0.0) != (denom > 0.0)) | (num.abs() >= t_max * denom.abs());
     let t = num / denom;
-    let p = (o + d * t) - obj.center;
-    let inside = match obj.kind {
-        Planar::Rectangle { dual_u, dual_v } => {
-            let (a, b) = (p.dot(dual_u), p.dot(dual_v));
-            (a.abs() <= 0.5) & (b.abs() <= 0.5)
-        }
-        Planar::Disk { radius } => {
-            let r2 = p.length_squared() - crate::math::sqr(p.dot(obj.n));
-            r2 <= radius * radius
-        }
+    let p = (o + d * t) - center;
+    (t, !reject & (t > 0.0) & (t < t_max) & inside(p))
+}
+
+/// `x` moved one ulp in the direction of `offset` (`f64::next_up`/`next_down` for finite
+/// `x`, unchanged where `offset = 0`), by integer selects.
+#[inline(always)]
+fn round_away(x: f64, offset: f64) -> f64 {
+    const SIGN: u64 = 1 << 63;
+    let b = x.to_bits();
+    let abs = b & !SIGN;
+    let positive = b == abs;
+    let up = if abs == 0 {
+        1
+    } else if positive {
+        b.wrapping_add(1)
+    } else {
+        b.wrapping_sub(1)
     };
-    (t, !reject & (t > 0.0) & (t < t_max) & inside)
+    let down = if abs == 0 {
+        SIGN | 1
+    } else if positive {
+        b.wrapping_sub(1)
+    } else {
+        b.wrapping_add(1)
+    };
+    let r = if offset > 0.0 { up } else { b };
+    f64::from_bits(if offset < 0.0 { down } else { r })
+}
+
+/// [`offset_ray_origin`] without branches (the same bits for finite input).
+#[inline(always)]
+fn offset_origin(p: DVec3, p_error: f64, n: DVec3, w: DVec3) -> DVec3 {
+    let d = n.abs().dot(DVec3::splat(p_error));
+    let offset = n * d;
+    let flip = w.dot(n) < 0.0;
+    let offset = DVec3::new(
+        pick(flip, -offset.x, offset.x),
+        pick(flip, -offset.y, offset.y),
+        pick(flip, -offset.z, offset.z),
+    );
+    let po = p + offset;
+    DVec3::new(
+        round_away(po.x, offset.x),
+        round_away(po.y, offset.y),
+        round_away(po.z, offset.z),
+    )
 }
 
 #[inline(always)]
@@ -231,6 +314,9 @@ impl Wavefront {
             let Bsdf::Diffuse { albedo } = o.material.bsdf else {
                 return None;
             };
+            if r != lo && o.emission != 0.0 {
+                return None;
+            }
             let (kind, center, n, extent) = match o.shape {
                 Shape::Rectangle {
                     center,
@@ -252,14 +338,11 @@ impl Wavefront {
                 n,
                 extent,
                 center_max: center.abs().max_element(),
-                emission: if r == lo { o.emission } else { 0.0 },
+                emission: o.emission,
                 albedo,
                 two_sided: o.material.two_sided,
                 occluders,
             });
-        }
-        if scene.objects.iter().enumerate().any(|(r, o)| r != lo && o.emission != 0.0) {
-            return None;
         }
         Some(Wavefront {
             objects,
@@ -337,8 +420,10 @@ impl Wavefront {
         // Each pixel's stream: `pixel_batch_rng(seed, y·width + x, b)`.
         let mut rng = [[0u64; L]; 4];
         for i in 0..npix {
-            let (x, y) = (x0 as u64 + (i % tw) as u64, y0 as u64 + (i / tw) as u64);
-            let s = xoshiro_state(stream_seed(stream_seed(seed, y * width + x), b));
+            let (x, y) = (x0 + (i % tw) as u32, y0 + (i / tw) as u32);
+            st.xf[i] = x as f64;
+            st.yf[i] = y as f64;
+            let s = xoshiro_state(stream_seed(stream_seed(seed, y as u64 * width + x as u64), b));
             for k in 0..4 {
                 rng[k][i] = s[k];
             }
@@ -347,18 +432,7 @@ impl Wavefront {
         let mut rays = 0u64;
         for j in 0..ns {
             st.s = rng;
-            // Camera rays.
-            for i in 0..npix {
-                st.pix[i] = i as u32;
-                let u = DVec2::new(draw(&mut st.s, i), 0.0);
-                let u = DVec2::new(u.x, draw(&mut st.s, i));
-                let (x, y) = (x0 + (i % tw) as u32, y0 + (i / tw) as u32);
-                let r = scene.camera.generate_ray(x, y, u);
-                set3(&mut st.o, i, r.o);
-                set3(&mut st.d, i, r.d);
-                st.beta[i] = 1.0;
-                st.l[i] = 0.0;
-            }
+            self.camera_rays(scene, &mut st, npix);
             let mut n = npix;
             let mut depth = 1u32;
             while n > 0 {
@@ -370,7 +444,7 @@ impl Wavefront {
                 for i in 0..n {
                     let p = st.pix[i] as usize;
                     if st.more[i] {
-                        self.move_lane(&mut st, i, w);
+                        move_lane(&mut st, i, w);
                         w += 1;
                     } else {
                         vals[p][j] = st.l[i];
@@ -387,19 +461,23 @@ impl Wavefront {
         (out, rays)
     }
 
-    /// Copies the state a path carries to the next bounce from lane `i` to lane `w ≤ i`.
+    /// Every pixel's camera ray (lane `i` = pixel `i` of the tile), by its jitter `u` drawn
+    /// first from its stream.
     #[inline(always)]
-    fn move_lane(&self, st: &mut Lanes, i: usize, w: usize) {
-        for k in 0..4 {
-            st.s[k][w] = st.s[k][i];
+    fn camera_rays(&self, scene: &Scene, st: &mut Lanes, n: usize) {
+        let n = n.min(L);
+        let [u0, u1, _] = &mut st.u;
+        draw_all(&mut st.s, n, u0);
+        draw_all(&mut st.s, n, u1);
+        let camera = &scene.camera;
+        for i in 0..n {
+            let r = camera.ray_through(st.xf[i], st.yf[i], DVec2::new(st.u[0][i], st.u[1][i]));
+            set3(&mut st.o, i, r.o);
+            set3(&mut st.d, i, r.d);
+            st.beta[i] = 1.0;
+            st.l[i] = 0.0;
+            st.pix[i] = i as u32;
         }
-        st.pix[w] = st.pix[i];
-        for k in 0..3 {
-            st.o[k][w] = st.o[k][i];
-            st.d[k][w] = st.d[k][i];
-        }
-        st.beta[w] = st.beta[i];
-        st.l[w] = st.l[i];
     }
 
     /// The nearest hit of every lane's ray: `t`, `obj` and the object's plane data, then the
@@ -412,17 +490,18 @@ impl Wavefront {
             st.obj[i] = NONE;
         }
         for (k, obj) in self.objects.iter().enumerate() {
-            for i in 0..n {
-                let (o, d) = (get3(&st.o, i), get3(&st.d, i));
-                let (t, hit) = planar_t(obj, o, d, st.t[i]);
-                st.t[i] = pick(hit, t, st.t[i]);
-                st.obj[i] = if hit { k as u32 } else { st.obj[i] };
-                for c in 0..3 {
-                    st.gn[c][i] = pick(hit, obj.n[c], st.gn[c][i]);
-                    st.gc[c][i] = pick(hit, obj.center[c], st.gc[c][i]);
+            match obj.kind {
+                Planar::Rectangle { dual_u, dual_v } => nearest(st, n, k, obj, |p: DVec3| {
+                    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
+                    (a.abs() <= 0.5) & (b.abs() <= 0.5)
+                }),
+                Planar::Disk { radius } => {
+                    let nn = obj.n;
+                    nearest(st, n, k, obj, |p: DVec3| {
+                        let r2 = p.length_squared() - crate::math::sqr(p.dot(nn));
+                        r2 <= radius * radius
+                    })
                 }
-                st.extent[i] = pick(hit, obj.extent, st.extent[i]);
-                st.cmax[i] = pick(hit, obj.center_max, st.cmax[i]);
             }
         }
         for i in 0..n {
@@ -458,7 +537,11 @@ impl Wavefront {
             let c = wo.dot(ng);
             if depth == 1 {
                 // `emitted`: one-sided along the geometric normal.
-                let e = if o.emission > 0.0 && c > 0.0 { o.emission } else { 0.0 };
+                let e = if o.emission > 0.0 && c > 0.0 {
+                    o.emission
+                } else {
+                    0.0
+                };
                 st.l[i] = if light_only {
                     e
                 } else {
@@ -482,10 +565,13 @@ impl Wavefront {
             st.albedo[i] = o.albedo;
             st.occ[i] = o.occluders;
             st.live[i] = true;
-            // `ul` (the one light is chosen whatever it is), then the point on the light.
-            let _ul = draw(&mut st.s, i);
-            st.u[0][i] = draw(&mut st.s, i);
-            st.u[1][i] = draw(&mut st.s, i);
+        }
+        // `ul` (the one light is chosen whatever it is), then the point on the light.
+        {
+            let [u0, u1, u2] = &mut st.u;
+            draw_masked(&mut st.s, &st.live, n, u2);
+            draw_masked(&mut st.s, &st.live, n, u0);
+            draw_masked(&mut st.s, &st.live, n, u1);
         }
         let shadow = self.direct(st, n);
         if light_only {
@@ -496,49 +582,44 @@ impl Wavefront {
             return shadow;
         }
         for i in 0..n {
-            if st.live[i] {
-                st.l[i] += st.beta[i] * st.val[i];
-                st.u[0][i] = draw(&mut st.s, i);
-                st.u[1][i] = draw(&mut st.s, i);
-                st.u[2][i] = draw(&mut st.s, i);
-            }
+            st.l[i] = pick(st.live[i], st.l[i] + st.beta[i] * st.val[i], st.l[i]);
         }
-        // BSDF sample: cosine-weighted about the shading normal.
+        // BSDF sample (`u`, then `uc`): cosine-weighted about the shading normal.
+        {
+            let [u0, u1, u2] = &mut st.u;
+            draw_masked(&mut st.s, &st.live, n, u0);
+            draw_masked(&mut st.s, &st.live, n, u1);
+            draw_masked(&mut st.s, &st.live, n, u2);
+        }
         for i in 0..n {
             let ns = get3(&st.sn, i);
             let (wi, pdf) = cosine_hemisphere(ns, DVec2::new(st.u[0][i], st.u[1][i]));
             set3(&mut st.wi, i, wi);
             st.more[i] = st.live[i] & (pdf > 0.0) & (wi.dot(ns) > 0.0) & (st.albedo[i] > 0.0);
         }
-        // Roulette (`Integrator::roulette`), then the continuation ray.
-        for i in 0..n {
-            if !st.more[i] {
-                continue;
+        // Roulette (`Integrator::roulette`): a number is drawn where `pc < 1`.
+        if depth >= self.rr_start {
+            for i in 0..n {
+                let pc = st.albedo[i].clamp(0.05, 0.95);
+                st.live[i] = st.more[i] & (pc < 1.0);
             }
-            let w = st.albedo[i];
-            let pc = if depth < self.rr_start {
-                1.0
-            } else {
-                w.clamp(0.05, 0.95)
-            };
-            let rr = if pc >= 1.0 {
-                1.0
-            } else if draw(&mut st.s, i) < pc {
-                1.0 / pc
-            } else {
-                st.more[i] = false;
-                continue;
-            };
-            st.beta[i] *= w * rr;
+            let [u0, _, _] = &mut st.u;
+            draw_masked(&mut st.s, &st.live, n, u0);
+            for i in 0..n {
+                let pc = st.albedo[i].clamp(0.05, 0.95);
+                let survive = !st.live[i] | (st.u[0][i] < pc);
+                let rr = pick(st.live[i], 1.0 / pc, 1.0);
+                st.more[i] &= survive;
+                st.beta[i] *= st.albedo[i] * rr;
+            }
+        } else {
+            for i in 0..n {
+                st.beta[i] *= st.albedo[i] * 1.0;
+            }
         }
         for i in 0..n {
             let wi = get3(&st.wi, i);
-            let o = offset_ray_origin(
-                get3(&st.p, i),
-                DVec3::splat(st.perr[i]),
-                get3(&st.gn, i),
-                wi,
-            );
+            let o = offset_origin(get3(&st.p, i), st.perr[i], get3(&st.gn, i), wi);
             set3(&mut st.o, i, o);
             set3(&mut st.d, i, wi);
         }
@@ -552,8 +633,6 @@ impl Wavefront {
     fn direct(&self, st: &mut Lanes, n: usize) -> u64 {
         let n = n.min(L);
         let lt = &self.light;
-        let inv_pi_albedo = INV_PI;
-        let mut shadow = 0u64;
         for i in 0..n {
             // The polar map of the disk: r = R·√u₀, azimuth 2π·u₁.
             let r = lt.radius * st.u[0][i].sqrt();
@@ -569,7 +648,7 @@ impl Wavefront {
             let pdf = lt.pdf_area * d2 * dist / cq;
             let ns = get3(&st.sn, i);
             let cos = wi.dot(ns);
-            let f = st.albedo[i] * inv_pi_albedo;
+            let f = st.albedo[i] * INV_PI;
             let ok = st.live[i]
                 & (cq > 0.0)
                 & (d2 > 0.0)
@@ -581,38 +660,83 @@ impl Wavefront {
             st.val[i] = pick(ok, f * cos * lt.emission / pdf, 0.0);
             st.more[i] = ok;
             st.t[i] = dist;
+            let o = offset_origin(p, st.perr[i], get3(&st.gn, i), wi);
+            set3(&mut st.o, i, o);
         }
-        // Shadow rays against each object that can block some lane.
+        let mut shadow = 0u64;
         for i in 0..n {
             shadow += u64::from(st.more[i]);
         }
-        for i in 0..n {
-            let o = offset_ray_origin(
-                get3(&st.p, i),
-                DVec3::splat(st.perr[i]),
-                get3(&st.gn, i),
-                get3(&st.wi, i),
-            );
-            set3(&mut st.o, i, o);
-        }
+        // Shadow rays against each object that can block some lane.
         for (k, obj) in self.objects.iter().enumerate() {
-            for i in 0..n {
-                let (o, d) = (get3(&st.o, i), get3(&st.wi, i));
-                let (_, hit) = planar_t(obj, o, d, st.t[i]);
-                let blocks = hit & ((st.occ[i] >> k) & 1 == 1);
-                st.val[i] = pick(blocks, 0.0, st.val[i]);
+            match obj.kind {
+                Planar::Rectangle { dual_u, dual_v } => blocked(st, n, k, obj, |p: DVec3| {
+                    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
+                    (a.abs() <= 0.5) & (b.abs() <= 0.5)
+                }),
+                Planar::Disk { radius } => {
+                    let nn = obj.n;
+                    blocked(st, n, k, obj, |p: DVec3| {
+                        let r2 = p.length_squared() - crate::math::sqr(p.dot(nn));
+                        r2 <= radius * radius
+                    })
+                }
             }
         }
         shadow
     }
 }
 
+/// The nearest-hit update of every lane against object `k`.
+#[inline(always)]
+fn nearest(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVec3) -> bool) {
+    for i in 0..n.min(L) {
+        let (o, d) = (get3(&st.o, i), get3(&st.d, i));
+        let (t, hit) = plane_hit(obj.center, obj.n, o, d, st.t[i], &inside);
+        st.t[i] = pick(hit, t, st.t[i]);
+        st.obj[i] = if hit { k as u32 } else { st.obj[i] };
+        for c in 0..3 {
+            st.gn[c][i] = pick(hit, obj.n[c], st.gn[c][i]);
+            st.gc[c][i] = pick(hit, obj.center[c], st.gc[c][i]);
+        }
+        st.extent[i] = pick(hit, obj.extent, st.extent[i]);
+        st.cmax[i] = pick(hit, obj.center_max, st.cmax[i]);
+    }
+}
+
+/// The shadow test of every lane against object `k` (where `k` is among the lane's
+/// occluders): `val = 0` when it blocks.
+#[inline(always)]
+fn blocked(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVec3) -> bool) {
+    for i in 0..n.min(L) {
+        let (o, d) = (get3(&st.o, i), get3(&st.wi, i));
+        let (_, hit) = plane_hit(obj.center, obj.n, o, d, st.t[i], &inside);
+        let blocks = hit & ((st.occ[i] >> k) & 1 == 1);
+        st.val[i] = pick(blocks, 0.0, st.val[i]);
+    }
+}
+
+/// Copies the state a path carries to the next bounce from lane `i` to lane `w ≤ i`.
+#[inline(always)]
+fn move_lane(st: &mut Lanes, i: usize, w: usize) {
+    for k in 0..4 {
+        st.s[k][w] = st.s[k][i];
+    }
+    st.pix[w] = st.pix[i];
+    for k in 0..3 {
+        st.o[k][w] = st.o[k][i];
+        st.d[k][w] = st.d[k][i];
+    }
+    st.beta[w] = st.beta[i];
+    st.l[w] = st.l[i];
+}
+
 /// A zeroed [`Lanes`] on the heap.
 fn lanes() -> Box<Lanes> {
-    // Built field by field on the heap would need unsafe; the struct is ~70 kB, so build
-    // it once per tile batch.
     Box::new(Lanes {
         s: [[0; L]; 4],
+        xf: [0.0; L],
+        yf: [0.0; L],
         pix: [0; L],
         o: [[0.0; L]; 3],
         d: [[0.0; L]; 3],
@@ -654,8 +778,51 @@ mod tests {
             for c in 0..4 {
                 s[c][3] = st[c];
             }
+            let mut out = [0.0; L];
             for _ in 0..100 {
-                assert_eq!(draw(&mut s, 3).to_bits(), uniform(&mut rng).to_bits());
+                draw_all(&mut s, 4, &mut out);
+                assert_eq!(out[3].to_bits(), uniform(&mut rng).to_bits());
+            }
+        }
+    }
+
+    /// The integer-trick conversion is `uniform`'s at the ends and in between.
+    #[test]
+    fn unit_conversion_is_exact() {
+        for x in [0u64, 1 << 11, u64::MAX, u64::MAX >> 1, 0x8000_0000_0000_0000, 12345 << 40] {
+            let expected = ((x >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64);
+            assert_eq!(to_unit(x).to_bits(), expected.to_bits(), "{x:#x}");
+        }
+        assert_eq!(to_unit(u64::MAX), crate::math::ONE_MINUS_EPSILON);
+    }
+
+    /// The branch-free spawn is `offset_ray_origin`, bit for bit, including zero and
+    /// negative components, points at zero and tiny errors.
+    #[test]
+    fn offset_origin_is_offset_ray_origin() {
+        use crate::tracer::ray::offset_ray_origin;
+        let ps = [
+            DVec3::ZERO,
+            DVec3::new(1.0, -2.0, 0.0),
+            DVec3::new(-1e-300, 3e5, -7.25),
+            DVec3::new(0.5, 0.0, -0.0),
+        ];
+        let ns = [
+            DVec3::Z,
+            -DVec3::Z,
+            DVec3::new(0.6, 0.0, -0.8),
+            DVec3::new(1.0, 2.0, 2.0) / 3.0,
+        ];
+        let ws = [DVec3::Z, -DVec3::Z, DVec3::X, DVec3::new(0.0, 0.6, 0.8)];
+        for p in ps {
+            for n in ns {
+                for w in ws {
+                    for e in [0.0, 1e-15, 7e-12] {
+                        let a = offset_origin(p, e, n, w);
+                        let b = offset_ray_origin(p, DVec3::splat(e), n, w);
+                        assert_eq!(a.to_array().map(f64::to_bits), b.to_array().map(f64::to_bits));
+                    }
+                }
             }
         }
     }
