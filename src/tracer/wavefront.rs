@@ -469,7 +469,7 @@ impl Wavefront {
         let [u0, u1, _] = &mut st.u;
         draw_all(&mut st.s, n, u0);
         draw_all(&mut st.s, n, u1);
-        let camera = &scene.camera;
+        let camera = scene.camera;
         for i in 0..n {
             let r = camera.ray_through(st.xf[i], st.yf[i], DVec2::new(st.u[0][i], st.u[1][i]));
             set3(&mut st.o, i, r.o);
@@ -632,37 +632,14 @@ impl Wavefront {
     #[inline(always)]
     fn direct(&self, st: &mut Lanes, n: usize) -> u64 {
         let n = n.min(L);
-        let lt = &self.light;
-        for i in 0..n {
-            // The polar map of the disk: r = R·√u₀, azimuth 2π·u₁.
-            let r = lt.radius * st.u[0][i].sqrt();
-            let (s, c) = sin_cos_2pi(st.u[1][i]);
-            let (sx, sy) = (r * c, r * s);
-            let q = lt.center + sx * lt.x + sy * lt.y;
-            let p = get3(&st.p, i);
-            let d = q - p;
-            let cq = -lt.n.dot(d);
-            let d2 = d.length_squared();
-            let dist = d2.sqrt();
-            let wi = d * (1.0 / dist);
-            let pdf = lt.pdf_area * d2 * dist / cq;
-            let ns = get3(&st.sn, i);
-            let cos = wi.dot(ns);
-            let f = st.albedo[i] * INV_PI;
-            let ok = st.live[i]
-                & (cq > 0.0)
-                & (d2 > 0.0)
-                & (pdf > 0.0)
-                & pdf.is_finite()
-                & (cos > 0.0)
-                & (f > 0.0);
-            set3(&mut st.wi, i, wi);
-            st.val[i] = pick(ok, f * cos * lt.emission / pdf, 0.0);
-            st.more[i] = ok;
-            st.t[i] = dist;
-            let o = offset_origin(p, st.perr[i], get3(&st.gn, i), wi);
-            set3(&mut st.o, i, o);
-        }
+        let [u0, u1, _] = &st.u;
+        light_kernel(
+            n,
+            self.light,
+            (u0, u1),
+            (&st.p, &st.perr, &st.gn, &st.sn, &st.albedo, &st.live),
+            (&mut st.wi, &mut st.val, &mut st.more, &mut st.t, &mut st.o),
+        );
         let mut shadow = 0u64;
         for i in 0..n {
             shadow += u64::from(st.more[i]);
@@ -687,20 +664,112 @@ impl Wavefront {
     }
 }
 
+/// The inputs of [`light_kernel`] at the vertex: hit point, its error, geometric and
+/// shading normals, albedo, and which lanes sample.
+type VertexIn<'a> = (
+    &'a [[f64; L]; 3],
+    &'a [f64; L],
+    &'a [[f64; L]; 3],
+    &'a [[f64; L]; 3],
+    &'a [f64; L],
+    &'a [bool; L],
+);
+
+/// The outputs of [`light_kernel`]: direction, value, whether a shadow ray is traced, its
+/// length and origin.
+type LightOut<'a> = (
+    &'a mut [[f64; L]; 3],
+    &'a mut [f64; L],
+    &'a mut [bool; L],
+    &'a mut [f64; L],
+    &'a mut [[f64; L]; 3],
+);
+
+/// The light sample of every lane below `n` (the disk light `lt`, uniforms `u`): its
+/// direction, `f·cos·Li/pdf` (before the shadow test), whether it needs a shadow ray, the
+/// ray's length and origin. Separate borrows, so the loop needs no alias checks.
+#[inline(always)]
+fn light_kernel(
+    n: usize,
+    lt: DiskLight,
+    (u0, u1): (&[f64; L], &[f64; L]),
+    (p, perr, gn, sn, albedo, live): VertexIn<'_>,
+    (wi_out, val, more, t, o_out): LightOut<'_>,
+) {
+    for i in 0..n.min(L) {
+        // The polar map of the disk: r = R·√u₀, azimuth 2π·u₁.
+        let r = lt.radius * u0[i].sqrt();
+        let (s, c) = sin_cos_2pi(u1[i]);
+        let (sx, sy) = (r * c, r * s);
+        let q = lt.center + sx * lt.x + sy * lt.y;
+        let pi = get3(p, i);
+        let d = q - pi;
+        let cq = -lt.n.dot(d);
+        let d2 = d.length_squared();
+        let dist = d2.sqrt();
+        let wi = d * (1.0 / dist);
+        let pdf = lt.pdf_area * d2 * dist / cq;
+        let ns = get3(sn, i);
+        let cos = wi.dot(ns);
+        let f = albedo[i] * INV_PI;
+        let ok = live[i]
+            & (cq > 0.0)
+            & (d2 > 0.0)
+            & (pdf > 0.0)
+            & pdf.is_finite()
+            & (cos > 0.0)
+            & (f > 0.0);
+        set3(wi_out, i, wi);
+        val[i] = pick(ok, f * cos * lt.emission / pdf, 0.0);
+        more[i] = ok;
+        t[i] = dist;
+        set3(o_out, i, offset_origin(pi, perr[i], get3(gn, i), wi));
+    }
+}
+
 /// The nearest-hit update of every lane against object `k`.
 #[inline(always)]
 fn nearest(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVec3) -> bool) {
+    nearest_kernel(
+        n,
+        k as u32,
+        *obj,
+        (&st.o, &st.d),
+        (&mut st.t, &mut st.obj, &mut st.gn, &mut st.gc, &mut st.extent, &mut st.cmax),
+        inside,
+    );
+}
+
+/// The nearest-hit record a trace keeps per lane: `t`, object, its normal, center, error
+/// extent and `|center|∞`.
+type NearestOut<'a> = (
+    &'a mut [f64; L],
+    &'a mut [u32; L],
+    &'a mut [[f64; L]; 3],
+    &'a mut [[f64; L]; 3],
+    &'a mut [f64; L],
+    &'a mut [f64; L],
+);
+
+#[inline(always)]
+fn nearest_kernel(
+    n: usize,
+    k: u32,
+    obj: Object,
+    (o, d): (&[[f64; L]; 3], &[[f64; L]; 3]),
+    (t_out, obj_out, gn, gc, extent, cmax): NearestOut<'_>,
+    inside: impl Fn(DVec3) -> bool,
+) {
     for i in 0..n.min(L) {
-        let (o, d) = (get3(&st.o, i), get3(&st.d, i));
-        let (t, hit) = plane_hit(obj.center, obj.n, o, d, st.t[i], &inside);
-        st.t[i] = pick(hit, t, st.t[i]);
-        st.obj[i] = if hit { k as u32 } else { st.obj[i] };
+        let (t, hit) = plane_hit(obj.center, obj.n, get3(o, i), get3(d, i), t_out[i], &inside);
+        t_out[i] = pick(hit, t, t_out[i]);
+        obj_out[i] = if hit { k } else { obj_out[i] };
         for c in 0..3 {
-            st.gn[c][i] = pick(hit, obj.n[c], st.gn[c][i]);
-            st.gc[c][i] = pick(hit, obj.center[c], st.gc[c][i]);
+            gn[c][i] = pick(hit, obj.n[c], gn[c][i]);
+            gc[c][i] = pick(hit, obj.center[c], gc[c][i]);
         }
-        st.extent[i] = pick(hit, obj.extent, st.extent[i]);
-        st.cmax[i] = pick(hit, obj.center_max, st.cmax[i]);
+        extent[i] = pick(hit, obj.extent, extent[i]);
+        cmax[i] = pick(hit, obj.center_max, cmax[i]);
     }
 }
 
@@ -708,11 +777,12 @@ fn nearest(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVe
 /// occluders): `val = 0` when it blocks.
 #[inline(always)]
 fn blocked(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVec3) -> bool) {
+    let (center, normal) = (obj.center, obj.n);
+    let (o, d, t, occ, val) = (&st.o, &st.wi, &st.t, &st.occ, &mut st.val);
     for i in 0..n.min(L) {
-        let (o, d) = (get3(&st.o, i), get3(&st.wi, i));
-        let (_, hit) = plane_hit(obj.center, obj.n, o, d, st.t[i], &inside);
-        let blocks = hit & ((st.occ[i] >> k) & 1 == 1);
-        st.val[i] = pick(blocks, 0.0, st.val[i]);
+        let (_, hit) = plane_hit(center, normal, get3(o, i), get3(d, i), t[i], &inside);
+        let blocks = hit & ((occ[i] >> k) & 1 == 1);
+        val[i] = pick(blocks, 0.0, val[i]);
     }
 }
 
