@@ -53,7 +53,10 @@ fn same_bits_as_the_per_pixel_path() {
                     let seed = SEED + t as u64;
                     let fast = w.tile_batch(&s, spp, seed, tile, b);
                     let slow = tile_batch_scalar(&s, &it, spp, seed, tile, b);
-                    assert_eq!(fast.1, slow.1, "{kind:?} {extra:?} tile {tile:?} batch {b}: rays");
+                    assert_eq!(
+                        fast.1, slow.1,
+                        "{kind:?} {extra:?} tile {tile:?} batch {b}: rays"
+                    );
                     for (i, (f, p)) in fast.0.iter().zip(&slow.0).enumerate() {
                         assert_eq!(f, p, "{kind:?} {extra:?} tile {tile:?} batch {b} pixel {i}");
                     }
@@ -72,7 +75,11 @@ fn same_bits_as_the_per_pixel_path() {
 fn both_compiled_copies_and_the_render_agree() {
     let s = scene(
         "shadow.toml",
-        &["camera.width=24", "camera.height=20", "integrator.max_depth=5"],
+        &[
+            "camera.width=24",
+            "camera.height=20",
+            "integrator.max_depth=5",
+        ],
     );
     for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
         let it = integrator(&s, kind);
@@ -120,9 +127,15 @@ fn declines_what_it_does_not_handle() {
     ] {
         let s = scene(file, &[]);
         for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
-            assert!(Wavefront::new(&s, &integrator(&s, kind)).is_none(), "{file}");
+            assert!(
+                Wavefront::new(&s, &integrator(&s, kind)).is_none(),
+                "{file}"
+            );
         }
     }
-    let s = scene("shadow.toml", &["blocker.material.type=phong", "blocker.material.exponent=8"]);
+    let s = scene(
+        "shadow.toml",
+        &["blocker.material.type=phong", "blocker.material.exponent=8"],
+    );
     assert!(Wavefront::new(&s, &integrator(&s, IntegratorKind::Light)).is_none());
 }

@@ -28,9 +28,9 @@
 use super::integrator::{Integrator, IntegratorKind, Mutant};
 use super::light::Light;
 use super::material::Bsdf;
-use super::ray::{P_ERROR_REL, Ray};
 #[cfg(doc)]
 use super::ray::offset_ray_origin;
+use super::ray::{P_ERROR_REL, Ray};
 use super::render::{SPP_BATCH, TILE};
 use super::sampling::{AreaSampler, cosine_hemisphere};
 use super::scene::Scene;
@@ -416,14 +416,22 @@ impl Wavefront {
         let npix = (tw * (y1 - y0) as usize).min(L);
         let ns = ((spp - b * SPP_BATCH).min(SPP_BATCH)) as usize;
         let width = scene.camera.width as u64;
-        let mut st: Box<Lanes> = lanes();
+        // The lanes' arrays (~70 kB) are kept per thread between calls: every value a wave
+        // reads is written earlier in the same wave, so what is left from the last call
+        // never matters.
+        let mut st = SCRATCH
+            .with(|c| c.borrow_mut().take())
+            .unwrap_or_else(lanes);
         // Each pixel's stream: `pixel_batch_rng(seed, y·width + x, b)`.
         let mut rng = [[0u64; L]; 4];
         for i in 0..npix {
             let (x, y) = (x0 + (i % tw) as u32, y0 + (i / tw) as u32);
             st.xf[i] = x as f64;
             st.yf[i] = y as f64;
-            let s = xoshiro_state(stream_seed(stream_seed(seed, y as u64 * width + x as u64), b));
+            let s = xoshiro_state(stream_seed(
+                stream_seed(seed, y as u64 * width + x as u64),
+                b,
+            ));
             for k in 0..4 {
                 rng[k][i] = s[k];
             }
@@ -458,6 +466,7 @@ impl Wavefront {
             }
         }
         let out = vals.iter().map(|v| Moments::from_batch(&v[..ns])).collect();
+        SCRATCH.with(|c| *c.borrow_mut() = Some(st));
         (out, rays)
     }
 
@@ -735,7 +744,14 @@ fn nearest(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVe
         k as u32,
         *obj,
         (&st.o, &st.d),
-        (&mut st.t, &mut st.obj, &mut st.gn, &mut st.gc, &mut st.extent, &mut st.cmax),
+        (
+            &mut st.t,
+            &mut st.obj,
+            &mut st.gn,
+            &mut st.gc,
+            &mut st.extent,
+            &mut st.cmax,
+        ),
         inside,
     );
 }
@@ -801,6 +817,11 @@ fn move_lane(st: &mut Lanes, i: usize, w: usize) {
     st.l[w] = st.l[i];
 }
 
+thread_local! {
+    /// Each thread's [`Lanes`], reused from one tile batch to the next.
+    static SCRATCH: std::cell::RefCell<Option<Box<Lanes>>> = const { std::cell::RefCell::new(None) };
+}
+
 /// A zeroed [`Lanes`] on the heap.
 fn lanes() -> Box<Lanes> {
     Box::new(Lanes {
@@ -859,7 +880,14 @@ mod tests {
     /// The integer-trick conversion is `uniform`'s at the ends and in between.
     #[test]
     fn unit_conversion_is_exact() {
-        for x in [0u64, 1 << 11, u64::MAX, u64::MAX >> 1, 0x8000_0000_0000_0000, 12345 << 40] {
+        for x in [
+            0u64,
+            1 << 11,
+            u64::MAX,
+            u64::MAX >> 1,
+            0x8000_0000_0000_0000,
+            12345 << 40,
+        ] {
             let expected = ((x >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64);
             assert_eq!(to_unit(x).to_bits(), expected.to_bits(), "{x:#x}");
         }
@@ -890,7 +918,10 @@ mod tests {
                     for e in [0.0, 1e-15, 7e-12] {
                         let a = offset_origin(p, e, n, w);
                         let b = offset_ray_origin(p, DVec3::splat(e), n, w);
-                        assert_eq!(a.to_array().map(f64::to_bits), b.to_array().map(f64::to_bits));
+                        assert_eq!(
+                            a.to_array().map(f64::to_bits),
+                            b.to_array().map(f64::to_bits)
+                        );
                     }
                 }
             }
