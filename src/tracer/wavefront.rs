@@ -25,6 +25,9 @@
 //! mutant. [`Wavefront::new`] returns `None` for anything else, and the render falls back
 //! to the per-pixel path.
 
+// Lane loops index several arrays by the lane on purpose (structure of arrays).
+#![allow(clippy::needless_range_loop)]
+
 use super::integrator::{Integrator, IntegratorKind, Mutant};
 use super::light::Light;
 use super::material::Bsdf;
