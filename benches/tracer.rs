@@ -37,6 +37,13 @@
 //! samples/s; CPU group `light` 4.1 M and `nee` 2.6 M samples per CPU-second. Both budgets
 //! missed (`light` by 2.5×, `nee` by 1.5×).
 //!
+//! Session 3, 15:42–15:46 UTC, this bench under the lock but at load ≈ 5 (other builds), after
+//! the wavefront path (`src/tracer/wavefront.rs`; `light` and `nee` on `shadow.toml`):
+//! CPU-time group `light` 5.7 M (was 4.1), `nee` 2.6 M (was 2.6), `hemisphere` 3.8 M, `bsdf`
+//! 3.9 M, `mis` 2.5 M samples per CPU-second; wall clock at that load meaningless (`light`
+//! 3.5 M, `hemisphere` 2.5 M). Callgrind, render work per sample (64² × 16 spp): `light`
+//! 1176 → 688 instructions, `nee` 1872 → 1524. Budgets still missed.
+//!
 //! For scale, Mitsuba 3 on this machine: 2.7 M (direct, emitter sampling) and 1.7 M (path,
 //! depth 5) with its scalar CPU build, 15–16 M and 5.8 M with its LLVM vectorised build.
 
