@@ -284,6 +284,21 @@ fn pick(c: bool, a: f64, b: f64) -> f64 {
 impl Wavefront {
     /// The wavefront form of `scene` and `integrator`, or `None` when they are not of the
     /// kind it handles (see the module documentation).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
+    /// use mclab::tracer::render::tile_batch_scalar;
+    /// use mclab::tracer::scene::Scene;
+    /// use mclab::tracer::wavefront::Wavefront;
+    /// let sets = ["camera.width=8".to_string(), "camera.height=8".to_string()];
+    /// let scene = Scene::load("experiments/scenes/shadow.toml".as_ref(), &sets).unwrap();
+    /// let it = Integrator { kind: IntegratorKind::Light, settings: scene.settings, mutant: Mutant::None };
+    /// let w = Wavefront::new(&scene, &it).unwrap();
+    /// let tile = (0, 0, 8, 8);
+    /// assert_eq!(w.tile_batch(&scene, 4, 1, tile, 0), tile_batch_scalar(&scene, &it, 4, 1, tile, 0));
+    /// ```
     pub fn new(scene: &Scene, integrator: &Integrator) -> Option<Wavefront> {
         if !matches!(integrator.kind, IntegratorKind::Light | IntegratorKind::Nee)
             || integrator.mutant != Mutant::None
