@@ -139,3 +139,39 @@ fn declines_what_it_does_not_handle() {
     );
     assert!(Wavefront::new(&s, &integrator(&s, IntegratorKind::Light)).is_none());
 }
+
+/// Every compiled copy this CPU can run (baseline, AVX2, AVX-512) gives the per-pixel path's
+/// bits, for `light` and `nee` with roulette from the first vertex, on partial tiles. Would
+/// catch a copy whose kernels fuse, reorder or mask differently.
+#[test]
+fn every_width_gives_the_per_pixel_bits() {
+    use mclab::math::simd::Width;
+    let s = scene(
+        "shadow.toml",
+        &[
+            "camera.width=21",
+            "camera.height=19",
+            "integrator.max_depth=5",
+            "integrator.rr_start=1",
+        ],
+    );
+    let mut ran = 0;
+    for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
+        let it = integrator(&s, kind);
+        let w = Wavefront::new(&s, &it).unwrap();
+        for &tile in &tiles(21, 19) {
+            let slow = tile_batch_scalar(&s, &it, 11, SEED, tile, 0);
+            for width in Width::ALL {
+                match w.tile_batch_with(width, &s, 11, SEED, tile, 0) {
+                    Some(fast) => {
+                        assert_eq!(fast, slow, "{kind:?} {width:?} tile {tile:?}");
+                        ran += 1;
+                    }
+                    None => assert!(!width.available(), "{width:?}"),
+                }
+            }
+        }
+    }
+    // The baseline always runs.
+    assert!(ran >= 2 * 4);
+}

@@ -14,10 +14,12 @@
 //! in exactly the order the per-pixel integrator does, and every lane performs the same
 //! IEEE-754 operations in the same order as [`crate::tracer::integrator`]'s scalar code (the
 //! same `glam` and `math` functions, called per lane), so a tile's moments are the same
-//! bits either way (tested in `tests/tracer_wavefront.rs`). The arithmetic loops are
-//! compiled twice, for the x86-64 baseline and with AVX2 enabled (4 lanes per register),
-//! picked at run time by `is_x86_feature_detected!` as in [`crate::warp::batch`]; no fused
-//! multiply-add is enabled, so both copies give the same bits on every machine.
+//! bits either way (tested in `tests/tracer_wavefront.rs`). Each stage's loop is a kernel
+//! (`kernel!`) compiled for the x86-64 baseline, AVX2 (4 lanes) and AVX-512 (8 lanes), with
+//! every array it reads or writes as its own argument, so LLVM knows they do not overlap
+//! and vectorises it; the render loop around them runs inside
+//! [`crate::math::simd::with_width`] for the widest copy the CPU has. No fused
+//! multiply-add is enabled, so every copy gives the same bits on every machine (tested).
 //!
 //! Which scenes: every shape a rectangle or a disk, every material diffuse, exactly one
 //! light, an emitting disk (area-sampled by the polar map, as [`Scene::sample_light`] does
@@ -25,8 +27,9 @@
 //! mutant. [`Wavefront::new`] returns `None` for anything else, and the render falls back
 //! to the per-pixel path.
 
-// Lane loops index several arrays by the lane on purpose (structure of arrays).
-#![allow(clippy::needless_range_loop)]
+// Lane loops index several arrays by the lane on purpose (structure of arrays); kernels take
+// every array as its own argument (see `kernel!`).
+#![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
 use super::integrator::{Integrator, IntegratorKind, Mutant};
 use super::light::Light;
@@ -35,9 +38,10 @@ use super::material::Bsdf;
 use super::ray::offset_ray_origin;
 use super::ray::{P_ERROR_REL, Ray};
 use super::render::{SPP_BATCH, TILE};
-use super::sampling::{AreaSampler, cosine_hemisphere};
+use super::sampling::AreaSampler;
 use super::scene::Scene;
 use super::shape::Shape;
+use crate::math::simd::{Width, with_width};
 use crate::math::{INV_PI, sin_cos_2pi};
 use crate::points::stream::{splitmix64, stream_seed};
 use crate::stats::moments::Moments;
@@ -136,6 +140,49 @@ struct Lanes {
     more: [bool; L],
 }
 
+/// A lane kernel compiled once per [`Width`], each copy its own non-inlined function taking
+/// every array it reads or writes as its own argument: `&mut` arguments are `noalias` to
+/// LLVM, so the loop vectorises without run-time overlap checks (inlined into one function
+/// over the fields of one `&mut Lanes`, the AVX2 copies of these loops stayed scalar). The
+/// generated function takes the width first and calls that copy.
+macro_rules! kernel {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$doc])*
+        #[inline(always)]
+        fn $name(width: Width, $($arg: $ty),*) {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $body
+            #[inline(never)]
+            fn baseline($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            #[inline(never)]
+            fn avx2($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx512dq")]
+            #[inline(never)]
+            fn avx512($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            debug_assert!(width.available());
+            match width {
+                // SAFETY: a `Width` reaches a kernel only after `Width::available` (in
+                // `Wavefront::tile_batch_with`), and this copy needs only AVX2.
+                #[cfg(target_arch = "x86_64")]
+                Width::Avx2 => unsafe { avx2($($arg),*) },
+                // SAFETY: as above; this copy needs only AVX-512 F and DQ.
+                #[cfg(target_arch = "x86_64")]
+                Width::Avx512 => unsafe { avx512($($arg),*) },
+                _ => baseline($($arg),*),
+            }
+        }
+    };
+}
+
 /// The Xoshiro256++ state of `Xoshiro256PlusPlus::seed_from_u64(z)`: four SplitMix64
 /// outputs (Blackman and Vigna 2018, "Scrambled linear pseudorandom number generators").
 #[inline]
@@ -147,7 +194,12 @@ fn xoshiro_state(z: u64) -> [u64; 4] {
 /// One Xoshiro256++ step of lane `i`: the output and the next state.
 #[inline(always)]
 fn step(s: &[[u64; L]; 4], i: usize) -> (u64, [u64; 4]) {
-    let (s0, s1, s2, s3) = (s[0][i], s[1][i], s[2][i], s[3][i]);
+    step1([s[0][i], s[1][i], s[2][i], s[3][i]])
+}
+
+/// One Xoshiro256++ step of the state `s`: the output and the next state.
+#[inline(always)]
+fn step1([s0, s1, s2, s3]: [u64; 4]) -> (u64, [u64; 4]) {
     let x = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
     let t = s1 << 17;
     let s2 = s2 ^ s0;
@@ -276,6 +328,26 @@ fn offset_origin(p: DVec3, p_error: f64, n: DVec3, w: DVec3) -> DVec3 {
     )
 }
 
+/// [`cosine_hemisphere`](super::sampling::cosine_hemisphere) written out (the inversion map, then `Frame::from_z(n)`), the same
+/// operations in the same order, so that it inlines into the vector copies (the library
+/// function stays a call per lane there).
+#[inline(always)]
+fn cosine_direction(n: DVec3, u: DVec2) -> (DVec3, f64) {
+    // `CosineHemisphereInversion::sample` and `spherical_direction_turns`.
+    let z = (1.0 - u.x).sqrt();
+    let pdf = z * INV_PI;
+    let st = u.x.sqrt().clamp(-1.0, 1.0);
+    let (sp, cp) = sin_cos_2pi(u.y);
+    let local = DVec3::new(st * cp, st * sp, z.clamp(-1.0, 1.0));
+    // `Frame::from_z(n).from_local(local)`.
+    let sign = 1.0f64.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    let x = DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    let y = DVec3::new(b, sign + n.y * n.y * a, -n.y);
+    (x * local.x + y * local.y + n * local.z, pdf)
+}
+
 #[inline(always)]
 fn pick(c: bool, a: f64, b: f64) -> f64 {
     if c { a } else { b }
@@ -372,7 +444,8 @@ impl Wavefront {
     }
 
     /// The per-pixel moments of batch `b` over `tile` (row-major inside the tile) and the
-    /// rays traced: [`crate::tracer::render::tile_batch`]'s result, the same bits.
+    /// rays traced: [`crate::tracer::render::tile_batch`]'s result, the same bits. Runs the
+    /// widest copy this CPU has ([`Width::widest`]).
     pub fn tile_batch(
         &self,
         scene: &Scene,
@@ -381,21 +454,34 @@ impl Wavefront {
         tile: (u32, u32, u32, u32),
         b: u64,
     ) -> (Vec<Moments>, u64) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: `tile_batch_avx2` only requires AVX2, which the CPU was just found
-                // to have.
-                return unsafe { self.tile_batch_avx2(scene, spp, seed, tile, b) };
-            }
-        }
-        self.tile_batch_plain(scene, spp, seed, tile, b)
+        self.tile_batch_with(Width::widest(), scene, spp, seed, tile, b)
+            .expect("the widest width is available")
+    }
+
+    /// [`Wavefront::tile_batch`] compiled for `width` (every copy gives the same bits), or
+    /// `None` when this CPU cannot run it.
+    pub fn tile_batch_with(
+        &self,
+        width: Width,
+        scene: &Scene,
+        spp: u64,
+        seed: u64,
+        tile: (u32, u32, u32, u32),
+        b: u64,
+    ) -> Option<(Vec<Moments>, u64)> {
+        // The closure is inlined into the copy for `width` (else its body, the whole render
+        // loop, is compiled once for the baseline).
+        with_width(
+            width,
+            #[inline(always)]
+            move || self.run(width, scene, spp, seed, tile, b),
+        )
+        .ok()
     }
 
     /// [`Wavefront::tile_batch`] compiled for the x86-64 baseline (for tests: it must give
-    /// the same bits as the AVX2 copy).
+    /// the same bits as the vector copies).
     #[doc(hidden)]
-    #[inline(never)]
     pub fn tile_batch_plain(
         &self,
         scene: &Scene,
@@ -404,26 +490,14 @@ impl Wavefront {
         tile: (u32, u32, u32, u32),
         b: u64,
     ) -> (Vec<Moments>, u64) {
-        self.run(scene, spp, seed, tile, b)
-    }
-
-    /// [`Wavefront::tile_batch_plain`] compiled with AVX2 enabled.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn tile_batch_avx2(
-        &self,
-        scene: &Scene,
-        spp: u64,
-        seed: u64,
-        tile: (u32, u32, u32, u32),
-        b: u64,
-    ) -> (Vec<Moments>, u64) {
-        self.run(scene, spp, seed, tile, b)
+        self.tile_batch_with(Width::Baseline, scene, spp, seed, tile, b)
+            .expect("the baseline is always available")
     }
 
     #[inline(always)]
     fn run(
         &self,
+        width: Width,
         scene: &Scene,
         spp: u64,
         seed: u64,
@@ -433,7 +507,7 @@ impl Wavefront {
         let tw = (x1 - x0) as usize;
         let npix = (tw * (y1 - y0) as usize).min(L);
         let ns = ((spp - b * SPP_BATCH).min(SPP_BATCH)) as usize;
-        let width = scene.camera.width as u64;
+        let image_width = scene.camera.width as u64;
         // The lanes' arrays (~70 kB) are kept per thread between calls: every value a wave
         // reads is written earlier in the same wave, so what is left from the last call
         // never matters.
@@ -447,7 +521,7 @@ impl Wavefront {
             st.xf[i] = x as f64;
             st.yf[i] = y as f64;
             let s = xoshiro_state(stream_seed(
-                stream_seed(seed, y as u64 * width + x as u64),
+                stream_seed(seed, y as u64 * image_width + x as u64),
                 b,
             ));
             for k in 0..4 {
@@ -458,13 +532,13 @@ impl Wavefront {
         let mut rays = 0u64;
         for j in 0..ns {
             st.s = rng;
-            self.camera_rays(scene, &mut st, npix);
+            self.camera_rays(width, scene, &mut st, npix);
             let mut n = npix;
             let mut depth = 1u32;
             while n > 0 {
                 rays += n as u64;
-                self.trace(&mut st, n);
-                rays += self.vertex(&mut st, n, depth);
+                self.trace(width, &mut st, n);
+                rays += self.vertex(width, &mut st, n, depth);
                 // Paths that end: their result and stream go back to the pixel.
                 let mut w = 0;
                 for i in 0..n {
@@ -491,63 +565,70 @@ impl Wavefront {
     /// Every pixel's camera ray (lane `i` = pixel `i` of the tile), by its jitter `u` drawn
     /// first from its stream.
     #[inline(always)]
-    fn camera_rays(&self, scene: &Scene, st: &mut Lanes, n: usize) {
+    fn camera_rays(&self, width: Width, scene: &Scene, st: &mut Lanes, n: usize) {
         let n = n.min(L);
         let [u0, u1, _] = &mut st.u;
-        draw_all(&mut st.s, n, u0);
-        draw_all(&mut st.s, n, u1);
-        let camera = scene.camera;
-        for i in 0..n {
-            let r = camera.ray_through(st.xf[i], st.yf[i], DVec2::new(st.u[0][i], st.u[1][i]));
-            set3(&mut st.o, i, r.o);
-            set3(&mut st.d, i, r.d);
-            st.beta[i] = 1.0;
-            st.l[i] = 0.0;
-            st.pix[i] = i as u32;
-        }
+        draw2(width, &mut st.s, n, u0, u1);
+        camera_kernel(
+            width,
+            n,
+            scene.camera,
+            &st.xf,
+            &st.yf,
+            &st.u[0],
+            &st.u[1],
+            &mut st.o,
+            &mut st.d,
+            &mut st.beta,
+            &mut st.l,
+            &mut st.pix,
+        );
     }
 
     /// The nearest hit of every lane's ray: `t`, `obj` and the object's plane data, then the
     /// hit point re-projected onto the plane and its error bound ([`Shape::hit_at`]).
     #[inline(always)]
-    fn trace(&self, st: &mut Lanes, n: usize) {
+    fn trace(&self, width: Width, st: &mut Lanes, n: usize) {
         let n = n.min(L);
         for i in 0..n {
             st.t[i] = f64::INFINITY;
             st.obj[i] = NONE;
         }
         for (k, obj) in self.objects.iter().enumerate() {
+            let obj = *obj;
+            let (o, d) = (&st.o, &st.d);
+            let (t, hit, gn, gc) = (&mut st.t, &mut st.obj, &mut st.gn, &mut st.gc);
+            let (extent, cmax) = (&mut st.extent, &mut st.cmax);
+            let k = k as u32;
             match obj.kind {
-                Planar::Rectangle { dual_u, dual_v } => nearest(st, n, k, obj, |p: DVec3| {
-                    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
-                    (a.abs() <= 0.5) & (b.abs() <= 0.5)
-                }),
+                Planar::Rectangle { dual_u, dual_v } => nearest_rect(
+                    width, n, k, obj, dual_u, dual_v, o, d, t, hit, gn, gc, extent, cmax,
+                ),
                 Planar::Disk { radius } => {
-                    let nn = obj.n;
-                    nearest(st, n, k, obj, |p: DVec3| {
-                        let r2 = p.length_squared() - crate::math::sqr(p.dot(nn));
-                        r2 <= radius * radius
-                    })
+                    nearest_disk(width, n, k, obj, radius, o, d, t, hit, gn, gc, extent, cmax)
                 }
             }
         }
-        for i in 0..n {
-            let (o, d) = (get3(&st.o, i), get3(&st.d, i));
-            let (c, nn) = (get3(&st.gc, i), get3(&st.gn, i));
-            let p = Ray { o, d }.at(st.t[i]);
-            let p = p - nn * (p - c).dot(nn);
-            let m = p.abs().max_element();
-            let m = if m > st.cmax[i] { m } else { st.cmax[i] };
-            set3(&mut st.p, i, p);
-            st.perr[i] = P_ERROR_REL * (m + st.extent[i]);
-        }
+        hit_points(
+            width,
+            n,
+            &st.o,
+            &st.d,
+            &st.t,
+            &st.gc,
+            &st.gn,
+            &st.cmax,
+            &st.extent,
+            &mut st.p,
+            &mut st.perr,
+        );
     }
 
     /// Everything at the vertices the lanes' rays reached (depth `depth`): emission, one
     /// light sample, and for `nee` the BSDF sample, roulette and the continuation ray; sets
     /// `more`. Returns the shadow rays traced.
     #[inline(always)]
-    fn vertex(&self, st: &mut Lanes, n: usize, depth: u32) -> u64 {
+    fn vertex(&self, width: Width, st: &mut Lanes, n: usize, depth: u32) -> u64 {
         let n = n.min(L);
         let light_only = self.kind == IntegratorKind::Light;
         // Control: emission, shading normal, which lanes sample the light.
@@ -596,11 +677,9 @@ impl Wavefront {
         // `ul` (the one light is chosen whatever it is), then the point on the light.
         {
             let [u0, u1, u2] = &mut st.u;
-            draw_masked(&mut st.s, &st.live, n, u2);
-            draw_masked(&mut st.s, &st.live, n, u0);
-            draw_masked(&mut st.s, &st.live, n, u1);
+            draw3_masked(width, &mut st.s, &st.live, n, u2, u0, u1);
         }
-        let shadow = self.direct(st, n);
+        let shadow = self.direct(width, st, n);
         if light_only {
             for i in 0..n {
                 st.l[i] += st.val[i];
@@ -614,16 +693,19 @@ impl Wavefront {
         // BSDF sample (`u`, then `uc`): cosine-weighted about the shading normal.
         {
             let [u0, u1, u2] = &mut st.u;
-            draw_masked(&mut st.s, &st.live, n, u0);
-            draw_masked(&mut st.s, &st.live, n, u1);
-            draw_masked(&mut st.s, &st.live, n, u2);
+            draw3_masked(width, &mut st.s, &st.live, n, u0, u1, u2);
         }
-        for i in 0..n {
-            let ns = get3(&st.sn, i);
-            let (wi, pdf) = cosine_hemisphere(ns, DVec2::new(st.u[0][i], st.u[1][i]));
-            set3(&mut st.wi, i, wi);
-            st.more[i] = st.live[i] & (pdf > 0.0) & (wi.dot(ns) > 0.0) & (st.albedo[i] > 0.0);
-        }
+        bsdf_kernel(
+            width,
+            n,
+            &st.sn,
+            &st.u[0],
+            &st.u[1],
+            &st.live,
+            &st.albedo,
+            &mut st.wi,
+            &mut st.more,
+        );
         // Roulette (`Integrator::roulette`): a number is drawn where `pc < 1`.
         if depth >= self.rr_start {
             for i in 0..n {
@@ -631,25 +713,24 @@ impl Wavefront {
                 st.live[i] = st.more[i] & (pc < 1.0);
             }
             let [u0, _, _] = &mut st.u;
-            draw_masked(&mut st.s, &st.live, n, u0);
-            for i in 0..n {
-                let pc = st.albedo[i].clamp(0.05, 0.95);
-                let survive = !st.live[i] | (st.u[0][i] < pc);
-                let rr = pick(st.live[i], 1.0 / pc, 1.0);
-                st.more[i] &= survive;
-                st.beta[i] *= st.albedo[i] * rr;
-            }
+            draw1_masked(width, &mut st.s, &st.live, n, u0);
+            roulette_kernel(
+                width,
+                n,
+                &st.albedo,
+                &st.live,
+                &st.u[0],
+                &mut st.more,
+                &mut st.beta,
+            );
         } else {
             for i in 0..n {
                 st.beta[i] *= st.albedo[i] * 1.0;
             }
         }
-        for i in 0..n {
-            let wi = get3(&st.wi, i);
-            let o = offset_origin(get3(&st.p, i), st.perr[i], get3(&st.gn, i), wi);
-            set3(&mut st.o, i, o);
-            set3(&mut st.d, i, wi);
-        }
+        spawn_kernel(
+            width, n, &st.p, &st.perr, &st.gn, &st.wi, &mut st.o, &mut st.d,
+        );
         shadow
     }
 
@@ -657,15 +738,26 @@ impl Wavefront {
     /// `light::direct`): `val` is `f·cos·Li/pdf`, `0` where the sample misses, faces away
     /// or is occluded. Returns the shadow rays traced.
     #[inline(always)]
-    fn direct(&self, st: &mut Lanes, n: usize) -> u64 {
+    fn direct(&self, width: Width, st: &mut Lanes, n: usize) -> u64 {
         let n = n.min(L);
         let [u0, u1, _] = &st.u;
         light_kernel(
+            width,
             n,
             self.light,
-            (u0, u1),
-            (&st.p, &st.perr, &st.gn, &st.sn, &st.albedo, &st.live),
-            (&mut st.wi, &mut st.val, &mut st.more, &mut st.t, &mut st.o),
+            u0,
+            u1,
+            &st.p,
+            &st.perr,
+            &st.gn,
+            &st.sn,
+            &st.albedo,
+            &st.live,
+            &mut st.wi,
+            &mut st.val,
+            &mut st.more,
+            &mut st.t,
+            &mut st.o,
         );
         let mut shadow = 0u64;
         for i in 0..n {
@@ -673,17 +765,14 @@ impl Wavefront {
         }
         // Shadow rays against each object that can block some lane.
         for (k, obj) in self.objects.iter().enumerate() {
+            let (center, normal) = (obj.center, obj.n);
+            let (o, d, t, occ, val) = (&st.o, &st.wi, &st.t, &st.occ, &mut st.val);
             match obj.kind {
-                Planar::Rectangle { dual_u, dual_v } => blocked(st, n, k, obj, |p: DVec3| {
-                    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
-                    (a.abs() <= 0.5) & (b.abs() <= 0.5)
-                }),
+                Planar::Rectangle { dual_u, dual_v } => blocked_rect(
+                    width, n, k, center, normal, dual_u, dual_v, o, d, t, occ, val,
+                ),
                 Planar::Disk { radius } => {
-                    let nn = obj.n;
-                    blocked(st, n, k, obj, |p: DVec3| {
-                        let r2 = p.length_squared() - crate::math::sqr(p.dot(nn));
-                        r2 <= radius * radius
-                    })
+                    blocked_disk(width, n, k, center, normal, radius, o, d, t, occ, val)
                 }
             }
         }
@@ -716,7 +805,7 @@ type LightOut<'a> = (
 /// direction, `f·cos·Li/pdf` (before the shadow test), whether it needs a shadow ray, the
 /// ray's length and origin. Separate borrows, so the loop needs no alias checks.
 #[inline(always)]
-fn light_kernel(
+fn light_body(
     n: usize,
     lt: DiskLight,
     (u0, u1): (&[f64; L], &[f64; L]),
@@ -752,26 +841,6 @@ fn light_kernel(
         t[i] = dist;
         set3(o_out, i, offset_origin(pi, perr[i], get3(gn, i), wi));
     }
-}
-
-/// The nearest-hit update of every lane against object `k`.
-#[inline(always)]
-fn nearest(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVec3) -> bool) {
-    nearest_kernel(
-        n,
-        k as u32,
-        *obj,
-        (&st.o, &st.d),
-        (
-            &mut st.t,
-            &mut st.obj,
-            &mut st.gn,
-            &mut st.gc,
-            &mut st.extent,
-            &mut st.cmax,
-        ),
-        inside,
-    );
 }
 
 /// The nearest-hit record a trace keeps per lane: `t`, object, its normal, center, error
@@ -810,13 +879,312 @@ fn nearest_kernel(
 /// The shadow test of every lane against object `k` (where `k` is among the lane's
 /// occluders): `val = 0` when it blocks.
 #[inline(always)]
-fn blocked(st: &mut Lanes, n: usize, k: usize, obj: &Object, inside: impl Fn(DVec3) -> bool) {
-    let (center, normal) = (obj.center, obj.n);
-    let (o, d, t, occ, val) = (&st.o, &st.wi, &st.t, &st.occ, &mut st.val);
+fn blocked_body(
+    n: usize,
+    k: usize,
+    center: DVec3,
+    normal: DVec3,
+    (o, d, t, occ): ShadowRays<'_>,
+    val: &mut [f64; L],
+    inside: impl Fn(DVec3) -> bool,
+) {
     for i in 0..n.min(L) {
         let (_, hit) = plane_hit(center, normal, get3(o, i), get3(d, i), t[i], &inside);
         let blocks = hit & ((occ[i] >> k) & 1 == 1);
         val[i] = pick(blocks, 0.0, val[i]);
+    }
+}
+
+/// The shadow rays of a vertex: origin, direction, length, and each lane's occluder bits.
+type ShadowRays<'a> = (
+    &'a [[f64; L]; 3],
+    &'a [[f64; L]; 3],
+    &'a [f64; L],
+    &'a [u64; L],
+);
+
+/// A parallelogram's inside test of `p` relative to its center (dual basis of its edges).
+#[inline(always)]
+fn inside_rect(p: DVec3, dual_u: DVec3, dual_v: DVec3) -> bool {
+    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
+    (a.abs() <= 0.5) & (b.abs() <= 0.5)
+}
+
+/// A disk's inside test of `p` relative to its center (normal `n`).
+#[inline(always)]
+fn inside_disk(p: DVec3, n: DVec3, radius: f64) -> bool {
+    let r2 = p.length_squared() - crate::math::sqr(p.dot(n));
+    r2 <= radius * radius
+}
+
+kernel! {
+    /// One uniform number into each of `a` and `b`, in that order, for each lane below `n`.
+    fn draw2(s: &mut [[u64; L]; 4], n: usize, a: &mut [f64; L], b: &mut [f64; L]) {
+        draw_all(s, n, a);
+        draw_all(s, n, b);
+    }
+}
+
+kernel! {
+    /// [`draw_masked`] into `a`.
+    fn draw1_masked(s: &mut [[u64; L]; 4], mask: &[bool; L], n: usize, a: &mut [f64; L]) {
+        draw_masked(s, mask, n, a);
+    }
+}
+
+kernel! {
+    /// [`draw_masked`] into `a`, `b`, `c`, in that order (each lane's stream is its own, so
+    /// lane by lane is the same as array by array); the state stays in registers between
+    /// the three draws.
+    fn draw3_masked(
+        s: &mut [[u64; L]; 4],
+        mask: &[bool; L],
+        n: usize,
+        a: &mut [f64; L],
+        b: &mut [f64; L],
+        c: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let m = mask[i];
+            let mut st = [s[0][i], s[1][i], s[2][i], s[3][i]];
+            let mut one = || {
+                let (x, next) = step1(st);
+                for k in 0..4 {
+                    st[k] = if m { next[k] } else { st[k] };
+                }
+                to_unit(x)
+            };
+            a[i] = one();
+            b[i] = one();
+            c[i] = one();
+            for k in 0..4 {
+                s[k][i] = st[k];
+            }
+        }
+    }
+}
+
+kernel! {
+    /// Every lane's camera ray through its pixel `(xf, yf)` by the jitter `(u0, u1)`; a new
+    /// path (`beta = 1`, `l = 0`, pixel = lane).
+    fn camera_kernel(
+        n: usize,
+        camera: super::camera::Camera,
+        xf: &[f64; L],
+        yf: &[f64; L],
+        u0: &[f64; L],
+        u1: &[f64; L],
+        o: &mut [[f64; L]; 3],
+        d: &mut [[f64; L]; 3],
+        beta: &mut [f64; L],
+        l: &mut [f64; L],
+        pix: &mut [u32; L],
+    ) {
+        for i in 0..n.min(L) {
+            let r = camera.ray_through(xf[i], yf[i], DVec2::new(u0[i], u1[i]));
+            set3(o, i, r.o);
+            set3(d, i, r.d);
+            beta[i] = 1.0;
+            l[i] = 0.0;
+            pix[i] = i as u32;
+        }
+    }
+}
+
+kernel! {
+    /// The nearest-hit update against parallelogram `k`.
+    fn nearest_rect(
+        n: usize,
+        k: u32,
+        obj: Object,
+        dual_u: DVec3,
+        dual_v: DVec3,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &mut [f64; L],
+        hit: &mut [u32; L],
+        gn: &mut [[f64; L]; 3],
+        gc: &mut [[f64; L]; 3],
+        extent: &mut [f64; L],
+        cmax: &mut [f64; L],
+    ) {
+        let out = (t, hit, gn, gc, extent, cmax);
+        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_rect(p, dual_u, dual_v));
+    }
+}
+
+kernel! {
+    /// The nearest-hit update against disk `k`.
+    fn nearest_disk(
+        n: usize,
+        k: u32,
+        obj: Object,
+        radius: f64,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &mut [f64; L],
+        hit: &mut [u32; L],
+        gn: &mut [[f64; L]; 3],
+        gc: &mut [[f64; L]; 3],
+        extent: &mut [f64; L],
+        cmax: &mut [f64; L],
+    ) {
+        let out = (t, hit, gn, gc, extent, cmax);
+        let nn = obj.n;
+        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_disk(p, nn, radius));
+    }
+}
+
+kernel! {
+    /// The hit points re-projected onto their planes and their error bounds
+    /// ([`Shape::hit_at`]).
+    fn hit_points(
+        n: usize,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &[f64; L],
+        gc: &[[f64; L]; 3],
+        gn: &[[f64; L]; 3],
+        cmax: &[f64; L],
+        extent: &[f64; L],
+        p_out: &mut [[f64; L]; 3],
+        perr: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let (oi, di) = (get3(o, i), get3(d, i));
+            let (c, nn) = (get3(gc, i), get3(gn, i));
+            let p = Ray { o: oi, d: di }.at(t[i]);
+            let p = p - nn * (p - c).dot(nn);
+            let m = p.abs().max_element();
+            let m = if m > cmax[i] { m } else { cmax[i] };
+            set3(p_out, i, p);
+            perr[i] = P_ERROR_REL * (m + extent[i]);
+        }
+    }
+}
+
+kernel! {
+    /// The light sample of every lane ([`light_body`]).
+    fn light_kernel(
+        n: usize,
+        lt: DiskLight,
+        u0: &[f64; L],
+        u1: &[f64; L],
+        p: &[[f64; L]; 3],
+        perr: &[f64; L],
+        gn: &[[f64; L]; 3],
+        sn: &[[f64; L]; 3],
+        albedo: &[f64; L],
+        live: &[bool; L],
+        wi: &mut [[f64; L]; 3],
+        val: &mut [f64; L],
+        more: &mut [bool; L],
+        t: &mut [f64; L],
+        o: &mut [[f64; L]; 3],
+    ) {
+        let vertex = (p, perr, gn, sn, albedo, live);
+        light_body(n, lt, (u0, u1), vertex, (wi, val, more, t, o));
+    }
+}
+
+kernel! {
+    /// The shadow test against parallelogram `k`.
+    fn blocked_rect(
+        n: usize,
+        k: usize,
+        center: DVec3,
+        normal: DVec3,
+        dual_u: DVec3,
+        dual_v: DVec3,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &[f64; L],
+        occ: &[u64; L],
+        val: &mut [f64; L],
+    ) {
+        let rays = (o, d, t, occ);
+        blocked_body(n, k, center, normal, rays, val, move |p| inside_rect(p, dual_u, dual_v));
+    }
+}
+
+kernel! {
+    /// The shadow test against disk `k`.
+    fn blocked_disk(
+        n: usize,
+        k: usize,
+        center: DVec3,
+        normal: DVec3,
+        radius: f64,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &[f64; L],
+        occ: &[u64; L],
+        val: &mut [f64; L],
+    ) {
+        let rays = (o, d, t, occ);
+        blocked_body(n, k, center, normal, rays, val, move |p| inside_disk(p, normal, radius));
+    }
+}
+
+kernel! {
+    /// The BSDF sample (cosine-weighted about the shading normal) of every lane, and
+    /// whether its path goes on.
+    fn bsdf_kernel(
+        n: usize,
+        sn: &[[f64; L]; 3],
+        u0: &[f64; L],
+        u1: &[f64; L],
+        live: &[bool; L],
+        albedo: &[f64; L],
+        wi_out: &mut [[f64; L]; 3],
+        more: &mut [bool; L],
+    ) {
+        for i in 0..n.min(L) {
+            let ns = get3(sn, i);
+            let (wi, pdf) = cosine_direction(ns, DVec2::new(u0[i], u1[i]));
+            set3(wi_out, i, wi);
+            more[i] = live[i] & (pdf > 0.0) & (wi.dot(ns) > 0.0) & (albedo[i] > 0.0);
+        }
+    }
+}
+
+kernel! {
+    /// Roulette (`Integrator::roulette`) by the number `u0` where `live`, and the
+    /// throughput update.
+    fn roulette_kernel(
+        n: usize,
+        albedo: &[f64; L],
+        live: &[bool; L],
+        u0: &[f64; L],
+        more: &mut [bool; L],
+        beta: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let pc = albedo[i].clamp(0.05, 0.95);
+            let survive = !live[i] | (u0[i] < pc);
+            let rr = pick(live[i], 1.0 / pc, 1.0);
+            more[i] &= survive;
+            beta[i] *= albedo[i] * rr;
+        }
+    }
+}
+
+kernel! {
+    /// The continuation rays: spawned off the hit point along `wi`.
+    fn spawn_kernel(
+        n: usize,
+        p: &[[f64; L]; 3],
+        perr: &[f64; L],
+        gn: &[[f64; L]; 3],
+        wi: &[[f64; L]; 3],
+        o: &mut [[f64; L]; 3],
+        d: &mut [[f64; L]; 3],
+    ) {
+        for i in 0..n.min(L) {
+            let w = get3(wi, i);
+            set3(o, i, offset_origin(get3(p, i), perr[i], get3(gn, i), w));
+            set3(d, i, w);
+        }
     }
 }
 
@@ -910,6 +1278,41 @@ mod tests {
             assert_eq!(to_unit(x).to_bits(), expected.to_bits(), "{x:#x}");
         }
         assert_eq!(to_unit(u64::MAX), crate::math::ONE_MINUS_EPSILON);
+    }
+
+    /// The written-out cosine sample is `cosine_hemisphere`, bit for bit, about normals of
+    /// either sign of `z` (both branches of the frame) and at the ends of `u`.
+    #[test]
+    fn cosine_direction_is_cosine_hemisphere() {
+        use crate::tracer::sampling::cosine_hemisphere;
+        let ns = [
+            DVec3::Z,
+            -DVec3::Z,
+            DVec3::new(0.6, 0.0, -0.8),
+            DVec3::new(1.0, 2.0, 2.0) / 3.0,
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        let us = [
+            0.0,
+            0.25,
+            0.5,
+            0.123_456_789,
+            crate::math::ONE_MINUS_EPSILON,
+        ];
+        for n in ns {
+            for &a in &us {
+                for &b in &us {
+                    let u = DVec2::new(a, b);
+                    let (w, p) = cosine_direction(n, u);
+                    let (w2, p2) = cosine_hemisphere(n, u);
+                    assert_eq!(
+                        w.to_array().map(f64::to_bits),
+                        w2.to_array().map(f64::to_bits)
+                    );
+                    assert_eq!(p.to_bits(), p2.to_bits());
+                }
+            }
+        }
     }
 
     /// The branch-free spawn is `offset_ray_origin`, bit for bit, including zero and
