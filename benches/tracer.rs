@@ -44,6 +44,15 @@
 //! 3.5 M, `hemisphere` 2.5 M). Callgrind, render work per sample (64² × 16 spp): `light`
 //! 1176 → 688 instructions, `nee` 1872 → 1524. Budgets still missed.
 //!
+//! Session 4, 16:12–16:15 UTC, this bench under the lock at load ≈ 2.5, after the wavefront
+//! stages became kernels compiled per width with their arrays as separate arguments (they
+//! vectorise; AVX-512 copy on this CPU): CPU-time group `light` 12.1 M (was 5.7), `nee` 6.1 M
+//! (was 2.6), `hemisphere` 4.0 M, `bsdf` 4.0 M, `mis` 2.6 M samples per CPU-second; wall
+//! clock (2 threads) `light` 18.1 M, `nee` 10.3 M samples/s. Callgrind (AVX2 copy: valgrind
+//! has no AVX-512), work per sample (64² × 16 spp): `light` 681 → 409 instructions; `nee`
+//! not measurable (valgrind 3.19 stops on a VEX `vmovq xmm, xmm` it does not decode).
+//! Both budgets met.
+//!
 //! For scale, Mitsuba 3 on this machine: 2.7 M (direct, emitter sampling) and 1.7 M (path,
 //! depth 5) with its scalar CPU build, 15–16 M and 5.8 M with its LLVM vectorised build.
 
