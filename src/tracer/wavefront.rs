@@ -1,0 +1,1351 @@
+//! The wavefront renderer: one tile's pixels traced together, stage by stage, for the scenes
+//! and integrators where that pays (planar shapes, diffuse materials, one disk light —
+//! `shadow.toml`), with the same estimator and the same bits as the per-pixel path.
+//!
+//! # Mapping
+//!
+//! Lane `i` of a wave is pixel `i` of the tile (row-major). Sample `j` of every pixel of
+//! the tile is one wave: the camera rays of all lanes are generated, then every shape is
+//! intersected by one loop over the lanes (plane test, inside test and the nearest-hit
+//! update as selects, no branches), then the light samples and shadow rays likewise, then
+//! (`nee`) the BSDF samples, roulette and the continuation rays, bounce after bounce, the
+//! lanes whose paths ended removed in between (stable compaction). Each lane draws its
+//! uniform numbers from its own pixel's stream ([`crate::tracer::render::pixel_batch_rng`])
+//! in exactly the order the per-pixel integrator does, and every lane performs the same
+//! IEEE-754 operations in the same order as [`crate::tracer::integrator`]'s scalar code (the
+//! same `glam` and `math` functions, called per lane), so a tile's moments are the same
+//! bits either way (tested in `tests/tracer_wavefront.rs`). Each stage's loop is a kernel
+//! (`kernel!`) compiled for the x86-64 baseline, AVX2 (4 lanes) and AVX-512 (8 lanes), with
+//! every array it reads or writes as its own argument, so LLVM knows they do not overlap
+//! and vectorises it; the render loop around them runs inside
+//! [`crate::math::simd::with_width`] for the widest copy the CPU has. No fused
+//! multiply-add is enabled, so every copy gives the same bits on every machine (tested).
+//!
+//! Which scenes: every shape a rectangle or a disk, every material diffuse, exactly one
+//! light, an emitting disk (area-sampled by the polar map, as [`Scene::sample_light`] does
+//! for disks), no environment, at most 64 shapes; integrators `light` and `nee` without a
+//! mutant. [`Wavefront::new`] returns `None` for anything else, and the render falls back
+//! to the per-pixel path.
+
+// Lane loops index several arrays by the lane on purpose (structure of arrays); kernels take
+// every array as its own argument (see `kernel!`).
+#![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+
+use super::integrator::{Integrator, IntegratorKind, Mutant};
+use super::light::Light;
+use super::material::Bsdf;
+#[cfg(doc)]
+use super::ray::offset_ray_origin;
+use super::ray::{P_ERROR_REL, Ray};
+use super::render::{SPP_BATCH, TILE};
+use super::sampling::AreaSampler;
+use super::scene::Scene;
+use super::shape::Shape;
+use crate::math::simd::{Width, with_width};
+use crate::math::{INV_PI, sin_cos_2pi};
+use crate::points::stream::{splitmix64, stream_seed};
+use crate::stats::moments::Moments;
+use glam::{DVec2, DVec3};
+
+/// Lanes of a wave: the pixels of a full tile.
+const L: usize = (TILE * TILE) as usize;
+
+/// "No object" in a lane's nearest-hit index.
+const NONE: u32 = u32::MAX;
+
+/// A planar shape's intersection data.
+#[derive(Debug, Clone, Copy)]
+enum Planar {
+    /// A parallelogram: dual basis of its edges.
+    Rectangle { dual_u: DVec3, dual_v: DVec3 },
+    /// A disk: its radius.
+    Disk { radius: f64 },
+}
+
+/// One shape as the wavefront sees it.
+#[derive(Debug, Clone, Copy)]
+struct Object {
+    kind: Planar,
+    center: DVec3,
+    n: DVec3,
+    /// The `extent` of [`Shape::hit_at`]'s error bound (radius for disks, 0 otherwise).
+    extent: f64,
+    /// `|center|∞`.
+    center_max: f64,
+    emission: f64,
+    albedo: f64,
+    two_sided: bool,
+    /// Bit `k` set when object `k` can block a shadow ray from this object to the light.
+    occluders: u64,
+}
+
+/// The scene's one light: an emitting disk sampled uniformly by area (polar map).
+#[derive(Debug, Clone, Copy)]
+struct DiskLight {
+    center: DVec3,
+    x: DVec3,
+    y: DVec3,
+    n: DVec3,
+    radius: f64,
+    pdf_area: f64,
+    emission: f64,
+}
+
+/// A scene and integrator in the form the wavefront renderer traces.
+#[derive(Debug, Clone)]
+pub struct Wavefront {
+    objects: Vec<Object>,
+    light: DiskLight,
+    kind: IntegratorKind,
+    max_depth: u32,
+    rr_start: u32,
+}
+
+/// The per-lane state of a wave (structure of arrays).
+struct Lanes {
+    /// Xoshiro256++ states.
+    s: [[u64; L]; 4],
+    /// Pixel column and row (as `f64`) of tile lane `i`.
+    xf: [f64; L],
+    yf: [f64; L],
+    /// Pixel (lane of the tile) of each path.
+    pix: [u32; L],
+    o: [[f64; L]; 3],
+    d: [[f64; L]; 3],
+    beta: [f64; L],
+    l: [f64; L],
+    /// Nearest hit: parameter and object.
+    t: [f64; L],
+    obj: [u32; L],
+    /// Geometric normal and center, error extent, `|center|∞` of the nearest object.
+    gn: [[f64; L]; 3],
+    gc: [[f64; L]; 3],
+    extent: [f64; L],
+    cmax: [f64; L],
+    /// Hit point and its error bound.
+    p: [[f64; L]; 3],
+    perr: [f64; L],
+    /// Shading normal.
+    sn: [[f64; L]; 3],
+    albedo: [f64; L],
+    occ: [u64; L],
+    /// Whether the lane takes the current stage.
+    live: [bool; L],
+    /// Uniform numbers of the current stage.
+    u: [[f64; L]; 3],
+    /// Results: direct light, new direction.
+    val: [f64; L],
+    wi: [[f64; L]; 3],
+    /// Whether a lane's path goes on after this vertex.
+    more: [bool; L],
+}
+
+/// A lane kernel compiled once per [`Width`], each copy its own non-inlined function taking
+/// every array it reads or writes as its own argument: `&mut` arguments are `noalias` to
+/// LLVM, so the loop vectorises without run-time overlap checks (inlined into one function
+/// over the fields of one `&mut Lanes`, the AVX2 copies of these loops stayed scalar). The
+/// generated function takes the width first and calls that copy.
+macro_rules! kernel {
+    ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
+        $(#[$doc])*
+        #[inline(always)]
+        fn $name(width: Width, $($arg: $ty),*) {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $body
+            #[inline(never)]
+            fn baseline($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            #[inline(never)]
+            fn avx2($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx512dq")]
+            #[inline(never)]
+            fn avx512($($arg: $ty),*) {
+                body($($arg),*)
+            }
+            debug_assert!(width.available());
+            match width {
+                // SAFETY: a `Width` reaches a kernel only after `Width::available` (in
+                // `Wavefront::tile_batch_with`), and this copy needs only AVX2.
+                #[cfg(target_arch = "x86_64")]
+                Width::Avx2 => unsafe { avx2($($arg),*) },
+                // SAFETY: as above; this copy needs only AVX-512 F and DQ.
+                #[cfg(target_arch = "x86_64")]
+                Width::Avx512 => unsafe { avx512($($arg),*) },
+                _ => baseline($($arg),*),
+            }
+        }
+    };
+}
+
+/// The Xoshiro256++ state of `Xoshiro256PlusPlus::seed_from_u64(z)`: four SplitMix64
+/// outputs (Blackman and Vigna 2018, "Scrambled linear pseudorandom number generators").
+#[inline]
+fn xoshiro_state(z: u64) -> [u64; 4] {
+    const PHI: u64 = 0x9e37_79b9_7f4a_7c15;
+    [0, 1, 2, 3].map(|k: u64| splitmix64(z.wrapping_add(k.wrapping_mul(PHI))))
+}
+
+/// One Xoshiro256++ step of lane `i`: the output and the next state.
+#[inline(always)]
+fn step(s: &[[u64; L]; 4], i: usize) -> (u64, [u64; 4]) {
+    step1([s[0][i], s[1][i], s[2][i], s[3][i]])
+}
+
+/// One Xoshiro256++ step of the state `s`: the output and the next state.
+#[inline(always)]
+fn step1([s0, s1, s2, s3]: [u64; 4]) -> (u64, [u64; 4]) {
+    let x = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
+    let t = s1 << 17;
+    let s2 = s2 ^ s0;
+    let s3 = s3 ^ s1;
+    let s1 = s1 ^ s2;
+    let s0 = s0 ^ s3;
+    let s2 = s2 ^ t;
+    let s3 = s3.rotate_left(45);
+    (x, [s0, s1, s2, s3])
+}
+
+/// [`crate::points::stream::uniform`]'s value of the output `x`, `⌊x/2¹¹⌋·2⁻⁵³`, by integer
+/// operations and exact float additions (no 64-bit integer conversion, which AVX2 lacks):
+/// the top 21 and low 32 bits of `v = ⌊x/2¹¹⌋` become exact floats by the `2⁸⁴`/`2⁵²`
+/// exponent trick, and their sum is `v` exactly (`v < 2⁵³`).
+#[inline(always)]
+fn to_unit(x: u64) -> f64 {
+    const TWO52: f64 = 4503599627370496.0;
+    const TWO84: f64 = 19342813113834066795298816.0;
+    let v = x >> 11;
+    let hi = f64::from_bits(0x4530_0000_0000_0000 | (v >> 32)) - TWO84;
+    let lo = f64::from_bits(0x4330_0000_0000_0000 | (v & 0xffff_ffff)) - TWO52;
+    (hi + lo) * (1.0 / (1u64 << 53) as f64)
+}
+
+/// One uniform number for each lane below `n` into `out`, from the lane's stream.
+#[inline(always)]
+fn draw_all(s: &mut [[u64; L]; 4], n: usize, out: &mut [f64; L]) {
+    for i in 0..n.min(L) {
+        let (x, next) = step(s, i);
+        for k in 0..4 {
+            s[k][i] = next[k];
+        }
+        out[i] = to_unit(x);
+    }
+}
+
+/// One uniform number for each lane below `n` with `mask` set (the others' streams stay).
+#[inline(always)]
+fn draw_masked(s: &mut [[u64; L]; 4], mask: &[bool; L], n: usize, out: &mut [f64; L]) {
+    for i in 0..n.min(L) {
+        let (x, next) = step(s, i);
+        let m = mask[i];
+        for k in 0..4 {
+            s[k][i] = if m { next[k] } else { s[k][i] };
+        }
+        out[i] = to_unit(x);
+    }
+}
+
+#[inline(always)]
+fn get3(a: &[[f64; L]; 3], i: usize) -> DVec3 {
+    DVec3::new(a[0][i], a[1][i], a[2][i])
+}
+
+#[inline(always)]
+fn set3(a: &mut [[f64; L]; 3], i: usize, v: DVec3) {
+    a[0][i] = v.x;
+    a[1][i] = v.y;
+    a[2][i] = v.z;
+}
+
+/// [`Shape::intersect_t`] of a planar shape (`center`, `n`, inside test `inside` of the hit
+/// point relative to `center`) without branches: `t` and whether it counts (`0 < t <
+/// t_max` and inside), by the same operations as the per-pixel test.
+#[inline(always)]
+fn plane_hit(
+    center: DVec3,
+    n: DVec3,
+    o: DVec3,
+    d: DVec3,
+    t_max: f64,
+    inside: impl Fn(DVec3) -> bool,
+) -> (f64, bool) {
+    let denom = d.dot(n);
+    let num = (center - o).dot(n);
+    let reject =
+        (denom == 0.0) | ((num > 0.0) != (denom > 0.0)) | (num.abs() >= t_max * denom.abs());
+    let t = num / denom;
+    let p = (o + d * t) - center;
+    (t, !reject & (t > 0.0) & (t < t_max) & inside(p))
+}
+
+/// `x` moved one ulp in the direction of `offset` (`f64::next_up`/`next_down` for finite
+/// `x`, unchanged where `offset = 0`), by integer selects.
+#[inline(always)]
+fn round_away(x: f64, offset: f64) -> f64 {
+    const SIGN: u64 = 1 << 63;
+    let b = x.to_bits();
+    let abs = b & !SIGN;
+    let positive = b == abs;
+    let up = if abs == 0 {
+        1
+    } else if positive {
+        b.wrapping_add(1)
+    } else {
+        b.wrapping_sub(1)
+    };
+    let down = if abs == 0 {
+        SIGN | 1
+    } else if positive {
+        b.wrapping_sub(1)
+    } else {
+        b.wrapping_add(1)
+    };
+    let r = if offset > 0.0 { up } else { b };
+    f64::from_bits(if offset < 0.0 { down } else { r })
+}
+
+/// [`offset_ray_origin`] without branches (the same bits for finite input).
+#[inline(always)]
+fn offset_origin(p: DVec3, p_error: f64, n: DVec3, w: DVec3) -> DVec3 {
+    let d = n.abs().dot(DVec3::splat(p_error));
+    let offset = n * d;
+    let flip = w.dot(n) < 0.0;
+    let offset = DVec3::new(
+        pick(flip, -offset.x, offset.x),
+        pick(flip, -offset.y, offset.y),
+        pick(flip, -offset.z, offset.z),
+    );
+    let po = p + offset;
+    DVec3::new(
+        round_away(po.x, offset.x),
+        round_away(po.y, offset.y),
+        round_away(po.z, offset.z),
+    )
+}
+
+/// [`cosine_hemisphere`](super::sampling::cosine_hemisphere) written out (the inversion map, then `Frame::from_z(n)`), the same
+/// operations in the same order, so that it inlines into the vector copies (the library
+/// function stays a call per lane there).
+#[inline(always)]
+fn cosine_direction(n: DVec3, u: DVec2) -> (DVec3, f64) {
+    // `CosineHemisphereInversion::sample` and `spherical_direction_turns`.
+    let z = (1.0 - u.x).sqrt();
+    let pdf = z * INV_PI;
+    let st = u.x.sqrt().clamp(-1.0, 1.0);
+    let (sp, cp) = sin_cos_2pi(u.y);
+    let local = DVec3::new(st * cp, st * sp, z.clamp(-1.0, 1.0));
+    // `Frame::from_z(n).from_local(local)`.
+    let sign = 1.0f64.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    let x = DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    let y = DVec3::new(b, sign + n.y * n.y * a, -n.y);
+    (x * local.x + y * local.y + n * local.z, pdf)
+}
+
+#[inline(always)]
+fn pick(c: bool, a: f64, b: f64) -> f64 {
+    if c { a } else { b }
+}
+
+impl Wavefront {
+    /// The wavefront form of `scene` and `integrator`, or `None` when they are not of the
+    /// kind it handles (see the module documentation).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
+    /// use mclab::tracer::render::tile_batch_scalar;
+    /// use mclab::tracer::scene::Scene;
+    /// use mclab::tracer::wavefront::Wavefront;
+    /// let sets = ["camera.width=8".to_string(), "camera.height=8".to_string()];
+    /// let scene = Scene::load("experiments/scenes/shadow.toml".as_ref(), &sets).unwrap();
+    /// let it = Integrator { kind: IntegratorKind::Light, settings: scene.settings, mutant: Mutant::None };
+    /// let w = Wavefront::new(&scene, &it).unwrap();
+    /// let tile = (0, 0, 8, 8);
+    /// assert_eq!(w.tile_batch(&scene, 4, 1, tile, 0), tile_batch_scalar(&scene, &it, 4, 1, tile, 0));
+    /// ```
+    pub fn new(scene: &Scene, integrator: &Integrator) -> Option<Wavefront> {
+        if !matches!(integrator.kind, IntegratorKind::Light | IntegratorKind::Nee)
+            || integrator.mutant != Mutant::None
+            || scene.environment.is_some()
+            || scene.lights.len() != 1
+            || scene.objects.len() > 64
+            || scene.selector.sample(0.5) != Some((0, 1.0))
+        {
+            return None;
+        }
+        let Light::Area { object: lo } = scene.lights[0] else {
+            return None;
+        };
+        let light = match (scene.objects[lo].shape, scene.area_samplers[lo].as_ref()?) {
+            (Shape::Disk { n, radius, .. }, s @ AreaSampler::Disk { axes, .. }) => DiskLight {
+                center: axes[0],
+                x: axes[1],
+                y: axes[2],
+                n,
+                radius,
+                pdf_area: s.sample(DVec2::ZERO).1,
+                emission: scene.objects[lo].emission,
+            },
+            _ => return None,
+        };
+        if !(light.emission > 0.0 && light.emission.is_finite()) {
+            return None;
+        }
+        let mut objects = Vec::with_capacity(scene.objects.len());
+        for (r, o) in scene.objects.iter().enumerate() {
+            let Bsdf::Diffuse { albedo } = o.material.bsdf else {
+                return None;
+            };
+            if r != lo && o.emission != 0.0 {
+                return None;
+            }
+            let (kind, center, n, extent) = match o.shape {
+                Shape::Rectangle {
+                    center,
+                    n,
+                    dual_u,
+                    dual_v,
+                    ..
+                } => (Planar::Rectangle { dual_u, dual_v }, center, n, 0.0),
+                Shape::Disk { center, n, radius } => (Planar::Disk { radius }, center, n, radius),
+                _ => return None,
+            };
+            let occluders = scene
+                .occluders(r, 0)
+                .iter()
+                .fold(0u64, |m, &k| m | (1u64 << k));
+            objects.push(Object {
+                kind,
+                center,
+                n,
+                extent,
+                center_max: center.abs().max_element(),
+                emission: o.emission,
+                albedo,
+                two_sided: o.material.two_sided,
+                occluders,
+            });
+        }
+        Some(Wavefront {
+            objects,
+            light,
+            kind: integrator.kind,
+            max_depth: integrator.settings.max_depth,
+            rr_start: integrator.settings.rr_start,
+        })
+    }
+
+    /// The per-pixel moments of batch `b` over `tile` (row-major inside the tile) and the
+    /// rays traced: [`crate::tracer::render::tile_batch`]'s result, the same bits. Runs the
+    /// widest copy this CPU has ([`Width::widest`]).
+    pub fn tile_batch(
+        &self,
+        scene: &Scene,
+        spp: u64,
+        seed: u64,
+        tile: (u32, u32, u32, u32),
+        b: u64,
+    ) -> (Vec<Moments>, u64) {
+        self.tile_batch_with(Width::widest(), scene, spp, seed, tile, b)
+            .expect("the widest width is available")
+    }
+
+    /// [`Wavefront::tile_batch`] compiled for `width` (every copy gives the same bits), or
+    /// `None` when this CPU cannot run it.
+    pub fn tile_batch_with(
+        &self,
+        width: Width,
+        scene: &Scene,
+        spp: u64,
+        seed: u64,
+        tile: (u32, u32, u32, u32),
+        b: u64,
+    ) -> Option<(Vec<Moments>, u64)> {
+        // The closure is inlined into the copy for `width` (else its body, the whole render
+        // loop, is compiled once for the baseline).
+        with_width(
+            width,
+            #[inline(always)]
+            move || self.run(width, scene, spp, seed, tile, b),
+        )
+        .ok()
+    }
+
+    /// [`Wavefront::tile_batch`] compiled for the x86-64 baseline (for tests: it must give
+    /// the same bits as the vector copies).
+    #[doc(hidden)]
+    pub fn tile_batch_plain(
+        &self,
+        scene: &Scene,
+        spp: u64,
+        seed: u64,
+        tile: (u32, u32, u32, u32),
+        b: u64,
+    ) -> (Vec<Moments>, u64) {
+        self.tile_batch_with(Width::Baseline, scene, spp, seed, tile, b)
+            .expect("the baseline is always available")
+    }
+
+    #[inline(always)]
+    fn run(
+        &self,
+        width: Width,
+        scene: &Scene,
+        spp: u64,
+        seed: u64,
+        (x0, y0, x1, y1): (u32, u32, u32, u32),
+        b: u64,
+    ) -> (Vec<Moments>, u64) {
+        let tw = (x1 - x0) as usize;
+        let npix = (tw * (y1 - y0) as usize).min(L);
+        let ns = ((spp - b * SPP_BATCH).min(SPP_BATCH)) as usize;
+        let image_width = scene.camera.width as u64;
+        // The lanes' arrays (~70 kB) are kept per thread between calls: every value a wave
+        // reads is written earlier in the same wave, so what is left from the last call
+        // never matters.
+        let mut st = SCRATCH
+            .with(|c| c.borrow_mut().take())
+            .unwrap_or_else(lanes);
+        // Each pixel's stream: `pixel_batch_rng(seed, y·width + x, b)`.
+        let mut rng = [[0u64; L]; 4];
+        for i in 0..npix {
+            let (x, y) = (x0 + (i % tw) as u32, y0 + (i / tw) as u32);
+            st.xf[i] = x as f64;
+            st.yf[i] = y as f64;
+            let s = xoshiro_state(stream_seed(
+                stream_seed(seed, y as u64 * image_width + x as u64),
+                b,
+            ));
+            for k in 0..4 {
+                rng[k][i] = s[k];
+            }
+        }
+        let mut vals = vec![[0.0f64; SPP_BATCH as usize]; npix];
+        let mut rays = 0u64;
+        for j in 0..ns {
+            st.s = rng;
+            self.camera_rays(width, scene, &mut st, npix);
+            let mut n = npix;
+            let mut depth = 1u32;
+            while n > 0 {
+                rays += n as u64;
+                self.trace(width, &mut st, n);
+                rays += self.vertex(width, &mut st, n, depth);
+                // Paths that end: their result and stream go back to the pixel.
+                let mut w = 0;
+                for i in 0..n {
+                    let p = st.pix[i] as usize;
+                    if st.more[i] {
+                        move_lane(&mut st, i, w);
+                        w += 1;
+                    } else {
+                        vals[p][j] = st.l[i];
+                        for k in 0..4 {
+                            rng[k][p] = st.s[k][i];
+                        }
+                    }
+                }
+                n = w;
+                depth += 1;
+            }
+        }
+        let out = vals.iter().map(|v| Moments::from_batch(&v[..ns])).collect();
+        SCRATCH.with(|c| *c.borrow_mut() = Some(st));
+        (out, rays)
+    }
+
+    /// Every pixel's camera ray (lane `i` = pixel `i` of the tile), by its jitter `u` drawn
+    /// first from its stream.
+    #[inline(always)]
+    fn camera_rays(&self, width: Width, scene: &Scene, st: &mut Lanes, n: usize) {
+        let n = n.min(L);
+        let [u0, u1, _] = &mut st.u;
+        draw2(width, &mut st.s, n, u0, u1);
+        camera_kernel(
+            width,
+            n,
+            scene.camera,
+            &st.xf,
+            &st.yf,
+            &st.u[0],
+            &st.u[1],
+            &mut st.o,
+            &mut st.d,
+            &mut st.beta,
+            &mut st.l,
+            &mut st.pix,
+        );
+    }
+
+    /// The nearest hit of every lane's ray: `t`, `obj` and the object's plane data, then the
+    /// hit point re-projected onto the plane and its error bound ([`Shape::hit_at`]).
+    #[inline(always)]
+    fn trace(&self, width: Width, st: &mut Lanes, n: usize) {
+        let n = n.min(L);
+        for i in 0..n {
+            st.t[i] = f64::INFINITY;
+            st.obj[i] = NONE;
+        }
+        for (k, obj) in self.objects.iter().enumerate() {
+            let obj = *obj;
+            let (o, d) = (&st.o, &st.d);
+            let (t, hit, gn, gc) = (&mut st.t, &mut st.obj, &mut st.gn, &mut st.gc);
+            let (extent, cmax) = (&mut st.extent, &mut st.cmax);
+            let k = k as u32;
+            match obj.kind {
+                Planar::Rectangle { dual_u, dual_v } => nearest_rect(
+                    width, n, k, obj, dual_u, dual_v, o, d, t, hit, gn, gc, extent, cmax,
+                ),
+                Planar::Disk { radius } => {
+                    nearest_disk(width, n, k, obj, radius, o, d, t, hit, gn, gc, extent, cmax)
+                }
+            }
+        }
+        hit_points(
+            width,
+            n,
+            &st.o,
+            &st.d,
+            &st.t,
+            &st.gc,
+            &st.gn,
+            &st.cmax,
+            &st.extent,
+            &mut st.p,
+            &mut st.perr,
+        );
+    }
+
+    /// Everything at the vertices the lanes' rays reached (depth `depth`): emission, one
+    /// light sample, and for `nee` the BSDF sample, roulette and the continuation ray; sets
+    /// `more`. Returns the shadow rays traced.
+    #[inline(always)]
+    fn vertex(&self, width: Width, st: &mut Lanes, n: usize, depth: u32) -> u64 {
+        let n = n.min(L);
+        let light_only = self.kind == IntegratorKind::Light;
+        // Control: emission, shading normal, which lanes sample the light.
+        for i in 0..n {
+            st.live[i] = false;
+            st.more[i] = false;
+            let obj = st.obj[i];
+            if obj == NONE {
+                continue;
+            }
+            let o = &self.objects[obj as usize];
+            let ng = get3(&st.gn, i);
+            let wo = -get3(&st.d, i);
+            let c = wo.dot(ng);
+            if depth == 1 {
+                // `emitted`: one-sided along the geometric normal.
+                let e = if o.emission > 0.0 && c > 0.0 {
+                    o.emission
+                } else {
+                    0.0
+                };
+                st.l[i] = if light_only {
+                    e
+                } else {
+                    st.l[i] + st.beta[i] * e
+                };
+            }
+            if !light_only && depth > self.max_depth {
+                continue;
+            }
+            let ns = if c > 0.0 {
+                ng
+            } else if c < 0.0 && o.two_sided {
+                -ng
+            } else {
+                continue;
+            };
+            if o.albedo == 0.0 {
+                continue;
+            }
+            set3(&mut st.sn, i, ns);
+            st.albedo[i] = o.albedo;
+            st.occ[i] = o.occluders;
+            st.live[i] = true;
+        }
+        // `ul` (the one light is chosen whatever it is), then the point on the light.
+        {
+            let [u0, u1, u2] = &mut st.u;
+            draw3_masked(width, &mut st.s, &st.live, n, u2, u0, u1);
+        }
+        let shadow = self.direct(width, st, n);
+        if light_only {
+            for i in 0..n {
+                st.l[i] += st.val[i];
+                st.more[i] = false;
+            }
+            return shadow;
+        }
+        for i in 0..n {
+            st.l[i] = pick(st.live[i], st.l[i] + st.beta[i] * st.val[i], st.l[i]);
+        }
+        // BSDF sample (`u`, then `uc`): cosine-weighted about the shading normal.
+        {
+            let [u0, u1, u2] = &mut st.u;
+            draw3_masked(width, &mut st.s, &st.live, n, u0, u1, u2);
+        }
+        bsdf_kernel(
+            width,
+            n,
+            &st.sn,
+            &st.u[0],
+            &st.u[1],
+            &st.live,
+            &st.albedo,
+            &mut st.wi,
+            &mut st.more,
+        );
+        // Roulette (`Integrator::roulette`): a number is drawn where `pc < 1`.
+        if depth >= self.rr_start {
+            for i in 0..n {
+                let pc = st.albedo[i].clamp(0.05, 0.95);
+                st.live[i] = st.more[i] & (pc < 1.0);
+            }
+            let [u0, _, _] = &mut st.u;
+            draw1_masked(width, &mut st.s, &st.live, n, u0);
+            roulette_kernel(
+                width,
+                n,
+                &st.albedo,
+                &st.live,
+                &st.u[0],
+                &mut st.more,
+                &mut st.beta,
+            );
+        } else {
+            for i in 0..n {
+                st.beta[i] *= st.albedo[i] * 1.0;
+            }
+        }
+        spawn_kernel(
+            width, n, &st.p, &st.perr, &st.gn, &st.wi, &mut st.o, &mut st.d,
+        );
+        shadow
+    }
+
+    /// One light sample at every live lane ([`Scene::sample_light`] for the disk light and
+    /// `light::direct`): `val` is `f·cos·Li/pdf`, `0` where the sample misses, faces away
+    /// or is occluded. Returns the shadow rays traced.
+    #[inline(always)]
+    fn direct(&self, width: Width, st: &mut Lanes, n: usize) -> u64 {
+        let n = n.min(L);
+        let [u0, u1, _] = &st.u;
+        light_kernel(
+            width,
+            n,
+            self.light,
+            u0,
+            u1,
+            &st.p,
+            &st.perr,
+            &st.gn,
+            &st.sn,
+            &st.albedo,
+            &st.live,
+            &mut st.wi,
+            &mut st.val,
+            &mut st.more,
+            &mut st.t,
+            &mut st.o,
+        );
+        let mut shadow = 0u64;
+        for i in 0..n {
+            shadow += u64::from(st.more[i]);
+        }
+        // Shadow rays against each object that can block some lane.
+        for (k, obj) in self.objects.iter().enumerate() {
+            let (center, normal) = (obj.center, obj.n);
+            let (o, d, t, occ, val) = (&st.o, &st.wi, &st.t, &st.occ, &mut st.val);
+            match obj.kind {
+                Planar::Rectangle { dual_u, dual_v } => blocked_rect(
+                    width, n, k, center, normal, dual_u, dual_v, o, d, t, occ, val,
+                ),
+                Planar::Disk { radius } => {
+                    blocked_disk(width, n, k, center, normal, radius, o, d, t, occ, val)
+                }
+            }
+        }
+        shadow
+    }
+}
+
+/// The inputs of [`light_kernel`] at the vertex: hit point, its error, geometric and
+/// shading normals, albedo, and which lanes sample.
+type VertexIn<'a> = (
+    &'a [[f64; L]; 3],
+    &'a [f64; L],
+    &'a [[f64; L]; 3],
+    &'a [[f64; L]; 3],
+    &'a [f64; L],
+    &'a [bool; L],
+);
+
+/// The outputs of [`light_kernel`]: direction, value, whether a shadow ray is traced, its
+/// length and origin.
+type LightOut<'a> = (
+    &'a mut [[f64; L]; 3],
+    &'a mut [f64; L],
+    &'a mut [bool; L],
+    &'a mut [f64; L],
+    &'a mut [[f64; L]; 3],
+);
+
+/// The light sample of every lane below `n` (the disk light `lt`, uniforms `u`): its
+/// direction, `f·cos·Li/pdf` (before the shadow test), whether it needs a shadow ray, the
+/// ray's length and origin. Separate borrows, so the loop needs no alias checks.
+#[inline(always)]
+fn light_body(
+    n: usize,
+    lt: DiskLight,
+    (u0, u1): (&[f64; L], &[f64; L]),
+    (p, perr, gn, sn, albedo, live): VertexIn<'_>,
+    (wi_out, val, more, t, o_out): LightOut<'_>,
+) {
+    for i in 0..n.min(L) {
+        // The polar map of the disk: r = R·√u₀, azimuth 2π·u₁.
+        let r = lt.radius * u0[i].sqrt();
+        let (s, c) = sin_cos_2pi(u1[i]);
+        let (sx, sy) = (r * c, r * s);
+        let q = lt.center + sx * lt.x + sy * lt.y;
+        let pi = get3(p, i);
+        let d = q - pi;
+        let cq = -lt.n.dot(d);
+        let d2 = d.length_squared();
+        let dist = d2.sqrt();
+        let wi = d * (1.0 / dist);
+        let pdf = lt.pdf_area * d2 * dist / cq;
+        let ns = get3(sn, i);
+        let cos = wi.dot(ns);
+        let f = albedo[i] * INV_PI;
+        let ok = live[i]
+            & (cq > 0.0)
+            & (d2 > 0.0)
+            & (pdf > 0.0)
+            & pdf.is_finite()
+            & (cos > 0.0)
+            & (f > 0.0);
+        set3(wi_out, i, wi);
+        val[i] = pick(ok, f * cos * lt.emission / pdf, 0.0);
+        more[i] = ok;
+        t[i] = dist;
+        set3(o_out, i, offset_origin(pi, perr[i], get3(gn, i), wi));
+    }
+}
+
+/// The nearest-hit record a trace keeps per lane: `t`, object, its normal, center, error
+/// extent and `|center|∞`.
+type NearestOut<'a> = (
+    &'a mut [f64; L],
+    &'a mut [u32; L],
+    &'a mut [[f64; L]; 3],
+    &'a mut [[f64; L]; 3],
+    &'a mut [f64; L],
+    &'a mut [f64; L],
+);
+
+#[inline(always)]
+fn nearest_kernel(
+    n: usize,
+    k: u32,
+    obj: Object,
+    (o, d): (&[[f64; L]; 3], &[[f64; L]; 3]),
+    (t_out, obj_out, gn, gc, extent, cmax): NearestOut<'_>,
+    inside: impl Fn(DVec3) -> bool,
+) {
+    for i in 0..n.min(L) {
+        let (t, hit) = plane_hit(obj.center, obj.n, get3(o, i), get3(d, i), t_out[i], &inside);
+        t_out[i] = pick(hit, t, t_out[i]);
+        obj_out[i] = if hit { k } else { obj_out[i] };
+        for c in 0..3 {
+            gn[c][i] = pick(hit, obj.n[c], gn[c][i]);
+            gc[c][i] = pick(hit, obj.center[c], gc[c][i]);
+        }
+        extent[i] = pick(hit, obj.extent, extent[i]);
+        cmax[i] = pick(hit, obj.center_max, cmax[i]);
+    }
+}
+
+/// The shadow test of every lane against object `k` (where `k` is among the lane's
+/// occluders): `val = 0` when it blocks.
+#[inline(always)]
+fn blocked_body(
+    n: usize,
+    k: usize,
+    center: DVec3,
+    normal: DVec3,
+    (o, d, t, occ): ShadowRays<'_>,
+    val: &mut [f64; L],
+    inside: impl Fn(DVec3) -> bool,
+) {
+    for i in 0..n.min(L) {
+        let (_, hit) = plane_hit(center, normal, get3(o, i), get3(d, i), t[i], &inside);
+        let blocks = hit & ((occ[i] >> k) & 1 == 1);
+        val[i] = pick(blocks, 0.0, val[i]);
+    }
+}
+
+/// The shadow rays of a vertex: origin, direction, length, and each lane's occluder bits.
+type ShadowRays<'a> = (
+    &'a [[f64; L]; 3],
+    &'a [[f64; L]; 3],
+    &'a [f64; L],
+    &'a [u64; L],
+);
+
+/// A parallelogram's inside test of `p` relative to its center (dual basis of its edges).
+#[inline(always)]
+fn inside_rect(p: DVec3, dual_u: DVec3, dual_v: DVec3) -> bool {
+    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
+    (a.abs() <= 0.5) & (b.abs() <= 0.5)
+}
+
+/// A disk's inside test of `p` relative to its center (normal `n`).
+#[inline(always)]
+fn inside_disk(p: DVec3, n: DVec3, radius: f64) -> bool {
+    let r2 = p.length_squared() - crate::math::sqr(p.dot(n));
+    r2 <= radius * radius
+}
+
+kernel! {
+    /// One uniform number into each of `a` and `b`, in that order, for each lane below `n`.
+    fn draw2(s: &mut [[u64; L]; 4], n: usize, a: &mut [f64; L], b: &mut [f64; L]) {
+        draw_all(s, n, a);
+        draw_all(s, n, b);
+    }
+}
+
+kernel! {
+    /// [`draw_masked`] into `a`.
+    fn draw1_masked(s: &mut [[u64; L]; 4], mask: &[bool; L], n: usize, a: &mut [f64; L]) {
+        draw_masked(s, mask, n, a);
+    }
+}
+
+kernel! {
+    /// [`draw_masked`] into `a`, `b`, `c`, in that order (each lane's stream is its own, so
+    /// lane by lane is the same as array by array); the state stays in registers between
+    /// the three draws.
+    fn draw3_masked(
+        s: &mut [[u64; L]; 4],
+        mask: &[bool; L],
+        n: usize,
+        a: &mut [f64; L],
+        b: &mut [f64; L],
+        c: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let m = mask[i];
+            let mut st = [s[0][i], s[1][i], s[2][i], s[3][i]];
+            let mut one = || {
+                let (x, next) = step1(st);
+                for k in 0..4 {
+                    st[k] = if m { next[k] } else { st[k] };
+                }
+                to_unit(x)
+            };
+            a[i] = one();
+            b[i] = one();
+            c[i] = one();
+            for k in 0..4 {
+                s[k][i] = st[k];
+            }
+        }
+    }
+}
+
+kernel! {
+    /// Every lane's camera ray through its pixel `(xf, yf)` by the jitter `(u0, u1)`; a new
+    /// path (`beta = 1`, `l = 0`, pixel = lane).
+    fn camera_kernel(
+        n: usize,
+        camera: super::camera::Camera,
+        xf: &[f64; L],
+        yf: &[f64; L],
+        u0: &[f64; L],
+        u1: &[f64; L],
+        o: &mut [[f64; L]; 3],
+        d: &mut [[f64; L]; 3],
+        beta: &mut [f64; L],
+        l: &mut [f64; L],
+        pix: &mut [u32; L],
+    ) {
+        for i in 0..n.min(L) {
+            let r = camera.ray_through(xf[i], yf[i], DVec2::new(u0[i], u1[i]));
+            set3(o, i, r.o);
+            set3(d, i, r.d);
+            beta[i] = 1.0;
+            l[i] = 0.0;
+            pix[i] = i as u32;
+        }
+    }
+}
+
+kernel! {
+    /// The nearest-hit update against parallelogram `k`.
+    fn nearest_rect(
+        n: usize,
+        k: u32,
+        obj: Object,
+        dual_u: DVec3,
+        dual_v: DVec3,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &mut [f64; L],
+        hit: &mut [u32; L],
+        gn: &mut [[f64; L]; 3],
+        gc: &mut [[f64; L]; 3],
+        extent: &mut [f64; L],
+        cmax: &mut [f64; L],
+    ) {
+        let out = (t, hit, gn, gc, extent, cmax);
+        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_rect(p, dual_u, dual_v));
+    }
+}
+
+kernel! {
+    /// The nearest-hit update against disk `k`.
+    fn nearest_disk(
+        n: usize,
+        k: u32,
+        obj: Object,
+        radius: f64,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &mut [f64; L],
+        hit: &mut [u32; L],
+        gn: &mut [[f64; L]; 3],
+        gc: &mut [[f64; L]; 3],
+        extent: &mut [f64; L],
+        cmax: &mut [f64; L],
+    ) {
+        let out = (t, hit, gn, gc, extent, cmax);
+        let nn = obj.n;
+        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_disk(p, nn, radius));
+    }
+}
+
+kernel! {
+    /// The hit points re-projected onto their planes and their error bounds
+    /// ([`Shape::hit_at`]).
+    fn hit_points(
+        n: usize,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &[f64; L],
+        gc: &[[f64; L]; 3],
+        gn: &[[f64; L]; 3],
+        cmax: &[f64; L],
+        extent: &[f64; L],
+        p_out: &mut [[f64; L]; 3],
+        perr: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let (oi, di) = (get3(o, i), get3(d, i));
+            let (c, nn) = (get3(gc, i), get3(gn, i));
+            let p = Ray { o: oi, d: di }.at(t[i]);
+            let p = p - nn * (p - c).dot(nn);
+            let m = p.abs().max_element();
+            let m = if m > cmax[i] { m } else { cmax[i] };
+            set3(p_out, i, p);
+            perr[i] = P_ERROR_REL * (m + extent[i]);
+        }
+    }
+}
+
+kernel! {
+    /// The light sample of every lane ([`light_body`]).
+    fn light_kernel(
+        n: usize,
+        lt: DiskLight,
+        u0: &[f64; L],
+        u1: &[f64; L],
+        p: &[[f64; L]; 3],
+        perr: &[f64; L],
+        gn: &[[f64; L]; 3],
+        sn: &[[f64; L]; 3],
+        albedo: &[f64; L],
+        live: &[bool; L],
+        wi: &mut [[f64; L]; 3],
+        val: &mut [f64; L],
+        more: &mut [bool; L],
+        t: &mut [f64; L],
+        o: &mut [[f64; L]; 3],
+    ) {
+        let vertex = (p, perr, gn, sn, albedo, live);
+        light_body(n, lt, (u0, u1), vertex, (wi, val, more, t, o));
+    }
+}
+
+kernel! {
+    /// The shadow test against parallelogram `k`.
+    fn blocked_rect(
+        n: usize,
+        k: usize,
+        center: DVec3,
+        normal: DVec3,
+        dual_u: DVec3,
+        dual_v: DVec3,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &[f64; L],
+        occ: &[u64; L],
+        val: &mut [f64; L],
+    ) {
+        let rays = (o, d, t, occ);
+        blocked_body(n, k, center, normal, rays, val, move |p| inside_rect(p, dual_u, dual_v));
+    }
+}
+
+kernel! {
+    /// The shadow test against disk `k`.
+    fn blocked_disk(
+        n: usize,
+        k: usize,
+        center: DVec3,
+        normal: DVec3,
+        radius: f64,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &[f64; L],
+        occ: &[u64; L],
+        val: &mut [f64; L],
+    ) {
+        let rays = (o, d, t, occ);
+        blocked_body(n, k, center, normal, rays, val, move |p| inside_disk(p, normal, radius));
+    }
+}
+
+kernel! {
+    /// The BSDF sample (cosine-weighted about the shading normal) of every lane, and
+    /// whether its path goes on.
+    fn bsdf_kernel(
+        n: usize,
+        sn: &[[f64; L]; 3],
+        u0: &[f64; L],
+        u1: &[f64; L],
+        live: &[bool; L],
+        albedo: &[f64; L],
+        wi_out: &mut [[f64; L]; 3],
+        more: &mut [bool; L],
+    ) {
+        for i in 0..n.min(L) {
+            let ns = get3(sn, i);
+            let (wi, pdf) = cosine_direction(ns, DVec2::new(u0[i], u1[i]));
+            set3(wi_out, i, wi);
+            more[i] = live[i] & (pdf > 0.0) & (wi.dot(ns) > 0.0) & (albedo[i] > 0.0);
+        }
+    }
+}
+
+kernel! {
+    /// Roulette (`Integrator::roulette`) by the number `u0` where `live`, and the
+    /// throughput update.
+    fn roulette_kernel(
+        n: usize,
+        albedo: &[f64; L],
+        live: &[bool; L],
+        u0: &[f64; L],
+        more: &mut [bool; L],
+        beta: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let pc = albedo[i].clamp(0.05, 0.95);
+            let survive = !live[i] | (u0[i] < pc);
+            let rr = pick(live[i], 1.0 / pc, 1.0);
+            more[i] &= survive;
+            beta[i] *= albedo[i] * rr;
+        }
+    }
+}
+
+kernel! {
+    /// The continuation rays: spawned off the hit point along `wi`.
+    fn spawn_kernel(
+        n: usize,
+        p: &[[f64; L]; 3],
+        perr: &[f64; L],
+        gn: &[[f64; L]; 3],
+        wi: &[[f64; L]; 3],
+        o: &mut [[f64; L]; 3],
+        d: &mut [[f64; L]; 3],
+    ) {
+        for i in 0..n.min(L) {
+            let w = get3(wi, i);
+            set3(o, i, offset_origin(get3(p, i), perr[i], get3(gn, i), w));
+            set3(d, i, w);
+        }
+    }
+}
+
+/// Copies the state a path carries to the next bounce from lane `i` to lane `w ≤ i`.
+#[inline(always)]
+fn move_lane(st: &mut Lanes, i: usize, w: usize) {
+    for k in 0..4 {
+        st.s[k][w] = st.s[k][i];
+    }
+    st.pix[w] = st.pix[i];
+    for k in 0..3 {
+        st.o[k][w] = st.o[k][i];
+        st.d[k][w] = st.d[k][i];
+    }
+    st.beta[w] = st.beta[i];
+    st.l[w] = st.l[i];
+}
+
+thread_local! {
+    /// Each thread's [`Lanes`], reused from one tile batch to the next.
+    static SCRATCH: std::cell::RefCell<Option<Box<Lanes>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// A zeroed [`Lanes`] on the heap.
+fn lanes() -> Box<Lanes> {
+    Box::new(Lanes {
+        s: [[0; L]; 4],
+        xf: [0.0; L],
+        yf: [0.0; L],
+        pix: [0; L],
+        o: [[0.0; L]; 3],
+        d: [[0.0; L]; 3],
+        beta: [0.0; L],
+        l: [0.0; L],
+        t: [0.0; L],
+        obj: [NONE; L],
+        gn: [[0.0; L]; 3],
+        gc: [[0.0; L]; 3],
+        extent: [0.0; L],
+        cmax: [0.0; L],
+        p: [[0.0; L]; 3],
+        perr: [0.0; L],
+        sn: [[0.0; L]; 3],
+        albedo: [0.0; L],
+        occ: [0; L],
+        live: [false; L],
+        u: [[0.0; L]; 3],
+        val: [0.0; L],
+        wi: [[0.0; L]; 3],
+        more: [false; L],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::points::stream::{batch_rng, uniform};
+
+    /// The lanes' generator is `batch_rng`'s, output for output; would catch a wrong seed
+    /// expansion or step.
+    #[test]
+    fn lane_streams_are_batch_rng_streams() {
+        for (seed, k) in [(0u64, 0u64), (0x5eed_0001, 7), (u64::MAX, 123_456)] {
+            let mut rng = batch_rng(seed, k);
+            let z = stream_seed(seed, k);
+            let st = xoshiro_state(z);
+            let mut s = [[0u64; L]; 4];
+            for c in 0..4 {
+                s[c][3] = st[c];
+            }
+            let mut out = [0.0; L];
+            for _ in 0..100 {
+                draw_all(&mut s, 4, &mut out);
+                assert_eq!(out[3].to_bits(), uniform(&mut rng).to_bits());
+            }
+        }
+    }
+
+    /// The integer-trick conversion is `uniform`'s at the ends and in between.
+    #[test]
+    fn unit_conversion_is_exact() {
+        for x in [
+            0u64,
+            1 << 11,
+            u64::MAX,
+            u64::MAX >> 1,
+            0x8000_0000_0000_0000,
+            12345 << 40,
+        ] {
+            let expected = ((x >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64);
+            assert_eq!(to_unit(x).to_bits(), expected.to_bits(), "{x:#x}");
+        }
+        assert_eq!(to_unit(u64::MAX), crate::math::ONE_MINUS_EPSILON);
+    }
+
+    /// The written-out cosine sample is `cosine_hemisphere`, bit for bit, about normals of
+    /// either sign of `z` (both branches of the frame) and at the ends of `u`.
+    #[test]
+    fn cosine_direction_is_cosine_hemisphere() {
+        use crate::tracer::sampling::cosine_hemisphere;
+        let ns = [
+            DVec3::Z,
+            -DVec3::Z,
+            DVec3::new(0.6, 0.0, -0.8),
+            DVec3::new(1.0, 2.0, 2.0) / 3.0,
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        let us = [
+            0.0,
+            0.25,
+            0.5,
+            0.123_456_789,
+            crate::math::ONE_MINUS_EPSILON,
+        ];
+        for n in ns {
+            for &a in &us {
+                for &b in &us {
+                    let u = DVec2::new(a, b);
+                    let (w, p) = cosine_direction(n, u);
+                    let (w2, p2) = cosine_hemisphere(n, u);
+                    assert_eq!(
+                        w.to_array().map(f64::to_bits),
+                        w2.to_array().map(f64::to_bits)
+                    );
+                    assert_eq!(p.to_bits(), p2.to_bits());
+                }
+            }
+        }
+    }
+
+    /// The branch-free spawn is `offset_ray_origin`, bit for bit, including zero and
+    /// negative components, points at zero and tiny errors.
+    #[test]
+    fn offset_origin_is_offset_ray_origin() {
+        use crate::tracer::ray::offset_ray_origin;
+        let ps = [
+            DVec3::ZERO,
+            DVec3::new(1.0, -2.0, 0.0),
+            DVec3::new(-1e-300, 3e5, -7.25),
+            DVec3::new(0.5, 0.0, -0.0),
+        ];
+        let ns = [
+            DVec3::Z,
+            -DVec3::Z,
+            DVec3::new(0.6, 0.0, -0.8),
+            DVec3::new(1.0, 2.0, 2.0) / 3.0,
+        ];
+        let ws = [DVec3::Z, -DVec3::Z, DVec3::X, DVec3::new(0.0, 0.6, 0.8)];
+        for p in ps {
+            for n in ns {
+                for w in ws {
+                    for e in [0.0, 1e-15, 7e-12] {
+                        let a = offset_origin(p, e, n, w);
+                        let b = offset_ray_origin(p, DVec3::splat(e), n, w);
+                        assert_eq!(
+                            a.to_array().map(f64::to_bits),
+                            b.to_array().map(f64::to_bits)
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
