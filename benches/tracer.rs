@@ -44,7 +44,7 @@
 //! 3.5 M, `hemisphere` 2.5 M). Callgrind, render work per sample (64² × 16 spp): `light`
 //! 1176 → 688 instructions, `nee` 1872 → 1524. Budgets still missed.
 //!
-//! Session 4, 16:12–16:15 UTC, this bench under the lock at load ≈ 2.5, after the wavefront
+//! Later in session 3, 16:12–16:15 UTC, this bench under the lock at load ≈ 2.5, after the wavefront
 //! stages became kernels compiled per width with their arrays as separate arguments (they
 //! vectorise; AVX-512 copy on this CPU): CPU-time group `light` 12.1 M (was 5.7), `nee` 6.1 M
 //! (was 2.6), `hemisphere` 4.0 M, `bsdf` 4.0 M, `mis` 2.6 M samples per CPU-second; wall
@@ -52,6 +52,12 @@
 //! has no AVX-512), work per sample (64² × 16 spp): `light` 681 → 409 instructions; `nee`
 //! not measurable (valgrind 3.19 stops on a VEX `vmovq xmm, xmm` it does not decode).
 //! Both budgets met.
+//!
+//! Idle (16:29–16:31 UTC, nothing else running), this bench: wall clock, 2 threads, `light`
+//! 16.0 M (15.9–16.2), `nee` 10.0 M, `hemisphere` 6.8 M, `bsdf` 5.2 M, `mis` 4.4 M samples/s;
+//! CPU-time group `light` 10.1 M, `nee` 5.4 M, `hemisphere` 3.6 M, `bsdf` 3.5 M, `mis` 2.4 M
+//! samples per CPU-second. `mclab render … --spp 64 --set integrator.max_depth=5 --json`:
+//! `light` 22.1 M, `nee` 9.4 M samples/s. Both budgets met.
 //!
 //! For scale, Mitsuba 3 on this machine: 2.7 M (direct, emitter sampling) and 1.7 M (path,
 //! depth 5) with its scalar CPU build, 15–16 M and 5.8 M with its LLVM vectorised build.
