@@ -170,13 +170,13 @@ macro_rules! kernel {
             }
             debug_assert!(width.available());
             match width {
-                // SAFETY: a `Width` reaches a kernel only after `Width::available` (in
-                // `Wavefront::tile_batch_with`), and this copy needs only AVX2.
+                // SAFETY: this copy needs only AVX2, which `available` (a cached CPUID
+                // test) has just found.
                 #[cfg(target_arch = "x86_64")]
-                Width::Avx2 => unsafe { avx2($($arg),*) },
-                // SAFETY: as above; this copy needs only AVX-512 F and DQ.
+                Width::Avx2 if width.available() => unsafe { avx2($($arg),*) },
+                // SAFETY: this copy needs only AVX-512 F and DQ, just found likewise.
                 #[cfg(target_arch = "x86_64")]
-                Width::Avx512 => unsafe { avx512($($arg),*) },
+                Width::Avx512 if width.available() => unsafe { avx512($($arg),*) },
                 _ => baseline($($arg),*),
             }
         }
