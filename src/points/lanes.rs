@@ -16,10 +16,24 @@
 //! `s₃ ^= s₁`, `s₁ ^= s₂`, `s₀ ^= s₃`, `s₂ ^= t`, `s₃ = rotl(s₃, 45)`. Lanes start from
 //! the state `rand_xoshiro::Xoshiro256PlusPlus::state` reports, so seeding is rand_xoshiro's.
 
-use super::stream::{batch_rng, unit_f64};
+use super::stream::{batch_rng, state_words, unit_f64};
 use crate::math::simd;
 use glam::DVec2;
 use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// One Xoshiro256++ step of the state `[s₀, s₁, s₂, s₃]`: its output and the next state.
+#[inline(always)]
+pub fn xoshiro_step([s0, s1, s2, s3]: [u64; 4]) -> (u64, [u64; 4]) {
+    let x = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
+    let t = s1 << 17;
+    let s2 = s2 ^ s0;
+    let s3 = s3 ^ s1;
+    let s1 = s1 ^ s2;
+    let s0 = s0 ^ s3;
+    let s2 = s2 ^ t;
+    let s3 = s3.rotate_left(45);
+    (x, [s0, s1, s2, s3])
+}
 
 /// Streams stepped together by [`StreamLanes`]: one AVX-512 register of `u64`, two AVX2 ones.
 pub const LANES: usize = 8;
@@ -36,9 +50,8 @@ impl StreamLanes {
     pub fn new(streams: &[Xoshiro256PlusPlus; LANES]) -> StreamLanes {
         let mut s = [[0u64; LANES]; 4];
         for (j, g) in streams.iter().enumerate() {
-            let bytes = g.state();
-            for (i, w) in bytes.as_chunks::<8>().0.iter().enumerate() {
-                s[i][j] = u64::from_le_bytes(*w);
+            for (i, w) in state_words(g).into_iter().enumerate() {
+                s[i][j] = w;
             }
         }
         StreamLanes { s }

@@ -20,9 +20,30 @@ pub fn stream_seed(seed: u64, k: u64) -> u64 {
     splitmix64(splitmix64(seed) ^ k.wrapping_mul(0xd1b5_4a32_d192_ed03))
 }
 
+/// The state words of [`batch_rng`]`(seed, k)`, computed directly: rand_xoshiro's
+/// `seed_from_u64(z)` takes four SplitMix64 outputs from `z`, i.e. `splitmix64(z + i·γ)` for
+/// `i = 0..4` ([`splitmix64`] adds `γ` first). For code that steps the generator itself on a
+/// hot path (the tracer's wavefront seeds one stream per pixel batch); tested equal to
+/// [`state_words`] of [`batch_rng`].
+#[inline]
+pub fn batch_state(seed: u64, k: u64) -> [u64; 4] {
+    const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
+    let z = stream_seed(seed, k);
+    [0u64, 1, 2, 3].map(|i| splitmix64(z.wrapping_add(i.wrapping_mul(GAMMA))))
+}
+
 /// The generator of batch `k` of a run seeded `seed`.
 pub fn batch_rng(seed: u64, k: u64) -> Xoshiro256PlusPlus {
     Xoshiro256PlusPlus::seed_from_u64(stream_seed(seed, k))
+}
+
+/// The four state words `[s₀, s₁, s₂, s₃]` of `rng` (rand_xoshiro's little-endian `state()`):
+/// where code that steps the generator itself ([`super::lanes`], the tracer's wavefront)
+/// starts a stream.
+pub fn state_words(rng: &Xoshiro256PlusPlus) -> [u64; 4] {
+    let bytes = rng.state();
+    let w = bytes.as_chunks::<8>().0;
+    [0, 1, 2, 3].map(|i| u64::from_le_bytes(w[i]))
 }
 
 /// A uniform `f64` in `[0, 1)` from the top 53 bits of one `u64`: multiples of `2⁻⁵³`,
@@ -105,6 +126,19 @@ mod tests {
             .chain((0..100_000).map(|_| r.next_u64()));
         for x in words {
             assert_eq!(unit_f64(x).to_bits(), via_i64(x).to_bits(), "{x:#x}");
+        }
+    }
+
+    /// `batch_state` is the state rand_xoshiro's seeding gives `batch_rng` (would catch a
+    /// different seed expansion).
+    #[test]
+    fn batch_state_is_batch_rngs_state() {
+        for (seed, k) in [(0u64, 0u64), (42, 1), (0x5eed_0001, 7), (u64::MAX, 123_456)] {
+            assert_eq!(
+                batch_state(seed, k),
+                state_words(&batch_rng(seed, k)),
+                "{seed} {k}"
+            );
         }
     }
 

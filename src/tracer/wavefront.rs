@@ -43,7 +43,8 @@ use super::scene::Scene;
 use super::shape::Shape;
 use crate::math::simd::{Width, with_width};
 use crate::math::{INV_PI, sin_cos_2pi};
-use crate::points::stream::{splitmix64, stream_seed};
+use crate::points::lanes::xoshiro_step;
+use crate::points::stream::{batch_state, stream_seed, unit_f64};
 use crate::stats::moments::Moments;
 use glam::{DVec2, DVec3};
 
@@ -183,46 +184,10 @@ macro_rules! kernel {
     };
 }
 
-/// The Xoshiro256++ state of `Xoshiro256PlusPlus::seed_from_u64(z)`: four SplitMix64
-/// outputs (Blackman and Vigna 2018, "Scrambled linear pseudorandom number generators").
-#[inline]
-fn xoshiro_state(z: u64) -> [u64; 4] {
-    const PHI: u64 = 0x9e37_79b9_7f4a_7c15;
-    [0, 1, 2, 3].map(|k: u64| splitmix64(z.wrapping_add(k.wrapping_mul(PHI))))
-}
-
 /// One Xoshiro256++ step of lane `i`: the output and the next state.
 #[inline(always)]
 fn step(s: &[[u64; L]; 4], i: usize) -> (u64, [u64; 4]) {
-    step1([s[0][i], s[1][i], s[2][i], s[3][i]])
-}
-
-/// One Xoshiro256++ step of the state `s`: the output and the next state.
-#[inline(always)]
-fn step1([s0, s1, s2, s3]: [u64; 4]) -> (u64, [u64; 4]) {
-    let x = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
-    let t = s1 << 17;
-    let s2 = s2 ^ s0;
-    let s3 = s3 ^ s1;
-    let s1 = s1 ^ s2;
-    let s0 = s0 ^ s3;
-    let s2 = s2 ^ t;
-    let s3 = s3.rotate_left(45);
-    (x, [s0, s1, s2, s3])
-}
-
-/// [`crate::points::stream::uniform`]'s value of the output `x`, `⌊x/2¹¹⌋·2⁻⁵³`, by integer
-/// operations and exact float additions (no 64-bit integer conversion, which AVX2 lacks):
-/// the top 21 and low 32 bits of `v = ⌊x/2¹¹⌋` become exact floats by the `2⁸⁴`/`2⁵²`
-/// exponent trick, and their sum is `v` exactly (`v < 2⁵³`).
-#[inline(always)]
-fn to_unit(x: u64) -> f64 {
-    const TWO52: f64 = 4503599627370496.0;
-    const TWO84: f64 = 19342813113834066795298816.0;
-    let v = x >> 11;
-    let hi = f64::from_bits(0x4530_0000_0000_0000 | (v >> 32)) - TWO84;
-    let lo = f64::from_bits(0x4330_0000_0000_0000 | (v & 0xffff_ffff)) - TWO52;
-    (hi + lo) * (1.0 / (1u64 << 53) as f64)
+    xoshiro_step([s[0][i], s[1][i], s[2][i], s[3][i]])
 }
 
 /// One uniform number for each lane below `n` into `out`, from the lane's stream.
@@ -233,7 +198,7 @@ fn draw_all(s: &mut [[u64; L]; 4], n: usize, out: &mut [f64; L]) {
         for k in 0..4 {
             s[k][i] = next[k];
         }
-        out[i] = to_unit(x);
+        out[i] = unit_f64(x);
     }
 }
 
@@ -246,7 +211,7 @@ fn draw_masked(s: &mut [[u64; L]; 4], mask: &[bool; L], n: usize, out: &mut [f64
         for k in 0..4 {
             s[k][i] = if m { next[k] } else { s[k][i] };
         }
-        out[i] = to_unit(x);
+        out[i] = unit_f64(x);
     }
 }
 
@@ -520,10 +485,7 @@ impl Wavefront {
             let (x, y) = (x0 + (i % tw) as u32, y0 + (i / tw) as u32);
             st.xf[i] = x as f64;
             st.yf[i] = y as f64;
-            let s = xoshiro_state(stream_seed(
-                stream_seed(seed, y as u64 * image_width + x as u64),
-                b,
-            ));
+            let s = batch_state(stream_seed(seed, y as u64 * image_width + x as u64), b);
             for k in 0..4 {
                 rng[k][i] = s[k];
             }
@@ -948,11 +910,11 @@ kernel! {
             let m = mask[i];
             let mut st = [s[0][i], s[1][i], s[2][i], s[3][i]];
             let mut one = || {
-                let (x, next) = step1(st);
+                let (x, next) = xoshiro_step(st);
                 for k in 0..4 {
                     st[k] = if m { next[k] } else { st[k] };
                 }
-                to_unit(x)
+                unit_f64(x)
             };
             a[i] = one();
             b[i] = one();
@@ -1241,7 +1203,7 @@ fn lanes() -> Box<Lanes> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::points::stream::{batch_rng, uniform};
+    use crate::points::stream::{batch_rng, state_words, uniform};
 
     /// The lanes' generator is `batch_rng`'s, output for output; would catch a wrong seed
     /// expansion or step.
@@ -1249,8 +1211,7 @@ mod tests {
     fn lane_streams_are_batch_rng_streams() {
         for (seed, k) in [(0u64, 0u64), (0x5eed_0001, 7), (u64::MAX, 123_456)] {
             let mut rng = batch_rng(seed, k);
-            let z = stream_seed(seed, k);
-            let st = xoshiro_state(z);
+            let st = state_words(&batch_rng(seed, k));
             let mut s = [[0u64; L]; 4];
             for c in 0..4 {
                 s[c][3] = st[c];
@@ -1261,23 +1222,6 @@ mod tests {
                 assert_eq!(out[3].to_bits(), uniform(&mut rng).to_bits());
             }
         }
-    }
-
-    /// The integer-trick conversion is `uniform`'s at the ends and in between.
-    #[test]
-    fn unit_conversion_is_exact() {
-        for x in [
-            0u64,
-            1 << 11,
-            u64::MAX,
-            u64::MAX >> 1,
-            0x8000_0000_0000_0000,
-            12345 << 40,
-        ] {
-            let expected = ((x >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64);
-            assert_eq!(to_unit(x).to_bits(), expected.to_bits(), "{x:#x}");
-        }
-        assert_eq!(to_unit(u64::MAX), crate::math::ONE_MINUS_EPSILON);
     }
 
     /// The written-out cosine sample is `cosine_hemisphere`, bit for bit, about normals of
