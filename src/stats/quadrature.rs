@@ -88,6 +88,17 @@ pub struct Quadrature {
     pub jump: bool,
 }
 
+impl Quadrature {
+    /// The integral over an empty domain: exactly zero, converged, no evaluations.
+    pub const ZERO: Quadrature = Quadrature {
+        value: 0.0,
+        error: 0.0,
+        evals: 0,
+        converged: true,
+        jump: false,
+    };
+}
+
 // Gauss–Kronrod 15-point nodes on [−1, 1] (non-negative half, descending) and weights, with the
 // weights of the embedded 7-point Gauss rule at the odd-indexed nodes (and the centre).
 const XGK: [f64; 8] = [
@@ -510,6 +521,21 @@ fn genz_malik(f: &impl Fn(DVec2) -> f64, center: DVec2, half: DVec2) -> Piece2 {
     }
 }
 
+/// The rectangle between corners `lo` and `hi` as `(sign, min corner, max corner)`, `sign`
+/// the orientation of the integral (`−1` when exactly one axis runs backwards); `None` when
+/// it has no area.
+fn oriented(lo: DVec2, hi: DVec2) -> Option<(f64, DVec2, DVec2)> {
+    if lo.x == hi.x || lo.y == hi.y {
+        return None;
+    }
+    let sign = if (hi.x < lo.x) != (hi.y < lo.y) {
+        -1.0
+    } else {
+        1.0
+    };
+    Some((sign, lo.min(hi), lo.max(hi)))
+}
+
 /// `∬ f` over the rectangle `[lo.x, hi.x] × [lo.y, hi.y]` by adaptive Genz–Malik cubature.
 ///
 /// # Mapping
@@ -539,21 +565,9 @@ fn genz_malik(f: &impl Fn(DVec2) -> f64, center: DVec2, half: DVec2) -> Piece2 {
 ///     n-dimensional rectangular region", J. Comput. Appl. Math. 6(4).
 pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Tolerance) -> Quadrature {
     debug_assert!(lo.is_finite() && hi.is_finite(), "finite bounds");
-    if lo.x == hi.x || lo.y == hi.y {
-        return Quadrature {
-            value: 0.0,
-            error: 0.0,
-            evals: 0,
-            converged: true,
-            jump: false,
-        };
-    }
-    let sign = if (hi.x < lo.x) != (hi.y < lo.y) {
-        -1.0
-    } else {
-        1.0
+    let Some((sign, lo, hi)) = oriented(lo, hi) else {
+        return Quadrature::ZERO;
     };
-    let (lo, hi) = (lo.min(hi), lo.max(hi));
     let first = genz_malik(&f, 0.5 * (lo + hi), 0.5 * (hi - lo));
     let mut jump = first.jump;
     let mut evals = RULE_2D_EVALS;
@@ -649,21 +663,9 @@ pub fn integrate_2d_edges(
     tol: Tolerance,
 ) -> Quadrature {
     debug_assert!(lo.is_finite() && hi.is_finite(), "finite bounds");
-    if lo.x == hi.x || lo.y == hi.y {
-        return Quadrature {
-            value: 0.0,
-            error: 0.0,
-            evals: 0,
-            converged: true,
-            jump: false,
-        };
-    }
-    let sign = if (hi.x < lo.x) != (hi.y < lo.y) {
-        -1.0
-    } else {
-        1.0
+    let Some((sign, lo, hi)) = oriented(lo, hi) else {
+        return Quadrature::ZERO;
     };
-    let (lo, hi) = (lo.min(hi), lo.max(hi));
     // Outer along y first; if that does not converge (the edge runs nearly along x
     // somewhere, so `g(y)` has a square root inside the rectangle), along x instead, where
     // the same edge is a smooth function of the outer coordinate. The better-converged of
