@@ -123,21 +123,28 @@ where
 {
     let mut lanes = StreamLanes::batches(SEED, 2);
     let (mut u, mut out) = batch_buffers::<W>();
+    cpu_batches(&format!("{name} (batch)"), || {
+        lanes.fill_points(&mut u);
+        w.sample_batch(&u, &mut out);
+        out.iter().map(|s| s.pdf + x0(&s.x)).sum::<f64>()
+    });
+}
+
+/// Prints the CPU ns per sample of `CPU_SAMPLES / BATCH` calls of `batch`, each handling
+/// [`BATCH`] samples (its result is accumulated so that nothing is optimised away).
+fn cpu_batches<F: FnMut() -> f64>(name: &str, mut batch: F) {
     let batches = CPU_SAMPLES / BATCH as u64;
     let Some(t0) = thread_cpu_seconds() else {
         return;
     };
     let mut acc = 0.0;
     for _ in 0..batches {
-        lanes.fill_points(&mut u);
-        w.sample_batch(&u, &mut out);
-        acc += out.iter().map(|s| s.pdf + x0(&s.x)).sum::<f64>();
+        acc += batch();
     }
     let t1 = thread_cpu_seconds().unwrap_or(t0);
     black_box(acc);
     println!(
-        "cpu-time {:<32} {:>8.2} ns/sample",
-        format!("{name} (batch)"),
+        "cpu-time {name:<32} {:>8.2} ns/sample",
         (t1 - t0) * 1e9 / (batches * BATCH as u64) as f64
     );
 }
@@ -158,21 +165,10 @@ fn cpu_table() {
     {
         let mut lanes = StreamLanes::batches(SEED, 4);
         let mut u = vec![DVec2::ZERO; BATCH];
-        let batches = CPU_SAMPLES / BATCH as u64;
-        if let Some(t0) = thread_cpu_seconds() {
-            let mut acc = 0.0;
-            for _ in 0..batches {
-                lanes.fill_points(&mut u);
-                acc += u[BATCH - 1].x;
-            }
-            let t1 = thread_cpu_seconds().unwrap_or(t0);
-            black_box(acc);
-            println!(
-                "cpu-time {:<32} {:>8.2} ns/sample",
-                "rng lanes (two uniforms, batch)",
-                (t1 - t0) * 1e9 / (batches * BATCH as u64) as f64
-            );
-        }
+        cpu_batches("rng lanes (two uniforms, batch)", || {
+            lanes.fill_points(&mut u);
+            u[BATCH - 1].x
+        });
     }
     fn pdf_plus_x<W: Warp<U = DVec2, X = DVec3>>(w: &W, u: DVec2) -> f64 {
         let s = w.sample(u);
