@@ -4,6 +4,7 @@
 //! bounce, a one-sided blocker, a tiny light), for `light` and `nee`; its AVX2 and baseline
 //! copies agree; and it declines the scenes and integrators it does not handle.
 
+use mclab::math::simd::Width;
 use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
 use mclab::tracer::render::{SPP_BATCH, batch_count, render, tile_batch_scalar, tiles};
 use mclab::tracer::scene::Scene;
@@ -86,7 +87,9 @@ fn both_compiled_copies_and_the_render_agree() {
         let w = Wavefront::new(&s, &it).unwrap();
         for &tile in &tiles(24, 20) {
             let a = w.tile_batch(&s, 9, SEED, tile, 0);
-            let b = w.tile_batch_plain(&s, 9, SEED, tile, 0);
+            let b = w
+                .tile_batch_with(Width::Baseline, &s, 9, SEED, tile, 0)
+                .expect("the baseline always runs");
             assert_eq!(a, b, "{kind:?} tile {tile:?}");
         }
         let r = render(&s, &it, 9, SEED, &|| {});

@@ -2,7 +2,7 @@
 //! in batch order, so the result depends on the seed alone.
 
 use super::{Estimator, Tally};
-use crate::points::{PointSet, SOBOL_MAX_BATCH, lanes::LANES, stream::batch_rng};
+use crate::points::{PointSet, SOBOL_MAX_BATCH, lanes::LANES};
 use crate::stats::moments::Moments;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -29,20 +29,6 @@ pub struct RunResult {
     pub branch_hits: [u64; 2],
     /// Wall-clock seconds of the loop (`std::time::Instant`).
     pub seconds: f64,
-}
-
-/// The tally of one batch: `n` points of `est.dims()` numbers from stream `(seed, k)`.
-pub fn batch_moments<E: Estimator + ?Sized>(
-    est: &E,
-    points: PointSet,
-    seed: u64,
-    k: u64,
-    n: usize,
-    buf: &mut Vec<f64>,
-) -> Tally {
-    let mut rng = batch_rng(seed, k);
-    points.fill(&mut rng, n, est.dims(), buf);
-    batch_tally(est, buf, n)
 }
 
 /// Samples per chunk: [`GROUP`] batches of [`BATCH`] (`2²⁰`), the unit of work a sharded
@@ -117,8 +103,9 @@ fn batch_tally<E: Estimator + ?Sized>(est: &E, buf: &[f64], n: usize) -> Tally {
 /// # Mapping
 ///
 /// Batch `k` (size [`BATCH`], the last one shorter) draws its points from
-/// `batch_rng(seed, k)` by [`PointSet::fill`] and accumulates its own [`Moments`]; chunks
-/// of [`GROUP`] batches run in parallel and are merged in batch order into the chunk's
+/// `batch_rng(seed, k)` (eight batches at a time by [`PointSet::fill_batches`], the same
+/// points as [`PointSet::fill`] from each batch's stream) and accumulates its own
+/// [`Moments`]; groups of [`LANES`] batches of a chunk of [`GROUP`] run in parallel and are merged in batch order into the chunk's
 /// tally ([`chunk_tally`]), and the chunk tallies are merged in chunk order. The moments are
 /// therefore bit-identical for any number of threads, and equal to the merge of the chunks
 /// computed anywhere else (a sharded run); only `seconds` differs. Memory is `O(GROUP)`

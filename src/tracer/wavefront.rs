@@ -444,21 +444,6 @@ impl Wavefront {
         .ok()
     }
 
-    /// [`Wavefront::tile_batch`] compiled for the x86-64 baseline (for tests: it must give
-    /// the same bits as the vector copies).
-    #[doc(hidden)]
-    pub fn tile_batch_plain(
-        &self,
-        scene: &Scene,
-        spp: u64,
-        seed: u64,
-        tile: (u32, u32, u32, u32),
-        b: u64,
-    ) -> (Vec<Moments>, u64) {
-        self.tile_batch_with(Width::Baseline, scene, spp, seed, tile, b)
-            .expect("the baseline is always available")
-    }
-
     #[inline(always)]
     fn run(
         &self,
