@@ -7,8 +7,8 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use mclab::catalog::cases::{self, Case};
 use mclab::catalog::estimators;
-use mclab::cli::params::Params;
 use mclab::estimator::run::run;
+use mclab::params::Params;
 use mclab::points::PointSet;
 use std::hint::black_box;
 

@@ -9,8 +9,8 @@
 
 use glam::DVec2;
 use mclab::catalog::warps::{DynWarp, WARPS};
-use mclab::cli::params::Params;
 use mclab::math::ONE_MINUS_EPSILON;
+use mclab::params::Params;
 use std::path::Path;
 
 /// Asserts that an error message is one non-empty line.

@@ -33,6 +33,8 @@ pub mod estimator;
 pub mod experiment;
 pub mod math;
 pub mod output;
+pub mod params;
+pub mod plot;
 pub mod points;
 pub mod report;
 pub mod shard;

@@ -2,10 +2,10 @@
 //! every estimator stays finite, and the light-sampling estimators stay unbiased.
 
 use mclab::catalog::cases;
+use mclab::catalog::estimate;
 use mclab::catalog::estimators::{applicable_names, build};
-use mclab::cli::params::Params;
-use mclab::estimator::estimate;
 use mclab::math::ONE_MINUS_EPSILON;
+use mclab::params::Params;
 use mclab::points::PointSet;
 use mclab::stats::mean_test::Verdict;
 use mclab::stats::sidak::sidak_alpha;

@@ -64,7 +64,7 @@ fn sampled_densities_agree_with_pdf() {
         "0,0,1;0,1,1;0.5,1,1;0.5,0.5,1;1,0.5,1;1,0,1",
         "0,0,1;0.2,0.9,1.1;0.8,0.1,1.2",
     ] {
-        let verts = mclab::cli::params::Params::from_pairs([("vertices", v)])
+        let verts = mclab::params::Params::from_pairs([("vertices", v)])
             .vertices_or("vertices", &[])
             .unwrap();
         let poly = PolygonLight::new(verts, 1.0, DVec3::Z).unwrap();
@@ -75,7 +75,7 @@ fn sampled_densities_agree_with_pdf() {
 
 #[test]
 fn ear_clipping_covers_a_non_convex_polygon_exactly() {
-    let verts = mclab::cli::params::Params::from_pairs([(
+    let verts = mclab::params::Params::from_pairs([(
         "vertices",
         "0,0,1;0,1,1;0.5,1,1;0.5,0.5,1;1,0.5,1;1,0,1",
     )])
@@ -110,10 +110,9 @@ fn the_area_fast_path_equals_value_over_pdf() {
     )
     .unwrap();
     let sphere = SphereLight::new(DVec3::new(2.0, 0.0, 0.3), 0.8, 1.0, DVec3::Z).unwrap();
-    let verts =
-        mclab::cli::params::Params::from_pairs([("vertices", "1,-0.5,-0.3;1,0,0.8;1,0.5,-0.3")])
-            .vertices_or("vertices", &[])
-            .unwrap();
+    let verts = mclab::params::Params::from_pairs([("vertices", "1,-0.5,-0.3;1,0,0.8;1,0.5,-0.3")])
+        .vertices_or("vertices", &[])
+        .unwrap();
     let poly = PolygonLight::new(verts, 1.0, DVec3::Z).unwrap();
     let mut rng = batch_rng(SEED, 1);
     let mut compare = |light: &dyn LightCase, t: &Technique| {
@@ -143,9 +142,9 @@ fn the_area_fast_path_equals_value_over_pdf() {
 #[test]
 fn batch_accumulate_matches_eval_point_by_point() {
     use mclab::catalog::{cases, estimators};
-    use mclab::cli::params::Params;
     use mclab::estimator::Tally;
     use mclab::math::ONE_MINUS_EPSILON;
+    use mclab::params::Params;
     use mclab::stats::moments::Moments;
     let configs: [(&str, &[&str]); 5] = [
         ("disk", &[]),

@@ -3,9 +3,9 @@
 //! two-sided p-value at least the per-test level.
 
 use mclab::catalog::cases;
+use mclab::catalog::estimate;
 use mclab::catalog::estimators::applicable_names;
-use mclab::cli::params::Params;
-use mclab::estimator::estimate;
+use mclab::params::Params;
 use mclab::points::PointSet;
 use mclab::stats::mean_test::Verdict;
 use mclab::stats::sidak::sidak_alpha;

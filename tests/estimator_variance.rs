@@ -4,8 +4,8 @@
 use glam::DVec3;
 use mclab::case::{DiskLight, Sky, SphereLight};
 use mclab::catalog::cases;
-use mclab::cli::params::Params;
-use mclab::estimator::estimate;
+use mclab::catalog::estimate;
+use mclab::params::Params;
 use mclab::points::PointSet;
 use mclab::stats::mean_test::Verdict;
 use mclab::stats::sidak::sidak_alpha;
@@ -29,7 +29,7 @@ fn check_variance(case: &str, pairs: Vec<(&str, &str)>, estimator: &str, exact_v
     )
     .unwrap();
     // Recompute Bonett's interval at the family level from the same run.
-    let (c, e) = mclab::estimator::report::build(case, &params, estimator).unwrap();
+    let (c, e) = mclab::catalog::build(case, &params, estimator).unwrap();
     let run = mclab::estimator::run::run(&e, PointSet::Independent, 2_000_000, SEED);
     assert_eq!(run.moments.mean(), r.mean);
     assert_eq!(c.exact(), r.exact);
@@ -217,7 +217,7 @@ fn rare_misses_are_unreliable_not_biased() {
     // A zero-spread estimator that is really wrong (mean far above exact) stays biased: the
     // ideal pdf of the step, normalised for the wrong case, via the 1D estimator directly.
     use mclab::estimator::line::{LineEstimator, Sampler1D};
-    use mclab::estimator::report::report_from_run;
+    use mclab::estimator::verdict::report_from_run;
     let wrong = LineEstimator::new(
         mclab::case::Line1D::Step,
         Sampler1D::Tabulated(

@@ -3,12 +3,13 @@
 
 use glam::{DVec2, DVec3};
 use mclab::case::{DiskLight, LightCase};
-use mclab::cli::params::Params;
+use mclab::catalog::estimate;
 use mclab::estimator::mis::Heuristic;
-use mclab::estimator::report::{ALPHA, report_from_run};
 use mclab::estimator::run::run;
 use mclab::estimator::technique::Technique;
-use mclab::estimator::{Estimator, estimate, ratio};
+use mclab::estimator::verdict::{ALPHA, report_from_run};
+use mclab::estimator::{Estimator, ratio};
+use mclab::params::Params;
 use mclab::points::PointSet;
 use mclab::stats::ks::ks_uniform;
 use mclab::stats::mean_test::Verdict;

@@ -10,10 +10,10 @@
 //! replicate rule does not apply (the per-sample z test is exact there).
 
 use mclab::catalog::{cases, estimators};
-use mclab::cli::params::Params;
 use mclab::estimator::Estimator;
-use mclab::estimator::report::report_from_run;
 use mclab::estimator::run::run;
+use mclab::estimator::verdict::report_from_run;
+use mclab::params::Params;
 use mclab::points::PointSet;
 use mclab::stats::mean_test::Verdict;
 

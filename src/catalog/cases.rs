@@ -2,8 +2,8 @@
 
 use super::warps::ParamSpec;
 use crate::case::{CosinePower, DiskLight, Line1D, PolygonLight, Sky, SphereLight};
-use crate::cli::params::Params;
 use crate::error::ParamError;
+use crate::params::Params;
 use glam::DVec3;
 
 /// A case's entry in the catalog.
@@ -210,7 +210,7 @@ pub fn build(name: &str, params: &Params) -> Result<Case, ParamError> {
         "polygon" => {
             let default: Vec<DVec3> = DEFAULT_POLYGON
                 .split(';')
-                .map(|s| crate::cli::params::parse_vec3("vertices", s))
+                .map(|s| crate::params::parse_vec3("vertices", s))
                 .collect::<Result<_, _>>()?;
             Case::Polygon(
                 PolygonLight::new(params.vertices_or("vertices", &default)?, radiance, n)

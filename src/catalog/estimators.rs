@@ -3,7 +3,6 @@
 
 use super::cases::Case;
 use crate::case::{LightCase, Line1D};
-use crate::cli::params::Params;
 use crate::error::ParamError;
 use crate::estimator::Estimator;
 use crate::estimator::line::{LineEstimator, Sampler1D};
@@ -12,6 +11,7 @@ use crate::estimator::mis::{Heuristic, MultiSample, OneSample};
 use crate::estimator::single::Single;
 use crate::estimator::technique::Technique;
 use crate::math::PI;
+use crate::params::Params;
 use crate::warp::interval::{Linear, Tent, TruncatedExponential};
 use crate::warp::lobe::CosinePowerLobe;
 use crate::warp::tabulated::Tabulated1D;

@@ -3,6 +3,8 @@
 
 pub mod cases;
 pub mod chart;
+pub mod estimate;
 pub mod estimators;
 pub mod warp_test;
 pub mod warps;
+pub use estimate::{build, estimate, estimate_all};

@@ -3,9 +3,9 @@
 //! chi-square suite use.
 
 use super::chart::Chart;
-use crate::cli::params::Params;
 use crate::error::ParamError;
 use crate::math::{Frame, ONE_MINUS_EPSILON};
+use crate::params::Params;
 use crate::warp::{self, Measure, Warp};
 use glam::{DVec2, DVec3};
 

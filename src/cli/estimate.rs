@@ -2,8 +2,9 @@
 //! [--seed S] [--json]`: an estimator's verdict, variance and cost on an analytic case.
 
 use super::CliError;
-use super::params::Params;
-use crate::estimator::{ALPHA, EstimateReport, MAX_SAMPLES, estimate, estimate_all};
+use crate::catalog::{estimate, estimate_all};
+use crate::estimator::{ALPHA, EstimateReport, MAX_SAMPLES};
+use crate::params::Params;
 use crate::points::PointSet;
 use crate::stats::mean_test::Verdict;
 

@@ -6,7 +6,6 @@
 pub mod estimate;
 pub mod list;
 pub mod merge;
-pub mod params;
 pub mod render;
 pub mod report;
 pub mod run;

@@ -3,8 +3,8 @@
 //! warps in their own tools.
 
 use super::CliError;
-use super::params::Params;
 use crate::catalog::warps::{self, Output};
+use crate::params::Params;
 use crate::points::stream::{batch_rng, uniform};
 use glam::DVec2;
 use std::io::{self, Write};

@@ -3,9 +3,9 @@
 //! over the whole suite).
 
 use super::CliError;
-use super::params::Params;
 use crate::catalog::warp_test::{FAMILY_ALPHA, WarpTestReport, tests_per_warp, warp_test};
 use crate::catalog::warps::{self, DynWarp, WARPS};
+use crate::params::Params;
 use crate::stats::sidak::sidak_alpha;
 use std::path::PathBuf;
 

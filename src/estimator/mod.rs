@@ -13,12 +13,10 @@
 pub mod line;
 pub mod lobe;
 pub mod mis;
-pub mod report;
 pub mod run;
 pub mod single;
 pub mod technique;
-
-pub use report::{ALPHA, EstimateReport, MAX_SAMPLES, estimate, estimate_all};
+pub mod verdict;
 
 use crate::stats::moments::Moments;
 
@@ -113,3 +111,4 @@ pub fn ratio(value: f64, pdf: f64) -> f64 {
         if y.is_finite() { y } else { 0.0 }
     }
 }
+pub use verdict::{ALPHA, EstimateReport, MAX_SAMPLES};

@@ -38,7 +38,7 @@
 
 use super::results::{PowerFit, Table, aggregate_rmse, fit_power_law};
 use super::spec::{Figure, Scalar, Spec};
-use crate::report::plot::{Chart, Series, Style};
+use crate::plot::{Chart, Series, Style};
 
 /// A drawn figure: the chart and the fitted slope of each curve that has one.
 #[derive(Debug, Clone)]

@@ -13,7 +13,6 @@ pub mod equal_time;
 pub mod figures;
 pub mod manifest;
 pub mod page;
-pub mod plot;
 pub mod regions;
 pub mod sampler_health;
 pub mod sections;

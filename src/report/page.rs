@@ -11,7 +11,7 @@
 //! assert!(html.contains("id=\"manifest\"") && html.contains("image-check"));
 //! ```
 
-use crate::report::plot::{escape, short_number};
+use crate::plot::{escape, short_number};
 
 /// One section of the page.
 #[derive(Debug, Clone, PartialEq)]

@@ -23,7 +23,7 @@ use crate::ParamError;
 use crate::catalog::chart::Chart;
 use crate::catalog::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use crate::catalog::warps::{self, DynWarp, WARPS, WarpInfo};
-use crate::cli::params::Params;
+use crate::params::Params;
 use crate::stats::sidak::sidak_alpha;
 use glam::{DVec2, DVec3};
 use std::path::Path;

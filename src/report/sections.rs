@@ -5,10 +5,10 @@
 
 use super::Runs;
 use super::page::{Section, num, page, table};
-use super::plot::escape;
 use crate::experiment::Outcome;
 use crate::experiment::figure::fit_text;
 use crate::experiment::results::{Row, Table};
+use crate::plot::escape;
 use std::path::Path;
 
 /// The whole page for `runs`; `dir` is the folder being built (to check image files).

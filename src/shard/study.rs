@@ -20,14 +20,15 @@
 use super::Shard;
 use super::part::{Header, Part, VERSION, debug_hash, moments_from_json, moments_to_json};
 use crate::ParamError;
+use crate::catalog;
 use crate::catalog::{cases, estimators};
-use crate::cli::params::Params;
 use crate::estimator::run::{CHUNK, RunResult, chunk_count, chunk_tally, run};
-use crate::estimator::{EstimateReport, Estimator, Tally, report};
+use crate::estimator::{EstimateReport, Estimator, Tally, verdict};
 use crate::experiment::evaluate::{finish_render_row, render_stem, resolve_scene};
 use crate::experiment::results::Row;
 use crate::experiment::runner::{Cell, Size, cells};
 use crate::experiment::spec::{CellKind, Spec};
+use crate::params::Params;
 use crate::tracer::film::Film;
 use crate::tracer::image_io::FloatFormat;
 use crate::tracer::integrator::{Integrator, IntegratorKind, Mutant};
@@ -106,7 +107,7 @@ fn pairs_of(cell: &Cell) -> Vec<String> {
 fn build_job(cell: &Cell) -> Result<Job, ParamError> {
     match cell.kind {
         CellKind::Estimate => {
-            report::check_samples(cell.samples)?;
+            verdict::check_samples(cell.samples)?;
             let pairs = pairs_of(cell);
             let params = Params::parse(&pairs)?;
             let (exact, names, built) = if cell.estimator == "all" {
@@ -128,7 +129,7 @@ fn build_job(cell: &Cell) -> Result<Job, ParamError> {
                     built,
                 )
             } else {
-                let (c, e) = report::build(&cell.case, &params, &cell.estimator)?;
+                let (c, e) = catalog::build(&cell.case, &params, &cell.estimator)?;
                 (c.exact(), vec![cell.estimator.clone()], vec![e])
             };
             Ok(Job::Estimate {
@@ -317,7 +318,7 @@ pub fn estimate_rows(cell: &Cell, job: &Job, results: &[RunResult]) -> Vec<Row> 
         .iter()
         .zip(results)
         .map(|(name, r)| {
-            report::report_from_run(&cell.case, &params, name, cell.points, cell.seed, *exact, r)
+            verdict::report_from_run(&cell.case, &params, name, cell.points, cell.seed, *exact, r)
         })
         .collect();
     reports

@@ -9,7 +9,7 @@
 //! # Example
 //!
 //! ```
-//! use mclab::report::plot::{Chart, Series};
+//! use mclab::plot::{Chart, Series};
 //! let mut s = Series::new("1/√N", 0);
 //! for n in [10.0, 100.0, 1000.0] {
 //!     s.push(n, 1.0 / f64::sqrt(n), None);
