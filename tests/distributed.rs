@@ -11,7 +11,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const MCLAB: &str = env!("CARGO_BIN_EXE_mclab");
+mod common;
+use common::{MCLAB, mclab, s};
 
 /// The seed of the shuffles of the part order.
 const SHUFFLE_SEED: u64 = 0x5eed_d157;
@@ -63,14 +64,6 @@ x_log = true
 y_log = true
 "#;
 
-fn mclab(args: &[&str]) -> Output {
-    Command::new(MCLAB)
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
 fn ok(args: &[&str]) -> Output {
     let out = mclab(args);
     assert!(
@@ -96,16 +89,7 @@ fn refused(args: &[&str]) -> String {
     err
 }
 
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mclab-dist-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::temp;
 
 /// A permutation of `0..n` from a fixed seed (SplitMix64 keys).
 fn shuffled(n: usize, salt: u64) -> Vec<usize> {

@@ -1,16 +1,14 @@
 //! `mclab estimate` end to end: JSON with every contract key, exit codes, one-line errors.
 
-use std::process::Command;
+mod common;
 
+/// `mclab ARGS...` as (exit code, stdout, stderr).
 fn mclab(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_mclab"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = common::mclab(args);
     (
         out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
+        common::stdout(&out),
+        common::stderr(&out),
     )
 }
 

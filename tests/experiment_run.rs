@@ -7,23 +7,10 @@ use mclab::experiment::results::{Row, Value};
 use mclab::experiment::runner::{Cell, Size};
 use mclab::experiment::spec::Spec;
 use mclab::experiment::{RunOptions, run_experiment};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mclab-exp-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn mclab(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mclab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common;
+use common::{mclab, temp};
 
 const SPEC: &str = r#"
 name = "tiny"

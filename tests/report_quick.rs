@@ -20,12 +20,8 @@ use mclab::report::{ReportOptions, Status, build_report_with};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mclab-test-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::temp;
 
 /// A toy evaluator: estimate cells run a real Monte Carlo estimate of a fixed toy
 /// integral with the cell's point set, seed and sample count; render cells write tiny

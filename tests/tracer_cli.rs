@@ -2,12 +2,11 @@
 //! with one line naming the argument or field.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn mclab() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mclab"))
-}
+mod common;
+use common::command as mclab;
 
+/// A path `NAME` in this test file's temporary folder (created once, shared by its tests).
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("mclab-tracer-cli-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();

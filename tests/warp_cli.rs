@@ -4,22 +4,9 @@
 //! with exactly one line on stderr naming the problem — never a panic.
 
 use serde_json::Value;
-use std::process::{Command, Output};
 
-fn mclab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mclab"))
-        .args(args)
-        .output()
-        .expect("the mclab binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("UTF-8 stdout")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("UTF-8 stderr")
-}
+mod common;
+use common::{mclab, stderr, stdout};
 
 /// The warp names of the contract (ARCHITECTURE.md, "Names").
 const CONTRACT_WARPS: &[&str] = &[

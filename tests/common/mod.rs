@@ -1,0 +1,54 @@
+//! Helpers shared by the integration tests: running the `mclab` binary and fresh folders.
+//!
+//! Each test binary that declares `mod common;` compiles this file and uses a subset of it.
+#![allow(dead_code)] // Each test binary uses only some of these helpers.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `mclab` binary cargo built for these tests.
+pub const MCLAB: &str = env!("CARGO_BIN_EXE_mclab");
+
+/// A `mclab` command run from the package root (so relative paths such as
+/// `experiments/scenes/shadow.toml` resolve).
+pub fn command() -> Command {
+    let mut c = Command::new(MCLAB);
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// Runs `mclab ARGS...` from the package root and returns its exit status and output.
+pub fn mclab(args: &[&str]) -> Output {
+    command()
+        .args(args)
+        .output()
+        .expect("the mclab binary runs")
+}
+
+/// The process's standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The process's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh, empty folder `mclab-BINARY-TAG-PID` under the system's temporary folder
+/// (`BINARY` is the test file's name, so test files never share a folder).
+pub fn temp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "mclab-{}-{tag}-{}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("the temporary folder can be created");
+    d
+}
+
+/// A path as `&str` (every path these tests build is UTF-8).
+pub fn s(p: &Path) -> &str {
+    p.to_str().expect("test paths are UTF-8")
+}
