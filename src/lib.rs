@@ -1,8 +1,34 @@
+#![deny(missing_docs)]
+// `unsafe` is allowed only where a loop dispatches to a copy compiled for a wider vector
+// unit (`math::simd`, the tracer's wavefront kernels); each such call has a SAFETY note.
+#![deny(unsafe_code)]
+
 //! # mclab — a Monte Carlo estimator test harness and variance lab
 //!
-//! Data flows one way: [`warp`] → [`estimator`] → [`stats`] → [`experiment`] → [`report`];
-//! the [`tracer`] sits beside the estimators and uses warps and stats. [`catalog`] names
-//! the warps, cases and estimators for the command line ([`cli`]) and for tests.
+//! mclab answers three questions about Monte Carlo code: does a sampler draw what its pdf
+//! claims (the chi-square family of [`catalog::warp_test`]), is an estimator unbiased (the
+//! verdict of [`estimate()`]), and what does its variance cost per second (efficiency). The
+//! modules follow the layers of the project's ARCHITECTURE.md, lowest first; each may use
+//! the lines above it, never those below (`tests/layers.rs` checks it):
+//!
+//! | layer | modules |
+//! |---|---|
+//! | base | [`error`], [`params`], [`output`], [`plot`], [`math`] |
+//! | primitives | [`warp`], [`points`], [`case`], [`stats`] |
+//! | models | [`estimator`], [`tracer`] |
+//! | harness | `harness` (the public API for users' own code) |
+//! | names | [`catalog`] |
+//! | experiments, shards, report | [`experiment`], [`shard`], [`report`] |
+//! | front | [`cli`] (and the `mclab` binary) |
+//!
+//! ## Public surface
+//!
+//! The items re-exported at the crate root are the stable surface for users: the warps and
+//! the [`Warp`] trait, the point sets ([`PointSet`]), the analytic cases, the estimator
+//! interface and its verdict ([`EstimateReport`], [`Verdict`]), name lookup ([`estimate()`],
+//! [`estimate_all`]) and the parameter bag ([`Params`], [`ParamError`]). The modules are
+//! public so that the binary, the tests and the benches can reach every layer; their other
+//! items are the lab's internals and carry no stability promise.
 //!
 //! ## Conventions (fixed; tests pin them)
 //!
@@ -42,4 +68,24 @@ pub mod stats;
 pub mod tracer;
 pub mod warp;
 
+// The stable surface: what a user of the library needs, by its book name.
+pub use case::{CosinePower, DiskLight, LightCase, Line1D, PolygonLight, Sky, SphereLight};
+pub use catalog::{estimate, estimate_all};
 pub use error::ParamError;
+pub use estimator::{EstimateReport, Estimator};
+pub use params::Params;
+pub use points::PointSet;
+pub use stats::mean_test::Verdict;
+pub use warp::alias::AliasTable;
+pub use warp::cone::UniformCone;
+pub use warp::disk::{DiskArea, UniformDiskConcentric, UniformDiskPolar};
+pub use warp::hemisphere::{CosineHemisphere, CosineHemisphereInversion, UniformHemisphere};
+pub use warp::interval::{Linear, Tent, TruncatedExponential};
+pub use warp::lobe::CosinePowerLobe;
+pub use warp::rectangle::UniformParallelogram;
+pub use warp::sphere::{SphereArea, SphereSolidAngle, UniformSphere};
+pub use warp::spherical_rectangle::SphericalRectangle;
+pub use warp::spherical_triangle::SphericalTriangle;
+pub use warp::tabulated::{Tabulated1D, Tabulated2D};
+pub use warp::triangle::UniformTriangle;
+pub use warp::{Measure, Sampled, Warp};

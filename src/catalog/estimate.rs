@@ -25,7 +25,7 @@ pub fn build(
 }
 
 /// Runs estimator `estimator` on case `case` with `samples` samples of point set `points`
-/// seeded `seed`, and reports the verdict at `α =` [`ALPHA`], the variance with Bonett's
+/// seeded `seed`, and reports the verdict at `α =` [`ALPHA`](crate::estimator::ALPHA), the variance with Bonett's
 /// interval, and the cost.
 ///
 /// # Density
@@ -35,8 +35,9 @@ pub fn build(
 /// # Mapping
 ///
 /// [`run`] (batched, parallel, deterministic), then
-/// [`mean_verdict`] (z test with the reliability checks), [`variance_ci`] (Bonett 2006),
-/// [`efficiency`] `= 1/(V·t)` (Veach 1997 §2.3).
+/// [`mean_verdict`](crate::stats::mean_test::mean_verdict) (z test with the reliability
+/// checks), [`variance_ci`](crate::stats::variance_ci::variance_ci) (Bonett 2006),
+/// [`efficiency`](crate::stats::efficiency::efficiency) `= 1/(V·t)` (Veach 1997 §2.3).
 ///
 /// # Inverse
 ///

@@ -6,9 +6,10 @@
 //! - [`single`]: one technique, `Y = f(wi)/pdf(wi)`.
 //! - [`mis`]: multiple importance sampling of two techniques (Veach 1997, ch. 9):
 //!   multi-sample with the balance or power heuristic, and one-sample balance.
-//! - [`line`]: one-dimensional estimators of the [`crate::case::Line1D`] integrals.
+//! - [`line`](mod@line): one-dimensional estimators of the [`crate::case::Line1D`] integrals.
 //! - [`run`]: the batched, parallel, deterministic sample loop.
-//! - [`report`]: [`estimate`], [`estimate_all`] and the [`EstimateReport`] they return.
+//! - [`verdict`]: the [`EstimateReport`] of a finished run (its verdict, variance interval,
+//!   cost); [`crate::catalog::estimate()`] looks a case and an estimator up by name and runs them.
 
 pub mod line;
 pub mod lobe;
@@ -87,7 +88,7 @@ pub struct Tally {
     pub branch_hits: [u64; 2],
     /// Moments of the means of the full batches (one value per batch of
     /// [`run::BATCH`] samples): independent replicates of a randomised point set, the error
-    /// estimate for stratified and Sobol points ([`report::report_from_run`]).
+    /// estimate for stratified and Sobol points ([`verdict::report_from_run`]).
     pub batch_means: Moments,
 }
 

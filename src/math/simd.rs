@@ -73,6 +73,7 @@ pub fn widest<R, F: FnOnce() -> R>(f: F) -> R {
 /// captured them would hide that, and loops reading the warp's fields through `&self` then
 /// stay scalar (seen in the AVX2 and AVX-512 copies of the warp loops before this shape).
 #[inline(always)]
+#[allow(unsafe_code)] // Each call of a compiled copy has its SAFETY note.
 pub fn map_with_width<I: Copy, O, F: Fn(I) -> O>(
     width: Width,
     input: &[I],
@@ -117,6 +118,7 @@ fn map_avx512<I: Copy, O, F: Fn(I) -> O>(input: &[I], out: &mut [O], f: &F) {
 
 /// `f()` compiled for `width`, or `Err(f)` when this CPU cannot run that copy.
 #[inline(always)]
+#[allow(unsafe_code)] // Each call of a compiled copy has its SAFETY note.
 pub fn with_width<R, F: FnOnce() -> R>(width: Width, f: F) -> Result<R, F> {
     if !width.available() {
         return Err(f);

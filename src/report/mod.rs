@@ -1,7 +1,7 @@
 //! The report: runs the shipped experiments and writes `index.html`, a page read top to
 //! bottom, with each experiment's CSV and figures in its own folder beside it.
 //!
-//! - [`plot`]: SVG figures; [`page`]: the HTML; [`sections`]: one function per section,
+//! - [`crate::plot`]: SVG figures; [`page`]: the HTML; [`sections`]: one function per section,
 //!   each a function of the measured data; [`manifest`]: commit, machine, seeds, times.
 //!
 //! The report is whole or not at all: it is built in the output folder's sibling temporary

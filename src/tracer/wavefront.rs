@@ -150,6 +150,7 @@ macro_rules! kernel {
     ($(#[$doc:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block) => {
         $(#[$doc])*
         #[inline(always)]
+        #[allow(unsafe_code)] // Each call of a compiled copy has its SAFETY note.
         fn $name(width: Width, $($arg: $ty),*) {
             #[inline(always)]
             fn body($($arg: $ty),*) $body
