@@ -5,7 +5,7 @@
 //!
 //! Each row would catch: a panic or a crash (exit code other than 2, `panicked` on
 //! stderr), bad input accepted (exit 0 or 1), an error that is several lines, and an
-//! error whose words changed or no longer name the argument or field.
+//! error whose words differ from the row's or do not name the argument or field.
 
 #[path = "../fuzz/checks.rs"]
 mod checks;

@@ -80,8 +80,7 @@ fn every_integrator_passes_the_white_furnace() {
     for kind in IntegratorKind::ALL {
         // 512 spp: at 256 the hemisphere integrator's error bar (heavy-tailed Russian-roulette
         // paths) is 0.017–0.029 over seeds, straddling the 1% guard below (2 of 12 seeds
-        // above it); at 512 it is 0.012–0.020 (measured when pixel batches got their own
-        // streams, which moved this seed's realisation from under the guard to 0.0259).
+        // above it, this seed's among them at 0.0259); at 512 it is 0.012–0.020.
         let (m, se, p) = z_test(&scene, kind, Mutant::None, 512, exact(kind));
         eprintln!(
             "furnace {}: mean {m} ± {se}, exact {}, p = {p}",
@@ -111,8 +110,7 @@ fn roulette_from_the_first_vertex_is_unbiased() {
     for kind in IntegratorKind::ALL {
         // 512 spp: at 256 the hemisphere integrator's error bar (heavy-tailed Russian-roulette
         // paths) is 0.017–0.029 over seeds, straddling the 1% guard below (2 of 12 seeds
-        // above it); at 512 it is 0.012–0.020 (measured when pixel batches got their own
-        // streams, which moved this seed's realisation from under the guard to 0.0259).
+        // above it, this seed's among them at 0.0259); at 512 it is 0.012–0.020.
         let (m, se, p) = z_test(&scene, kind, Mutant::None, 512, exact(kind));
         assert!(
             p >= alpha,

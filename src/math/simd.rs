@@ -71,7 +71,7 @@ pub fn widest<R, F: FnOnce() -> R>(f: F) -> R {
 /// The slices are the copy's own arguments, so LLVM knows `out` aliases nothing else (a
 /// `&mut` argument) and vectorises the loop without run-time overlap checks; a closure that
 /// captured them would hide that, and loops reading the warp's fields through `&self` then
-/// stay scalar (seen in the AVX2 and AVX-512 copies of the warp loops before this shape).
+/// stay scalar (LLVM cannot prove that `out` does not overlap those fields).
 #[inline(always)]
 pub fn map_with_width<I: Copy, O, F: Fn(I) -> O>(
     width: Width,

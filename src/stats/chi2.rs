@@ -983,7 +983,7 @@ mod edges {
     }
 
     /// Σp of the disk indicator to 1e-9 of 1, where the first pass alone (Genz–Malik
-    /// refinement per cell, the pre-session-3 cell probabilities) misses by more than 1e-9
+    /// refinement per cell, without the edge pass) misses by more than 1e-9
     /// (measured: edge pass 1.1e-10, first pass alone −5.2e-7). The disk cut by the line
     /// `x + y/3 = 0.2` (exact area from the segment formula) was also to be held to 1e-9,
     /// fixed before the run; measured −2.05e-8 relative: the two thin wedges where the line

@@ -52,12 +52,12 @@ fn finite(x: f64) -> Option<f64> {
 /// The efficiency `ε = 1/(V·t)` of an estimator with per-sample variance `V` and time per
 /// sample `t`: the inverse of the work-normalised variance.
 ///
-/// # Density
+/// # Formula
 ///
 /// With `N` samples the estimate has variance `V/N` and costs `N·t`; `ε = 1/((V/N)·(N·t))`
 /// does not depend on `N`, so estimators compare at equal time.
 ///
-/// # Mapping
+/// # Source and edge cases
 ///
 /// Veach 1997[^veach] §2.3 ("efficiency"), pbrt-v4[^pbrt] §2.1.4. `None` when `V·t = 0`
 /// (zero-variance estimator or unmeasurably fast: infinite efficiency) or the result is not
@@ -95,14 +95,14 @@ pub fn efficiency(variance: f64, seconds_per_sample: f64) -> Option<f64> {
 /// The interval of the efficiency implied by an interval of the variance, the time per
 /// sample treated as measured exactly.
 ///
-/// # Density
+/// # Formula
 ///
 /// `ε = 1/(V·t)` is decreasing in `V`, so `V ∈ [lo, hi]` at some level gives
 /// `ε ∈ [1/(hi·t), 1/(lo·t)]` at the same level. Timing noise is not propagated: `t` comes
 /// from one wall-clock measurement of many samples and its run-to-run spread (load, caches)
 /// is not a sampling error the moments could estimate.
 ///
-/// # Mapping
+/// # Edge cases
 ///
 /// `None` when the upper end would be infinite (`lo = 0`, or `t = 0`) or an end is not
 /// finite: a zero lower variance bound leaves the efficiency unbounded above. The lower
@@ -143,11 +143,11 @@ fn check_target(target_rel: f64) -> Result<f64, ParamError> {
 /// Samples `N = V/(r²·μ²)` for the standard error of the mean to be a fraction `r` of
 /// `|μ|`.
 ///
-/// # Density
+/// # Formula
 ///
 /// `SE = √(V/N)`; `SE/|μ| = r` solves to `N = V/(r·μ)²`.
 ///
-/// # Mapping
+/// # Errors
 ///
 /// Errors name the parameter: `variance` finite and `≥ 0`, `mean` finite, `target_rel`
 /// finite and `> 0`. `Ok(None)` when `μ = 0` (no relative error) or `N` overflows;
@@ -188,11 +188,11 @@ pub fn samples_for_relative_error(
 /// Seconds `N·t` for the standard error to be a fraction `r` of `|μ|`, at `t` seconds per
 /// sample: [`samples_for_relative_error`] times `t`.
 ///
-/// # Density
+/// # Formula
 ///
 /// `T = V·t/(r·μ)² = 1/(ε·r²·μ²)`.
 ///
-/// # Mapping
+/// # Errors
 ///
 /// As [`samples_for_relative_error`], with `seconds_per_sample` finite and `≥ 0`.
 ///
@@ -219,11 +219,11 @@ pub fn time_for_relative_error(
 
 /// The variance of the mean reached in `budget` seconds: `V·t/budget` (`budget/t` samples).
 ///
-/// # Density
+/// # Formula
 ///
 /// `N = budget/t` samples give `Var(x̄) = V/N = V·t/budget = 1/(ε·budget)`.
 ///
-/// # Mapping
+/// # Errors
 ///
 /// Errors name the parameter: `variance` and `seconds_per_sample` finite and `≥ 0`,
 /// `budget_seconds` finite and `> 0`. `Ok(None)` when `t = 0` (no measured cost: the

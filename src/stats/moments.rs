@@ -5,13 +5,13 @@ use serde::{Deserialize, Serialize};
 /// Streaming sample moments to fourth order: count, mean, central sums `M₂, M₃, M₄`, the
 /// number of non-zero values and the largest `|x|`, in constant memory.
 ///
-/// # Density
+/// # What it keeps
 ///
-/// None: `Moments` summarises any sequence of finite numbers `x₁ … xₙ`. It keeps
+/// `Moments` summarises any sequence of finite numbers `x₁ … xₙ`. It keeps
 /// `x̄ = Σxᵢ/n` and the central sums `Mₖ = Σ(xᵢ − x̄)ᵏ` for `k = 2, 3, 4`, never the raw
 /// power sums `Σxᵢᵏ`, so an offset (`10⁸ + noise`) does not cancel catastrophically.
 ///
-/// # Mapping
+/// # Updates
 ///
 /// One value at a time ([`Moments::push`]) by Terriberry's update of Welford's recurrence
 /// to third and fourth moments[^terriberry]; two summaries ([`Moments::merge`]) by
@@ -32,10 +32,6 @@ use serde::{Deserialize, Serialize};
 /// relative to the sums themselves. Merging 10⁴ batches into `n = 10⁸` keeps the mean and
 /// variance to `10⁻¹²` relative (tested; measured ≤ 3·10⁻¹⁴), and `n` up to `10¹⁰` is within
 /// the same analysis (counts are `u64`, their `f64` conversions exact below `2⁵³`).
-///
-/// # Inverse
-///
-/// None (a summary forgets the order and the values).
 ///
 /// # Example
 ///
@@ -119,7 +115,7 @@ impl Moments {
 
     /// The summary of a batch `xs` by two passes, the way the estimator loop accumulates.
     ///
-    /// # Mapping
+    /// # Algorithm
     ///
     /// Pass one: the provisional mean `x̄₀ = Σxᵢ/n`. Pass two: the sums `S_k = Σ(xᵢ − x̄₀)^k`,
     /// `k = 1..4`; then the mean is `x̄₀ + c` with `c = S₁/n` (kept as a double-word mean)
