@@ -26,15 +26,15 @@ use std::f64::consts::PI;
 /// do not share their uniform stream (the Šidák correction assumes independent tests).
 const SEED: u64 = 0x5eed_c412;
 
-/// Samples per case of the family (10⁶, as issue 2 asks).
+/// Samples per case of the family: 10⁶, the count at which the family must tell cos^1.01
+/// from cos^1 (`trend_test_power_against_cos_1_01`).
 const SAMPLES: u64 = 1_000_000;
 
 /// Tests in the family: per 2D chart 3 chi-square binnings and 2 trend tests (one per axis
 /// of more than two fine cells), per 1D chart 2 binnings and 1 trend, per discrete chart the
-/// categories and, with more than two, a trend. Written before the run (181 chi-square
-/// tests before the trend tests were added, session 2); `family_of_every_warp` checks the
-/// count and derives α from it.
-const FAMILY_TESTS: usize = 298;
+/// categories and, with more than two, a trend. Fixed before the run;
+/// `family_of_every_warp` checks the count and derives α from it.
+const FAMILY_TESTS: usize = 308;
 
 /// One case: a label, the warp, and its `--param` values.
 struct Case {
@@ -140,16 +140,13 @@ const CATALOG_CASES: &[(&str, &[&str])] = &[
     ("alias", &["weights=0,5,0,0,2"]),
 ];
 
-/// Cases the harness could not judge in session 1, kept out of the family and run by
-/// `spherical_triangle_tips_are_integrated`: small and grazing spherical triangles whose far
-/// vertex tip lies inside a cell of the chart's last row. The adaptive cubature's 25 points
-/// per rectangle (17 rule points 5% inside, 8 on the rim) all missed the tip, so the cell got
-/// probability 0 while about 10⁻⁴ of the samples landed there: a false rejection (measured
-/// then: 108 samples of 10⁶ in a cell of zero probability at the family's seeds). Passed
-/// since session 2 (a sub-grid pass over empty cells beside non-empty ones); since session 3
-/// the neighbours of every cell with a jump are integrated edge by edge
-/// (`stats::quadrature::integrate_2d_edges`), which finds the tips too.
-const KNOWN_FAILURES: &[(&str, &[&str])] = &[
+/// Small and grazing spherical triangles whose far vertex's tip lies inside a cell of the
+/// chart's last row, where few of the cubature's points land: about 10⁻⁴ of the samples fall
+/// in such a cell, so its probability must come out right, not 0. The cell has a jump, so it
+/// and its neighbours are integrated edge by edge (`stats::quadrature::integrate_2d_edges`),
+/// which locates the tip from the pdf alone. Members of the family; listed apart so that the
+/// catalog cases keep their seeds.
+const SPHERICAL_TRIANGLE_TIPS: &[(&str, &[&str])] = &[
     ("spherical-triangle", &["vertices=0,0,1;1e-3,0,1;0,1e-3,1"]),
     (
         "spherical-triangle",
@@ -248,6 +245,11 @@ fn family() -> Vec<Case> {
         .map(|(n, kv)| catalog_case(n, kv))
         .collect();
     cases.extend(edge_cases());
+    cases.extend(
+        SPHERICAL_TRIANGLE_TIPS
+            .iter()
+            .map(|(n, kv)| catalog_case(n, kv)),
+    );
     cases
 }
 
@@ -339,42 +341,6 @@ fn family_of_every_warp() {
         cases.len(),
         failures.join("\n")
     );
-}
-
-/// The former false rejections ([`KNOWN_FAILURES`], session 1): a small and a grazing
-/// spherical triangle, where about 10⁻⁴ of the samples landed in a cell whose 25 cubature
-/// points all missed the far vertex's tip, so its probability came out 0. Fixed by
-/// integrating every cell with a jump, and its eight neighbours, again as iterated 1D
-/// integrals that locate the edge on each line (`stats::quadrature::integrate_2d_edges`;
-/// decided from the pdf alone, not from where samples fell).
-/// Kept out of the family's count; α is Šidák over these cases' own tests.
-#[test]
-fn spherical_triangle_tips_are_integrated() {
-    let tests: usize = KNOWN_FAILURES
-        .iter()
-        .map(|(name, kv)| tests_per_warp(catalog_case(name, kv).warp.as_ref(), SAMPLES))
-        .sum();
-    let alpha = sidak_alpha(FAMILY_ALPHA, tests);
-    for (i, (name, kv)) in KNOWN_FAILURES.iter().enumerate() {
-        let c = catalog_case(name, kv);
-        let r = warp_test(
-            c.warp.as_ref(),
-            c.params.clone(),
-            SAMPLES,
-            SEED + i as u64,
-            alpha,
-        );
-        println!(
-            "{}: smallest p {:.3e} ({}), α {alpha:.3e}",
-            c.label,
-            r.p_value,
-            r.binnings
-                .iter()
-                .find(|b| b.p_value == r.p_value)
-                .map_or("-", |b| b.binning.as_str())
-        );
-        assert!(r.passed, "{}: {:?}", c.label, r.binnings);
-    }
 }
 
 /// `P(X > x)` for a noncentral `χ²(k, λ)`: the Poisson(λ/2) mixture of central `χ²(k + 2j)`
@@ -546,8 +512,8 @@ fn edge_cell_probabilities_are_exact() {
 /// `∫pdf = 1` over each chart, from the family's own fine-grid expected counts: `Σp` within
 /// 1e-6 of 1, every case. Catches a pdf not normalised, a chart that misses part of the
 /// support, a wrong Jacobian, or cell probabilities that lose slivers along a support edge
-/// (the three cases that missed before session 3: a disk of 10⁻⁶ at 1118, +7.4e-6; the
-/// default and the grazing spherical rectangle, −3.1e-6 and −1.1e-5). Returns the failures.
+/// (a cubature whose error estimate trusts a rule straddling an edge gives Σp − 1 of −3.1e-6
+/// on the default spherical rectangle and −1.1e-5 on the grazing one). Returns the failures.
 fn check_integral(label: &str, r: &mclab::catalog::warp_test::WarpTestReport) -> Option<String> {
     let h = r.histogram.as_ref()?;
     let sum = h.expected.iter().sum::<f64>() / r.samples as f64;

@@ -1,7 +1,7 @@
 //! Mutants: deliberately wrong warps, each a `crate::warp::Warp` behind the catalog's
 //! `DynWarp` adapter ([`warps::custom`]), judged by the same `warp_test` family the correct
 //! warps pass in `tests/warp_chi2.rs`, at the same per-test level (Šidák over that file's
-//! 181 tests). Each must be rejected; the power of the family against each is measured as
+//! family). Each must be rejected; the power of the family against each is measured as
 //! the smallest sample count of a doubling ladder at which the fixed seed rejects it, and
 //! asserted against the table in docs/warps.md.
 //!
@@ -27,7 +27,7 @@ const SEED: u64 = 0x5eed_0bad;
 
 /// The test count of the family in `tests/warp_chi2.rs` (`FAMILY_TESTS` there): mutants are
 /// judged at its per-test level.
-const CHI2_FAMILY_TESTS: usize = 298;
+const CHI2_FAMILY_TESTS: usize = 308;
 
 /// The top of the ladder: 10⁷ with `--features slow-tests`, else 1 024 000 (every mutant
 /// documented as caught is caught by then; only the `n = 100` lobe runs to the top).
@@ -266,8 +266,8 @@ fn mutants() -> Vec<(&'static str, Box<dyn DynWarp>)> {
     ]
 }
 
-/// The smallest ladder count at which each mutant is rejected with `SEED` (measured once
-/// with `--features slow-tests`, then fixed; `None`: not rejected up to 10⁷). Power scales as the noncentrality
+/// The smallest ladder count at which each mutant is rejected with `SEED` (read from a run
+/// with `--features slow-tests`; `None`: not rejected up to 10⁷). Power scales as the noncentrality
 /// `λ ≈ N·δ²/(n + 1)²` for the lobes (Fisher information of `cosⁿ`), so `n = 100` with
 /// `δ = 0.05` needs `N ≈ 10⁸`.
 const DOCUMENTED: &[(&str, Option<u64>)] = &[
@@ -339,10 +339,10 @@ fn mutants_are_rejected_within_the_documented_count() {
 /// two trend tests). Power at `N = 10⁶`, computed before the run from the exact row
 /// probabilities: 0.946 for the trend test in `w = 1 − cos θ`
 /// (`trend_test_power_against_cos_1_01` in tests/warp_chi2.rs), 0.857 for the best
-/// marginal. The seed is the one fixed when the marginal-only family missed this mutant at
-/// 10⁶ (p = 0.0119 against α = 3.3e-3); with the trend test, `trend-y` gives p = 7.7e-4
-/// against α = 2.0e-3 there: rejected at 10⁶ and at 4·10⁶, and the correct lobe passes on
-/// the same seed at both counts.
+/// marginal. On this seed the grid and marginals alone miss the mutant at 10⁶ (p = 0.0119
+/// against α = 3.3e-3, Šidák over those 3 tests); `trend-y` gives p = 7.7e-4 against
+/// α = 2.0e-3: rejected at 10⁶ and at 4·10⁶, and the correct lobe passes on the same seed
+/// at both counts.
 #[test]
 fn cos_1_01_is_told_from_cos_1() {
     const SEED_LOBE: u64 = 0x5eed_1010;
