@@ -141,11 +141,10 @@ const CATALOG_CASES: &[(&str, &[&str])] = &[
 ];
 
 /// Small and grazing spherical triangles whose far vertex's tip lies inside a cell of the
-/// chart's last row, where few of the cubature's points land: about 10⁻⁴ of the samples fall
-/// in such a cell, so its probability must come out right, not 0. The cell has a jump, so it
-/// and its neighbours are integrated edge by edge (`stats::quadrature::integrate_2d_edges`),
-/// which locates the tip from the pdf alone. Members of the family; listed apart so that the
-/// catalog cases keep their seeds.
+/// chart's last row, where none of the first cubature pass's points lands: about 10⁻⁴ of the samples fall
+/// in such a cell, so its probability must come out right, not 0. A neighbouring cell has a
+/// jump, so this one is integrated edge by edge too (`stats::quadrature::integrate_2d_edges`),
+/// which locates the tip from the pdf alone. Members of the family, after the edge cases.
 const SPHERICAL_TRIANGLE_TIPS: &[(&str, &[&str])] = &[
     ("spherical-triangle", &["vertices=0,0,1;1e-3,0,1;0,1e-3,1"]),
     (
