@@ -1,9 +1,9 @@
 //! Criterion benches: ns per sample of every estimator on the default disk case
 //! (`center = 0,0,2`, `radius = 0.5`), the whole sample loop included (points, estimator,
-//! moments); light-area also on 1 and 2 threads. Budget (issue 3): light-area ≤ 15 ns per
-//! sample on one thread, ≥ 1.8× faster on two (NumPy: about 75 ns). Measured 2026-12-13
-//! 16:28 UTC, idle: 9.6 ns on one thread (CPU time 7.75 ns), 5.25 ns on two (1.83×); README
-//! has the table.
+//! moments); light-area also on 1 and 2 threads. Budget: light-area ≤ 15 ns per sample on
+//! one thread, ≥ 1.8× faster on two. Run:
+//! `cargo bench --bench estimators -- --warm-up-time 1 --measurement-time 3`
+//! (results, machine and date in docs/performance.md).
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use mclab::catalog::cases::{self, Case};
 use mclab::catalog::estimators;

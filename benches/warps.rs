@@ -2,11 +2,12 @@
 //! concrete types (no dynamic dispatch). One `sample` at a time draws `u` from one
 //! Xoshiro256++ stream; the `batch` group draws a batch of 4096 points from eight streams
 //! stepped together ([`StreamLanes::fill_points`]) and warps them with
-//! [`Warp::sample_batch`] (one vectorised loop), the way the estimators run. Budget
-//! (issue 2): cosine hemisphere, concentric disk and cone ≤ 10 ns per sample. `rng` alone is
-//! the cost of drawing `u`, for reference.
+//! [`Warp::sample_batch`] (one vectorised loop), the way the estimators run. Budget: cosine
+//! hemisphere, concentric disk and cone ≤ 10 ns per sample. `rng` alone is the cost of
+//! drawing `u`, for reference.
 //!
-//! Run: `cargo bench --bench warps` (results and the machine in docs/warps.md).
+//! Run: `cargo bench --bench warps -- --warm-up-time 1 --measurement-time 2` (results,
+//! machine and date in docs/performance.md).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{DVec2, DVec3};
