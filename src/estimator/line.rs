@@ -119,10 +119,6 @@ impl Sampler1D {
 ///
 /// `u[0]` drives the sampler.
 ///
-/// # Inverse
-///
-/// Not applicable.
-///
 /// # Example
 ///
 /// ```

@@ -15,10 +15,6 @@ use glam::DVec3;
 /// `integrand(wi) = max(0, wi.z)ⁿ` ([`CosinePower::eval`]); `radiance` is `1` above the
 /// horizon (it is only used through `integrand`).
 ///
-/// # Inverse
-///
-/// Not applicable.
-///
 /// # Example
 ///
 /// ```

@@ -43,10 +43,6 @@ impl Heuristic {
 ///
 /// `u[0], u[1]` drive technique `a`, `u[2], u[3]` technique `b`.
 ///
-/// # Inverse
-///
-/// Not applicable.
-///
 /// # Example
 ///
 /// ```
@@ -132,10 +128,6 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
 /// # Mapping
 ///
 /// `u[0] < ½` picks `a`, otherwise `b`; `u[1], u[2]` drive the chosen technique.
-///
-/// # Inverse
-///
-/// Not applicable.
 ///
 /// # Example
 ///

@@ -43,7 +43,7 @@ pub fn chunk_count(samples: u64) -> u64 {
 /// The tally of chunk `c` of a run of `samples` samples seeded `seed`: its batches
 /// `c·GROUP ..` (at most [`GROUP`]) in parallel, merged in batch order.
 ///
-/// # Mapping
+/// # Formula
 ///
 /// Batch `k` draws from `batch_rng(seed, k)` as in [`run`]; the chunk's tally is the fold
 /// `((t₀ ⊕ t₁) ⊕ t₂) ⊕ …` of its batch tallies in batch order, so it is a function of
@@ -100,7 +100,7 @@ fn batch_tally<E: Estimator + ?Sized>(est: &E, buf: &[f64], n: usize) -> Tally {
 
 /// Runs `samples` samples of `est` over `points`, seeded `seed`, on the current rayon pool.
 ///
-/// # Mapping
+/// # Formula
 ///
 /// Batch `k` (size [`BATCH`], the last one shorter) draws its points from
 /// `batch_rng(seed, k)` (eight batches at a time by [`PointSet::fill_batches`], the same

@@ -18,10 +18,6 @@ use glam::DVec2;
 ///
 /// `u[0], u[1]` drive the technique.
 ///
-/// # Inverse
-///
-/// Not applicable.
-///
 /// # Example
 ///
 /// ```

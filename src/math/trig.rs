@@ -33,7 +33,7 @@ const COS: [f64; 9] = [
 
 /// `(sin 2πt, cos 2πt)` for finite `t`.
 ///
-/// # Mapping
+/// # Formula
 /// `t` is reduced exactly to `r = t − round(t) ∈ [−½, ½]`, then `4|r| = q + f` with
 /// `q = round(4|r|) ∈ {0, 1, 2}` and `f ∈ [−½, ½]` (both steps exact in binary floating
 /// point), and `sin(π/2·f)`, `cos(π/2·f)` come from their Taylor series on `|π/2·f| ≤ π/4`,

@@ -15,7 +15,7 @@ pub const KS_EXACT_MAX_N: usize = 1000;
 
 /// One-sample Kolmogorov–Smirnov test of `p_values` against `U(0, 1)`.
 ///
-/// # Mapping
+/// # Formula
 /// `D = maxᵢ max(i/n − x₍ᵢ₎, x₍ᵢ₎ − (i−1)/n)` over the sorted sample. The p-value is
 /// `1 − P(Dₙ < D)` with `P(Dₙ < D)` exact by Marsaglia, Tsang and Wang's matrix power[^mtw]
 /// when `n ≤ 1000` and `n·D² < 7.24`; otherwise (large `n`, or far in the tail where

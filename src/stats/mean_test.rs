@@ -104,12 +104,12 @@ pub fn two_sided_p(z: f64) -> f64 {
 
 /// Tests `H₀: E[x] = exact` from the moments `m` at level `alpha`.
 ///
-/// # Density
+/// # Distribution
 ///
 /// Under `H₀` and the central limit theorem, `z = (x̄ − exact)/SE` with `SE = √(s²/n)` is
 /// standard normal; `p = 2·Φ(−|z|)` (statrs' `erfc`).
 ///
-/// # Mapping
+/// # Formula
 ///
 /// In order:
 /// 1. `n < 2` or non-finite moments: `Unreliable` (no variance estimate).
@@ -124,10 +124,6 @@ pub fn two_sided_p(z: f64) -> f64 {
 ///
 /// Precondition (`debug_assert!`): `alpha ∈ (0, 1)` (validate user input with
 /// [`check_alpha`]). `exact` must be finite; otherwise the verdict is `Unreliable`.
-///
-/// # Inverse
-///
-/// None.
 ///
 /// # Example
 ///

@@ -9,7 +9,7 @@ use statrs::distribution::{Binomial, DiscreteCDF};
 /// The per-test level `1 − (1 − α)^(1/m)` that keeps the family-wise error of `m`
 /// independent tests at `α`[^sidak].
 ///
-/// # Mapping
+/// # Formula
 /// Computed as `−expm1(ln1p(−α)/m)`, which has no cancellation for small `α` or large `m`
 /// (the naive form loses every digit once `α/m < 2⁻⁵³`).
 ///

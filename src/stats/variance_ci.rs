@@ -76,12 +76,12 @@ fn z_two_sided(level: f64) -> Option<f64> {
 /// Bonett's interval for `σ²`, valid without normality: it scales the log-variance's
 /// standard error by the sample kurtosis.
 ///
-/// # Density
+/// # Distribution
 ///
 /// `ln s²` is asymptotically normal with variance `(κ − (n−3)/n)/(n − 1)`, `κ` the
 /// (non-excess) kurtosis.
 ///
-/// # Mapping
+/// # Formula
 ///
 /// Bonett 2006[^bonett], with `z = z_{(1−level)/2}`, `c = n/(n − z)` (his small-sample
 /// adjustment) and `κ̂ = n·M₄/M₂²`:
@@ -93,10 +93,6 @@ fn z_two_sided(level: f64) -> Option<f64> {
 /// `[0, f64::MAX]` when `n ≤ max(3, z)`; `[0, 0]` when `s² = 0`. Precondition
 /// (`debug_assert!`): `level ∈ (0, 1)` (validate with [`check_level`]); otherwise
 /// `[0, f64::MAX]`.
-///
-/// # Inverse
-///
-/// None.
 ///
 /// # Example
 ///
@@ -133,20 +129,16 @@ pub fn variance_ci(m: &Moments, level: f64) -> Interval {
 
 /// The large-sample (fourth-moment) interval for `σ²`: `s² ± z·√(Var̂(s²))`.
 ///
-/// # Density
+/// # Distribution
 ///
 /// `s²` is asymptotically normal with `Var(s²) = (μ₄ − σ⁴(n−3)/(n−1))/n`.
 ///
-/// # Mapping
+/// # Formula
 ///
 /// The variance of the sample variance (e.g. Cramér 1946, "Mathematical Methods of
 /// Statistics", §27.4), estimated with `μ̂₄ = M₄/n` and `σ̂⁴ = s⁴`; the lower end is
 /// clamped at `0`. Symmetric, so it undercovers for skewed `s²`; for comparison with
 /// [`variance_ci`]. Same degenerate cases and precondition as [`variance_ci`].
-///
-/// # Inverse
-///
-/// None.
 ///
 /// # Example
 ///
@@ -177,20 +169,16 @@ pub fn variance_ci_asymptotic(m: &Moments, level: f64) -> Interval {
 /// The normal-theory chi-square interval for `σ²`, for comparison only: it assumes normal
 /// data and undercovers badly for heavier tails.
 ///
-/// # Density
+/// # Distribution
 ///
 /// For normal data `(n − 1)s²/σ² ~ χ²ₙ₋₁`.
 ///
-/// # Mapping
+/// # Formula
 ///
 /// `[(n−1)s²/χ²_{1−a/2}, (n−1)s²/χ²_{a/2}]`, `a = 1 − level`, quantiles from statrs up to
 /// `10⁵` degrees of freedom and by Wilson and Hilferty's cube-root approximation[^wh] above
 /// (relative error `O(1/dof)`). Same degenerate cases and precondition as [`variance_ci`]
 /// (`n < 2` gives `[0, f64::MAX]`).
-///
-/// # Inverse
-///
-/// None.
 ///
 /// # Example
 ///
