@@ -15,6 +15,18 @@ use mclab::warp::sphere::{SphereArea, SphereSolidAngle, UniformSphere};
 use mclab::warp::triangle::UniformTriangle;
 use mclab::warp::{Sampled, Warp};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+
+/// The fixed seed of every property here: a failure reproduces on every run and machine.
+const SEED: u64 = 0x5eed_9e0e;
+
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        rng_seed: RngSeed::Fixed(SEED),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
 
 const E: f64 = ONE_MINUS_EPSILON;
 
@@ -94,6 +106,8 @@ fn circ(a: f64, b: f64) -> f64 {
 }
 
 proptest! {
+    #![proptest_config(config())]
+
     #[test]
     fn uniform_sphere_and_hemispheres(u in u2()) {
         let s = UniformSphere.sample(u);

@@ -14,11 +14,20 @@ use glam::{DVec2, DVec3};
 #[inline]
 fn ln_cos_theta(local: DVec3) -> f64 {
     if local.z < 0.5 {
-        local.z.ln()
+        // A sample on the rim (`u.x → 1` with a small exponent) has `cos θ` near 1e-16;
+        // taking it to world coordinates and back moves it by up to `RIM_TOLERANCE`, possibly
+        // below 0. Inside that band the density is evaluated at the smallest positive `z`, so
+        // it stays positive for every exponent whose samples reach the band (`n < 1`).
+        local.z.max(f64::MIN_POSITIVE).ln()
     } else {
         (-one_minus_cos_theta(local)).ln_1p()
     }
 }
+
+/// How far below the horizon a direction may fall and still count as on the rim: the
+/// rounding of a frame round trip (`to_local(from_local(v))`, three-term dot products of
+/// unit vectors) is below `3ε`.
+const RIM_TOLERANCE: f64 = 4.0 * f64::EPSILON;
 
 /// The largest exponent [`CosinePowerLobe`] accepts.
 pub const MAX_EXPONENT: f64 = 1e4;
@@ -134,7 +143,7 @@ impl Warp for CosinePowerLobe {
     #[inline]
     fn pdf(&self, wi: DVec3) -> f64 {
         let local = self.frame.to_local(wi);
-        if local.z < 0.0 {
+        if local.z < -RIM_TOLERANCE {
             return 0.0;
         }
         self.density_from_ln_cos(ln_cos_theta(local))
@@ -142,7 +151,7 @@ impl Warp for CosinePowerLobe {
 
     fn invert(&self, wi: DVec3) -> Option<DVec2> {
         let local = self.frame.to_local(wi);
-        if local.z < 0.0 {
+        if local.z < -RIM_TOLERANCE {
             return None;
         }
         let ux = -((self.exponent + 1.0) * ln_cos_theta(local)).exp_m1();
@@ -156,6 +165,27 @@ impl Warp for CosinePowerLobe {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Rim samples of a small exponent keep a positive density about any axis: `u.x = 1 − 2⁻⁵³`
+    /// gives `cos θ ≈ 1e-16`, which the frame round trip can push below 0.
+    #[test]
+    fn rim_samples_have_positive_density_about_any_axis() {
+        let mut bad = 0;
+        for i in 0..2000 {
+            let t = i as f64 * 0.618_033_988_749_895;
+            let axis = DVec3::new((t * 7.0).sin(), (t * 3.0).cos(), (t * 5.0).sin() + 0.01);
+            for n in [0.0, 1e-3, 0.5] {
+                let lobe = CosinePowerLobe::new(n, axis).unwrap();
+                for uy in [0.0, 0.25, 0.5221307200799671, 0.9] {
+                    let s = lobe.sample(DVec2::new(ONE_MINUS_EPSILON, uy));
+                    if !(s.pdf > 0.0 && s.pdf.is_finite()) || lobe.invert(s.x).is_none() {
+                        bad += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(bad, 0);
+    }
     use crate::math::NeumaierSum;
     use crate::math::PI;
     use crate::math::{TWO_PI, spherical_direction};
