@@ -1,6 +1,8 @@
 //! Typed errors for invalid input, each rendering as one line that names the argument or
 //! field and what is allowed.
 
+pub mod serde_prose;
+
 use std::fmt;
 
 /// An invalid parameter: which one, what is allowed, and what was given.

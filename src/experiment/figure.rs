@@ -36,8 +36,10 @@
 //! assert!((out.fits[0].1.slope + 1.0).abs() < 1e-12);
 //! ```
 
+use super::param_value::ParamValue;
 use super::results::{PowerFit, Table, aggregate_rmse, fit_power_law};
-use super::spec::{Figure, Scalar, Spec};
+use super::spec::{Figure, Spec};
+use super::theory::{Theory, rel_variance, slope_minus_half};
 use crate::plot::{Chart, Series, Style};
 
 /// A drawn figure: the chart and the fitted slope of each curve that has one.
@@ -137,12 +139,12 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
                 fits.push((g.clone(), f));
             }
         }
-        let theory = match fig.theory.as_deref() {
-            Some("rel-variance") => rows
+        let theory = match fig.theory {
+            Some(Theory::RelVariance) => rows
                 .iter()
                 .map(|r| {
                     let x = r.num(&fig.x)?;
-                    let params: Vec<(String, Scalar)> = spec
+                    let params: Vec<(String, ParamValue)> = spec
                         .sweeps
                         .get(r.num("sweep")? as usize)?
                         .params
@@ -152,34 +154,25 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
                             Some((
                                 p.name.clone(),
                                 match v.as_f64() {
-                                    Some(x) => Scalar::Num(x),
-                                    None => Scalar::Text(v.text()),
+                                    Some(x) => ParamValue::Num(x),
+                                    None => ParamValue::Text(v.text()),
                                 },
                             ))
                         })
                         .collect();
-                    let y = super::theory::rel_variance(
-                        &r.text("case"),
-                        &params,
-                        &r.text("estimator"),
-                    )?;
+                    let y = rel_variance(&r.text("case"), &params, &r.text("estimator"))?;
                     Some((x, y))
                 })
                 .collect::<Option<Vec<_>>>(),
-            Some("slope-minus-half") if gi == 0 => s.points.first().map(|&(x0, y0)| {
-                s.points
-                    .iter()
-                    .map(|&(x, _)| (x, y0 * (x / x0).powf(-0.5)))
-                    .collect()
-            }),
+            Some(Theory::SlopeMinusHalf) if gi == 0 => slope_minus_half(&s.points),
             _ => None,
         };
         let has_points = !s.points.is_empty();
         series.push(s);
         if let Some(pts) = theory.filter(|p| has_points && !p.is_empty()) {
             let mut th = Series::new(
-                match fig.theory.as_deref() {
-                    Some("slope-minus-half") => format!(
+                match fig.theory {
+                    Some(Theory::SlopeMinusHalf) => format!(
                         "∝ {}^(−1/2) through the first point",
                         short_label(&fig.x_label)
                     ),

@@ -3,9 +3,11 @@
 //! written whole or not at all.
 //!
 //! - [`spec`]: the TOML format, typed and validated (documented in `docs/experiments.md`);
+//!   [`param_value`]: one value of a swept parameter;
 //! - [`runner`]: the grid, per-cell seeds, parallel evaluation in cell order, progress;
 //! - [`results`]: rows, CSV, derived columns, aggregation, power-law fits;
-//! - [`figure`]: a spec's figure from the results; [`theory`]: exact curves;
+//! - [`figure`]: a spec's figure from the results; [`theory`]: the typed theory curves and
+//!   their exact values;
 //! - [`evaluate`]: cells evaluated through `mclab estimate` / `mclab render` (the report),
 //!   and the render-row code `mclab run` and `mclab merge` share (in-process evaluation and
 //!   sharding are in [`crate::shard::study`]);
@@ -47,6 +49,7 @@
 
 pub mod evaluate;
 pub mod figure;
+pub mod param_value;
 pub mod results;
 pub mod runner;
 pub mod spec;

@@ -36,8 +36,9 @@
 //! assert_eq!(table.rows[3].num("mean"), Some(100.0));
 //! ```
 
+use super::param_value::ParamValue;
 use super::results::{Row, Table, Value};
-use super::spec::{CellKind, Region, Scalar, Spec};
+use super::spec::{CellKind, NamedRegion, Spec};
 use crate::ParamError;
 use crate::points::PointSet;
 use rayon::prelude::*;
@@ -97,7 +98,7 @@ pub struct Cell {
     /// Case name, or scene path for renders.
     pub case: String,
     /// The case parameters (scene overrides for renders), in name order.
-    pub params: Vec<(String, Scalar)>,
+    pub params: Vec<(String, ParamValue)>,
     /// Estimator name (integrator for renders; may be `all`).
     pub estimator: String,
     /// The point set.
@@ -109,7 +110,7 @@ pub struct Cell {
     /// The cell's seed, `stream_seed(spec.seed, index)`.
     pub seed: u64,
     /// Pixel regions to report (renders).
-    pub regions: Vec<Region>,
+    pub regions: Vec<NamedRegion>,
 }
 
 impl fmt::Display for Cell {
@@ -172,8 +173,8 @@ pub fn cells(spec: &Spec, size: Size) -> Vec<Cell> {
     out
 }
 
-fn cartesian(params: &[super::spec::SweptParam]) -> Vec<Vec<(String, Scalar)>> {
-    let mut acc: Vec<Vec<(String, Scalar)>> = vec![Vec::new()];
+fn cartesian(params: &[super::spec::SweptParam]) -> Vec<Vec<(String, ParamValue)>> {
+    let mut acc: Vec<Vec<(String, ParamValue)>> = vec![Vec::new()];
     for p in params {
         acc = acc
             .into_iter()
@@ -214,8 +215,8 @@ pub fn cell_columns(cell: &Cell) -> Row {
     r.set("case", Value::Text(cell.case.clone()));
     for (k, v) in &cell.params {
         let v = match v {
-            Scalar::Num(x) => Value::Num(*x),
-            Scalar::Text(t) => Value::Text(t.clone()),
+            ParamValue::Num(x) => Value::Num(*x),
+            ParamValue::Text(t) => Value::Text(t.clone()),
         };
         r.set(k, v);
     }
@@ -320,7 +321,7 @@ mod tests {
         assert_eq!(c[0].params[0].0, "center");
         assert_eq!((c[0].repetition, c[1].repetition), (0, 1));
         assert_eq!(c[3].samples, 64);
-        assert_eq!(c[24].params[1].1, Scalar::Num(1.0));
+        assert_eq!(c[24].params[1].1, ParamValue::Num(1.0));
         for (i, cell) in c.iter().enumerate() {
             assert_eq!(cell.index, i as u64);
             assert_eq!(cell.seed, crate::points::stream::stream_seed(11, i as u64));

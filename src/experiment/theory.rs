@@ -30,12 +30,12 @@
 //! # Example
 //!
 //! ```
-//! use mclab::experiment::spec::Scalar;
+//! use mclab::experiment::param_value::ParamValue;
 //! use mclab::experiment::theory::rel_variance;
 //! let p = vec![
-//!     ("center".to_string(), Scalar::Text("0,0,1".into())),
-//!     ("normal".to_string(), Scalar::Text("0,0,-1".into())),
-//!     ("radius".to_string(), Scalar::Num(0.5)),
+//!     ("center".to_string(), ParamValue::Text("0,0,1".into())),
+//!     ("normal".to_string(), ParamValue::Text("0,0,-1".into())),
+//!     ("radius".to_string(), ParamValue::Num(0.5)),
 //! ];
 //! assert_eq!(rel_variance("disk", &p, "cosine-hemisphere"), Some(4.0));
 //! ```
@@ -44,15 +44,57 @@
 //!     cases B-12 (differential element to a coaxial parallel disk) and B-39 (element to a
 //!     sphere whose centre lies on the element's normal).
 
-use super::spec::Scalar;
+use super::param_value::ParamValue;
 use glam::DVec3;
 
-/// The theory curves a figure may name.
-pub const NAMES: [&str; 2] = ["rel-variance", "slope-minus-half"];
+/// A theory curve a figure may draw beside its data (`theory = "NAME"` in a spec).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Theory {
+    /// `rel-variance`: the exact relative variance per sample of each row's estimator on
+    /// its case ([`rel_variance`]), where a closed form exists.
+    RelVariance,
+    /// `slope-minus-half`: `y ∝ x^(−1/2)` through a curve's first point, the Monte Carlo
+    /// rate of an error against the sample count ([`slope_minus_half`]).
+    SlopeMinusHalf,
+}
+
+impl Theory {
+    /// Every theory curve, in the order the documentation lists them.
+    pub const ALL: [Theory; 2] = [Theory::RelVariance, Theory::SlopeMinusHalf];
+
+    /// The spec's name for the curve.
+    pub fn name(self) -> &'static str {
+        match self {
+            Theory::RelVariance => "rel-variance",
+            Theory::SlopeMinusHalf => "slope-minus-half",
+        }
+    }
+
+    /// The curve a spec names, if any.
+    pub fn from_name(name: &str) -> Option<Theory> {
+        Theory::ALL.into_iter().find(|t| t.name() == name)
+    }
+
+    /// The names, comma-separated (for error messages).
+    pub fn names() -> String {
+        Theory::ALL.map(Theory::name).join(", ")
+    }
+}
+
+/// The curve `y = y₀ (x/x₀)^(−1/2)` through the first of `points`, at each point's `x`.
+pub fn slope_minus_half(points: &[(f64, f64)]) -> Option<Vec<(f64, f64)>> {
+    let &(x0, y0) = points.first()?;
+    Some(
+        points
+            .iter()
+            .map(|&(x, _)| (x, y0 * (x / x0).powf(-0.5)))
+            .collect(),
+    )
+}
 
 /// Exact relative variance per sample, `Var[Y]/E²`, of `estimator` on `case` with
 /// `params`, where a closed form is known (see the module documentation); `None` otherwise.
-pub fn rel_variance(case: &str, params: &[(String, Scalar)], estimator: &str) -> Option<f64> {
+pub fn rel_variance(case: &str, params: &[(String, ParamValue)], estimator: &str) -> Option<f64> {
     let get = |k: &str| params.iter().find(|(n, _)| n == k).map(|(_, v)| v);
     match (case, estimator) {
         ("cosine-power", "uniform-hemisphere") => {
@@ -139,11 +181,11 @@ pub fn parse_vec3(s: &str) -> Option<DVec3> {
 mod tests {
     use super::*;
 
-    fn disk(r: f64) -> Vec<(String, Scalar)> {
+    fn disk(r: f64) -> Vec<(String, ParamValue)> {
         vec![
-            ("center".into(), Scalar::Text("0,0,2".into())),
-            ("normal".into(), Scalar::Text("0,0,-1".into())),
-            ("radius".into(), Scalar::Num(r)),
+            ("center".into(), ParamValue::Text("0,0,2".into())),
+            ("normal".into(), ParamValue::Text("0,0,-1".into())),
+            ("radius".into(), ParamValue::Num(r)),
         ]
     }
 
@@ -193,7 +235,7 @@ mod tests {
     fn cosine_power_forms_match_direct_integration() {
         let pi = std::f64::consts::PI;
         for n in [0.5f64, 1.0, 3.0, 10.0] {
-            let p = vec![("exponent".to_string(), Scalar::Num(n))];
+            let p = vec![("exponent".to_string(), ParamValue::Num(n))];
             let uni = rel_variance("cosine-power", &p, "uniform-hemisphere").unwrap();
             let num = numeric(1.0, |c| c.powf(n), |_| 1.0 / (2.0 * pi));
             assert!((uni - num).abs() < 1e-8 * (1.0 + num), "{n}: {uni} {num}");
@@ -212,11 +254,11 @@ mod tests {
             }
         }
         let mut p = disk(0.1);
-        p[0].1 = Scalar::Text("0.5,0,2".into());
+        p[0].1 = ParamValue::Text("0.5,0,2".into());
         assert_eq!(rel_variance("disk", &p, "cosine-hemisphere"), None);
         let sphere = vec![
-            ("center".into(), Scalar::Text("0,0,1e6".into())),
-            ("radius".into(), Scalar::Num(1e-1)),
+            ("center".into(), ParamValue::Text("0,0,1e6".into())),
+            ("radius".into(), ParamValue::Num(1e-1)),
         ];
         let v = rel_variance("sphere", &sphere, "light-solid-angle").unwrap();
         assert!(v > 0.0 && v < 1e-20);
