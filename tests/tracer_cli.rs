@@ -239,3 +239,90 @@ fn every_shipped_scene_renders() {
         assert!(m.is_finite() && m > 0.0, "{scene}: mean {m}");
     }
 }
+
+/// Renders `text` as a scene file named `file` and checks that it is refused: exit 2, no
+/// output, and exactly `line` on stderr.
+fn refused_scene(file: &str, text: &str, line: &str) {
+    let scene = tmp(file);
+    std::fs::write(&scene, text).unwrap();
+    let out = tmp(&format!("{file}.pfm"));
+    let o = mclab()
+        .arg("render")
+        .arg(&scene)
+        .args(["--integrator", "nee", "--spp", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{file}");
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr),
+        format!("mclab: {line}\n")
+    );
+    assert!(o.stdout.is_empty() && !out.exists(), "{file}");
+}
+
+fn shadow_scene() -> String {
+    std::fs::read_to_string(SCENE).unwrap()
+}
+
+fn point_light(name: &str, x: f64) -> String {
+    format!(
+        "\n[[light]]\nname = \"{name}\"\ntype = \"point\"\nposition = [{x:?}, 0.0, 2.0]\nintensity = 1.0\n"
+    )
+}
+
+/// `--set p.intensity=…` could change only one of two lights named `p`.
+#[test]
+fn two_lights_with_one_name_are_refused() {
+    let text = shadow_scene() + &point_light("p", 0.0) + &point_light("p", 1.0);
+    refused_scene(
+        "two-lights.toml",
+        &text,
+        "p.name: must be unique, got p twice",
+    );
+}
+
+/// Shapes and lights share one namespace: `--set blocker.…` must find one of them.
+#[test]
+fn a_light_named_like_a_shape_is_refused() {
+    let text = shadow_scene() + &point_light("blocker", 0.0);
+    refused_scene(
+        "light-like-shape.toml",
+        &text,
+        "blocker.name: must be unique, got blocker twice",
+    );
+}
+
+const NAME_RULE: &str = "must be a non-empty name of letters, digits, '-' and '_', not camera, integrator or environment";
+
+/// `--set camera.…` addresses the `[camera]` table, never a shape.
+#[test]
+fn a_shape_named_camera_is_refused() {
+    let text = shadow_scene().replace("name = \"ground\"", "name = \"camera\"");
+    refused_scene(
+        "shape-camera.toml",
+        &text,
+        &format!("shape[0].name: {NAME_RULE}, got \"camera\""),
+    );
+}
+
+#[test]
+fn an_empty_name_is_refused() {
+    let text = shadow_scene().replace("name = \"ground\"", "name = \"\"");
+    refused_scene(
+        "empty-name.toml",
+        &text,
+        &format!("shape[0].name: {NAME_RULE}, got \"\""),
+    );
+}
+
+/// `--set a.b.radius=…` splits at the dots: a dotted name cannot be addressed.
+#[test]
+fn a_dotted_name_is_refused() {
+    let text = shadow_scene().replace("name = \"blocker\"", "name = \"a.b\"");
+    refused_scene(
+        "dotted-name.toml",
+        &text,
+        &format!("shape[1].name: {NAME_RULE}, got \"a.b\""),
+    );
+}

@@ -6,8 +6,9 @@
 
 use mclab::math::simd::Width;
 use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
-use mclab::tracer::render::{SPP_BATCH, batch_count, render, tile_batch_scalar, tiles};
+use mclab::tracer::render::{render, tile_batch_scalar};
 use mclab::tracer::scene::Scene;
+use mclab::tracer::tiling::{SPP_BATCH, batch_count, tiles};
 use mclab::tracer::wavefront::Wavefront;
 use std::path::Path;
 

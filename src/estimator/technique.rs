@@ -3,7 +3,7 @@
 
 use crate::case::{DiskLight, LightCase, PolygonLight, SphereLight};
 use crate::error::ParamError;
-use crate::math::Frame;
+use crate::math::{Frame, area_to_solid_angle};
 use crate::warp::Warp;
 use crate::warp::alias::AliasTable;
 use crate::warp::disk::DiskArea;
@@ -229,7 +229,7 @@ impl Technique {
                         (s.x, s.pdf * pmf, t.normal())
                     }
                 };
-                area_to_solid_angle(p, pdf_a, normal, *radiance, light.receiver_normal())
+                toward_surface_point(p, pdf_a, normal, *radiance, light.receiver_normal())
             }
             Technique::Cone(cone, l) => {
                 let s = cone.sample(u);
@@ -431,15 +431,16 @@ fn area_estimate(
     }
 }
 
-/// The direction to surface point `p` with the density `pdf_A·d²/|cos θ′|` and the integrand
-/// there (`L·max(0, n·wi)` when the emitting side faces the origin and the point is visible).
+/// The direction to surface point `p` with the density `pdf_A·d²/|cos θ′|`
+/// ([`area_to_solid_angle`]) and the integrand there (`L·max(0, n·wi)` when the emitting side
+/// faces the origin and the point is visible).
 #[inline]
-fn area_to_solid_angle(p: DVec3, pdf_a: f64, normal: DVec3, radiance: f64, n: DVec3) -> DirSample {
+fn toward_surface_point(p: DVec3, pdf_a: f64, normal: DVec3, radiance: f64, n: DVec3) -> DirSample {
     let d2 = p.length_squared();
     let d = d2.sqrt();
     let wi = p / d;
     let cos_light = -normal.dot(wi);
-    let pdf = finite_or_zero(pdf_a * d2 / cos_light.abs());
+    let pdf = finite_or_zero(area_to_solid_angle(pdf_a, d2, cos_light.abs()));
     // A sphere's points facing away are hidden behind its front; planar lights are seen
     // from one side only (one-sided emitters).
     let visible = cos_light > 0.0 && pdf > 0.0;

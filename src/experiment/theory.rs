@@ -13,7 +13,7 @@
 //! - **uniform hemisphere** (`pdf = 1/2π`, `Y = 2π L cos θ` on a hit):
 //!   `E[Y²] = 4π² L² (1 − c³)/3`, so `Var/E² = 4(1 + c + c²)/(3(1 + c) s²) − 1`
 //!   (using `1 − c = s²/(1 + c)`; the first term is `≥ 4/3`, so the difference is benign).
-//!   As `r → 0` it grows as `2/s² ≈ 4π/Ω`: the lecture's "noisier and noisier".
+//!   As `r → 0` it grows as `2/s² ≈ 4π/Ω`: uniform sampling grows noisier as the light shrinks.
 //! - **cosine hemisphere** (`pdf = cos θ/π`, `Y = π L` on a hit): `E[Y²] = π L E`, so
 //!   `Var/E² = 1/s² − 1 = c²/s²`: `h²/r²` for the disk, `(d² − r²)/r²` for the sphere.
 //! - **light area, disk** (uniform on the disk, `Y = L cos θ cos θ′ A/ρ²` with

@@ -1,7 +1,9 @@
-//! Float helpers, orthonormal frames, spherical geometry and compensated sums.
+//! Float helpers, orthonormal frames, changes of measure, spherical geometry and compensated
+//! sums.
 
 mod float;
 mod frame;
+mod measure;
 pub mod simd;
 mod spherical;
 mod sum;
@@ -9,6 +11,7 @@ mod trig;
 
 pub use float::*;
 pub use frame::Frame;
+pub use measure::area_to_solid_angle;
 pub use spherical::*;
 pub use sum::NeumaierSum;
 pub use trig::{round_half_even, sin_cos_2pi, sin_cos_quarter_turn};

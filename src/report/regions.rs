@@ -142,13 +142,13 @@ impl ShadowGeometry {
                 .ok_or_else(|| format!("no shape named {name}"))
         };
         let (ground, blocker, light) = (index("ground")?, index("blocker")?, index("light")?);
-        if scene.objects.len() != 3 || scene.lights.len() != 1 {
+        if scene.objects().len() != 3 || scene.lights().len() != 1 {
             return Err("shapes other than ground, blocker and light, or other lights".into());
         }
-        let Shape::Disk { center, n, radius } = scene.objects[light].shape else {
+        let Shape::Disk { center, n, radius } = scene.objects()[light].shape else {
             return Err("the light is not a disk".into());
         };
-        if scene.objects[light].emission <= 0.0 {
+        if scene.objects()[light].emission <= 0.0 {
             return Err("the light does not emit".into());
         }
         let Shape::Rectangle {
@@ -156,7 +156,7 @@ impl ShadowGeometry {
             edge_u,
             edge_v,
             ..
-        } = scene.objects[blocker].shape
+        } = scene.objects()[blocker].shape
         else {
             return Err("the blocker is not a rectangle".into());
         };

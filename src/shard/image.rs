@@ -3,7 +3,7 @@
 //! [`render`](crate::tracer::render::render) computes in one go.
 //!
 //! Unit `u = t·B + b` is batch `b` (of `B =` [`batch_count`]`(spp)`, each
-//! [`SPP_BATCH`](crate::tracer::render::SPP_BATCH) samples per pixel) of tile `t` (of
+//! [`SPP_BATCH`](crate::tracer::tiling::SPP_BATCH) samples per pixel) of tile `t` (of
 //! [`tiles`], in tile order). Pixel `p`'s batch `b` draws from its own stream
 //! `(seed, p, b)`, so a unit is a function of the scene, integrator, spp, seed and `u`
 //! alone.
@@ -29,8 +29,9 @@ use super::Shard;
 use super::part::{Header, VERSION, debug_hash, moments_from_json, moments_to_json};
 use crate::tracer::film::Film;
 use crate::tracer::integrator::Integrator;
-use crate::tracer::render::{SPP_BATCH, batch_count, tile_batch, tiles};
+use crate::tracer::render::tile_batch;
 use crate::tracer::scene::Scene;
+use crate::tracer::tiling::{SPP_BATCH, batch_count, tiles};
 use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 //! the run alone (never by the number of shards): for a spec, one unit per chunk of
 //! `2²⁰` samples ([`crate::estimator::run::CHUNK`]) of each estimator of each cell, and one
 //! per (tile, sample batch) of each render cell; for a render, one per (tile, batch of
-//! [`crate::tracer::render::SPP_BATCH`] samples per pixel). Shard `i/n` computes the units
+//! [`crate::tracer::tiling::SPP_BATCH`] samples per pixel). Shard `i/n` computes the units
 //! `u` with `u mod n = i − 1` and writes them, with their exact moments, to a *part* file.
 //! A merge checks that the parts are one complete, consistent set and folds the units of
 //! each result in unit order — the order the unsharded run folds them in — so the merged

@@ -3,7 +3,7 @@
 //! A scene file ([`scene`]) holds a camera ([`camera`]), shapes ([`shape`]) with materials
 //! ([`material`]) and emission, point lights and an environment ([`light`]). An
 //! integrator ([`integrator`]) estimates the radiance along each camera ray; [`render`]
-//! runs it over the image in parallel tiles into a [`film`] of per-pixel moments, and
+//! runs it over the image in parallel tiles ([`tiling`]) into a [`film`] of per-pixel moments, and
 //! [`image_io`] writes the mean and variance images.
 //!
 //! Determinism: sample `j` of pixel `(x, y)` draws from the stream
@@ -21,4 +21,5 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
+pub mod tiling;
 pub mod wavefront;

@@ -10,7 +10,7 @@
 //! update as selects, no branches), then the light samples and shadow rays likewise, then
 //! (`nee`) the BSDF samples, roulette and the continuation rays, bounce after bounce, the
 //! lanes whose paths ended removed in between (stable compaction). Each lane draws its
-//! uniform numbers from its own pixel's stream ([`crate::tracer::render::pixel_batch_rng`])
+//! uniform numbers from its own pixel's stream ([`crate::tracer::tiling::pixel_batch_rng`])
 //! in exactly the order the per-pixel integrator does, and every lane performs the same
 //! IEEE-754 operations in the same order as [`crate::tracer::integrator`]'s scalar code (the
 //! same `glam` and `math` functions, called per lane), so a tile's moments are the same
@@ -37,10 +37,10 @@ use super::material::Bsdf;
 #[cfg(doc)]
 use super::ray::offset_ray_origin;
 use super::ray::{P_ERROR_REL, Ray};
-use super::render::{SPP_BATCH, TILE};
 use super::sampling::AreaSampler;
 use super::scene::Scene;
 use super::shape::Shape;
+use super::tiling::{SPP_BATCH, TILE};
 use crate::math::simd::{Width, with_width};
 use crate::math::{INV_PI, sin_cos_2pi};
 use crate::points::lanes::xoshiro_step;
@@ -63,9 +63,9 @@ enum Planar {
     Disk { radius: f64 },
 }
 
-/// One shape as the wavefront sees it.
+/// One shape as the wavefront sees it (a [`SceneObject`](crate::tracer::scene::SceneObject) in lane-friendly form).
 #[derive(Debug, Clone, Copy)]
-struct Object {
+struct WaveObject {
     kind: Planar,
     center: DVec3,
     n: DVec3,
@@ -82,7 +82,7 @@ struct Object {
 
 /// The scene's one light: an emitting disk sampled uniformly by area (polar map).
 #[derive(Debug, Clone, Copy)]
-struct DiskLight {
+struct WaveDiskLight {
     center: DVec3,
     x: DVec3,
     y: DVec3,
@@ -95,8 +95,8 @@ struct DiskLight {
 /// A scene and integrator in the form the wavefront renderer traces.
 #[derive(Debug, Clone)]
 pub struct Wavefront {
-    objects: Vec<Object>,
-    light: DiskLight,
+    objects: Vec<WaveObject>,
+    light: WaveDiskLight,
     kind: IntegratorKind,
     max_depth: u32,
     rr_start: u32,
@@ -339,33 +339,33 @@ impl Wavefront {
     pub fn new(scene: &Scene, integrator: &Integrator) -> Option<Wavefront> {
         if !matches!(integrator.kind, IntegratorKind::Light | IntegratorKind::Nee)
             || integrator.mutant != Mutant::None
-            || scene.environment.is_some()
-            || scene.lights.len() != 1
-            || scene.objects.len() > 64
-            || scene.selector.sample(0.5) != Some((0, 1.0))
+            || scene.environment().is_some()
+            || scene.lights().len() != 1
+            || scene.objects().len() > 64
+            || scene.selector().sample(0.5) != Some((0, 1.0))
         {
             return None;
         }
-        let Light::Area { object: lo } = scene.lights[0] else {
+        let Light::Area { object: lo } = scene.lights()[0] else {
             return None;
         };
-        let light = match (scene.objects[lo].shape, scene.area_samplers[lo].as_ref()?) {
-            (Shape::Disk { n, radius, .. }, s @ AreaSampler::Disk { axes, .. }) => DiskLight {
+        let light = match (scene.objects()[lo].shape, scene.area_sampler(lo)?) {
+            (Shape::Disk { n, radius, .. }, s @ AreaSampler::Disk { axes, .. }) => WaveDiskLight {
                 center: axes[0],
                 x: axes[1],
                 y: axes[2],
                 n,
                 radius,
                 pdf_area: s.sample(DVec2::ZERO).1,
-                emission: scene.objects[lo].emission,
+                emission: scene.objects()[lo].emission,
             },
             _ => return None,
         };
         if !(light.emission > 0.0 && light.emission.is_finite()) {
             return None;
         }
-        let mut objects = Vec::with_capacity(scene.objects.len());
-        for (r, o) in scene.objects.iter().enumerate() {
+        let mut objects = Vec::with_capacity(scene.objects().len());
+        for (r, o) in scene.objects().iter().enumerate() {
             let Bsdf::Diffuse { albedo } = o.material.bsdf else {
                 return None;
             };
@@ -387,7 +387,7 @@ impl Wavefront {
                 .occluders(r, 0)
                 .iter()
                 .fold(0u64, |m, &k| m | (1u64 << k));
-            objects.push(Object {
+            objects.push(WaveObject {
                 kind,
                 center,
                 n,
@@ -754,7 +754,7 @@ type LightOut<'a> = (
 #[inline(always)]
 fn light_body(
     n: usize,
-    lt: DiskLight,
+    lt: WaveDiskLight,
     (u0, u1): (&[f64; L], &[f64; L]),
     (p, perr, gn, sn, albedo, live): VertexIn<'_>,
     (wi_out, val, more, t, o_out): LightOut<'_>,
@@ -805,7 +805,7 @@ type NearestOut<'a> = (
 fn nearest_kernel(
     n: usize,
     k: u32,
-    obj: Object,
+    obj: WaveObject,
     (o, d): (&[[f64; L]; 3], &[[f64; L]; 3]),
     (t_out, obj_out, gn, gc, extent, cmax): NearestOut<'_>,
     inside: impl Fn(DVec3) -> bool,
@@ -943,7 +943,7 @@ kernel! {
     fn nearest_rect(
         n: usize,
         k: u32,
-        obj: Object,
+        obj: WaveObject,
         dual_u: DVec3,
         dual_v: DVec3,
         o: &[[f64; L]; 3],
@@ -965,7 +965,7 @@ kernel! {
     fn nearest_disk(
         n: usize,
         k: u32,
-        obj: Object,
+        obj: WaveObject,
         radius: f64,
         o: &[[f64; L]; 3],
         d: &[[f64; L]; 3],
@@ -1014,7 +1014,7 @@ kernel! {
     /// The light sample of every lane ([`light_body`]).
     fn light_kernel(
         n: usize,
-        lt: DiskLight,
+        lt: WaveDiskLight,
         u0: &[f64; L],
         u1: &[f64; L],
         p: &[[f64; L]; 3],

@@ -1,5 +1,5 @@
-//! `hemisphere`: the lecture's first `incidentRadiance` — uniform hemisphere directions,
-//! light found only by hitting it, weight `f·cos θ·2π/pc`.
+//! `hemisphere`: the plain path tracer — uniform hemisphere directions, light found only by
+//! hitting it, weight `f·cos θ·2π/pc`.
 //!
 //! Delta materials (mirror, dielectric) cannot be reached by hemisphere directions; at
 //! such vertices this integrator uses the material's own sampler (weight `f·cos/pdf`).
@@ -29,7 +29,7 @@ pub fn li(
         if depth > it.settings.max_depth {
             break;
         }
-        let m = scene.objects[v.object].material;
+        let m = scene.objects()[v.object].material;
         let Some(n) = m.shading_normal(v.hit.n, v.wo) else {
             break;
         };

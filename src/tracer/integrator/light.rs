@@ -22,7 +22,7 @@ pub fn li(
         return escaped(scene, &ray);
     };
     let mut l = v.emitted(scene);
-    let m = scene.objects[v.object].material;
+    let m = scene.objects()[v.object].material;
     if let Some(n) = m.shading_normal(v.hit.n, v.wo)
         && !m.is_black()
         && !m.is_specular()

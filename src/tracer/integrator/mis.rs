@@ -26,7 +26,7 @@ pub fn li(
     let mut prev: Option<(DVec3, f64)> = None;
     loop {
         let Some(v) = trace(scene, &ray, rays) else {
-            if let Some(env) = &scene.environment {
+            if let Some(env) = scene.environment() {
                 let le = env.radiance(ray.d);
                 let w = match prev {
                     None => 1.0,
@@ -49,7 +49,7 @@ pub fn li(
         if depth > it.settings.max_depth {
             break;
         }
-        let m = scene.objects[v.object].material;
+        let m = scene.objects()[v.object].material;
         let Some(n) = m.shading_normal(v.hit.n, v.wo) else {
             break;
         };

@@ -13,7 +13,7 @@
 //! `d = 1`) an integrator samples a light or a continuation only while `d ≤ max_depth`, so
 //! every integrator estimates the same truncated sum.
 //!
-//! **Russian roulette** (the lecture's `continuationProbability`): at vertex
+//! **Russian roulette:** at vertex
 //! `d ≥ rr_start` (`--set integrator.rr_start=…`, default 3) a path that would continue
 //! with throughput factor `w = f·|cos θ|/pdf` survives with probability
 //! `pc = clamp(w, 0.05, 0.95)` and is weighted by `1/pc`; below `rr_start`, `pc = 1`.
@@ -189,7 +189,7 @@ impl Vertex {
     /// Emitted radiance toward `wo` (one-sided, along the geometric normal).
     #[inline]
     pub fn emitted(&self, scene: &Scene) -> f64 {
-        let e = scene.objects[self.object].emission;
+        let e = scene.objects()[self.object].emission;
         if e > 0.0 && self.wo.dot(self.hit.n) > 0.0 {
             e
         } else {
@@ -207,24 +207,14 @@ impl Vertex {
     }
 }
 
-/// Traces `ray`: the vertex hit, or `None` when it escapes.
-///
-/// The nearest-hit loop of [`Scene::intersect`], inlined into each integrator so that the
-/// hit record is built in registers once, for the nearest object only.
+/// Traces `ray` ([`Scene::intersect`], counted as one ray): the vertex hit, or `None` when
+/// it escapes.
 #[inline(always)]
 pub(crate) fn trace(scene: &Scene, ray: &Ray, rays: &mut RayCount) -> Option<Vertex> {
     rays.0 += 1;
-    let mut t_max = f64::INFINITY;
-    let mut nearest = None;
-    for (i, o) in scene.objects.iter().enumerate() {
-        if let Some(t) = o.shape.intersect_t(ray, t_max) {
-            t_max = t;
-            nearest = Some(i);
-        }
-    }
-    let object = nearest?;
+    let (hit, object) = scene.intersect(ray, f64::INFINITY)?;
     Some(Vertex {
-        hit: scene.objects[object].shape.hit_at(ray, t_max),
+        hit,
         object,
         wo: -ray.d,
     })
@@ -233,10 +223,7 @@ pub(crate) fn trace(scene: &Scene, ray: &Ray, rays: &mut RayCount) -> Option<Ver
 /// Radiance of the environment seen along an escaping ray.
 #[inline]
 pub(crate) fn escaped(scene: &Scene, ray: &Ray) -> f64 {
-    scene
-        .environment
-        .as_ref()
-        .map_or(0.0, |e| e.radiance(ray.d))
+    scene.environment().map_or(0.0, |e| e.radiance(ray.d))
 }
 
 /// Whether the light sample `ls` taken at `v` is unoccluded (one shadow ray), tested
@@ -245,10 +232,12 @@ pub(crate) fn escaped(scene: &Scene, ray: &Ray) -> f64 {
 pub(crate) fn unoccluded(scene: &Scene, v: &Vertex, ls: &LightSample, rays: &mut RayCount) -> bool {
     rays.0 += 1;
     let ray = v.spawn(ls.wi);
-    !scene
-        .occluders(v.object, ls.light)
-        .iter()
-        .any(|&i| scene.objects[i].shape.intersect_t(&ray, ls.t_max).is_some())
+    !scene.occluders(v.object, ls.light).iter().any(|&i| {
+        scene.objects()[i]
+            .shape
+            .intersect_t(&ray, ls.t_max)
+            .is_some()
+    })
 }
 
 /// The power heuristic with exponent 2 (Veach and Guibas 1995, "Optimally combining

@@ -34,7 +34,7 @@ pub fn li(
         if depth > it.settings.max_depth {
             break;
         }
-        let m = scene.objects[v.object].material;
+        let m = scene.objects()[v.object].material;
         let Some(n) = m.shading_normal(v.hit.n, v.wo) else {
             break;
         };
