@@ -6,7 +6,7 @@
 
 use mclab::stats::mean_test::two_sided_p;
 use mclab::stats::sidak::sidak_alpha;
-use mclab::tracer::film::RegionStats;
+use mclab::tracer::film::PixelStats;
 use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
 use mclab::tracer::render::render;
 use mclab::tracer::scene::Scene;
@@ -15,7 +15,7 @@ use std::path::Path;
 const SEED: u64 = 0x5eed_a9ee;
 const FAMILY_ALPHA: f64 = 0.01;
 
-fn stats(scene: &Scene, kind: IntegratorKind, spp: u64, seed: u64) -> RegionStats {
+fn stats(scene: &Scene, kind: IntegratorKind, spp: u64, seed: u64) -> PixelStats {
     let it = Integrator {
         kind,
         settings: scene.settings,

@@ -5,7 +5,7 @@
 
 use mclab::stats::mean_test::two_sided_p;
 use mclab::stats::sidak::sidak_alpha;
-use mclab::tracer::film::{Region, RegionStats};
+use mclab::tracer::film::{PixelStats, Region};
 use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
 use mclab::tracer::render::render;
 use mclab::tracer::scene::Scene;
@@ -70,7 +70,7 @@ fn stats(
     mutant: Mutant,
     spp: u64,
     seed: u64,
-) -> Vec<RegionStats> {
+) -> Vec<PixelStats> {
     let it = Integrator {
         kind,
         settings: scene.settings,
@@ -91,7 +91,7 @@ fn stats(
 
 /// The two-sample p-value of `a` and `b` (independent renders); two zero-variance
 /// estimates must agree to 1e-12.
-fn p_two_sample(a: &RegionStats, b: &RegionStats) -> f64 {
+fn p_two_sample(a: &PixelStats, b: &PixelStats) -> f64 {
     let v = a.variance_of_mean + b.variance_of_mean;
     if v == 0.0 {
         let scale = a.mean.abs().max(b.mean.abs()).max(1e-300);

@@ -34,9 +34,9 @@ pub struct Region {
     pub y1: u32,
 }
 
-/// Mean statistics over a set of pixels.
+/// Mean statistics over a set of pixels of a film (a [`Region`] or the whole image).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RegionStats {
+pub struct PixelStats {
     /// Mean over pixels of the pixel estimates.
     pub mean: f64,
     /// Mean over pixels of the per-sample variance.
@@ -93,7 +93,7 @@ impl Film {
     }
 
     /// Statistics over the whole image.
-    pub fn stats(&self) -> RegionStats {
+    pub fn stats(&self) -> PixelStats {
         self.region_stats(Region {
             x0: 0,
             y0: 0,
@@ -103,7 +103,7 @@ impl Film {
     }
 
     /// Statistics over `region` (which must lie inside the film and be non-empty).
-    pub fn region_stats(&self, region: Region) -> RegionStats {
+    pub fn region_stats(&self, region: Region) -> PixelStats {
         let mut mean = crate::math::NeumaierSum::new();
         let mut var = crate::math::NeumaierSum::new();
         let mut var_mean = crate::math::NeumaierSum::new();
@@ -118,7 +118,7 @@ impl Film {
             }
         }
         let c = count.max(1) as f64;
-        RegionStats {
+        PixelStats {
             mean: mean.value() / c,
             mean_sample_variance: var.value() / c,
             variance_of_mean: var_mean.value() / (c * c),

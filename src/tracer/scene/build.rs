@@ -419,3 +419,90 @@ fn environment(e: &EnvironmentSpec, dir: &Path) -> Result<Environment, SceneErro
         )),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{SHADOW, load};
+    use super::*;
+
+    #[test]
+    fn shadow_scene_is_as_specified() {
+        let s = load(SHADOW, &[]).unwrap();
+        assert_eq!(s.objects.len(), 3);
+        let names: Vec<&str> = s.objects.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["ground", "blocker", "light"]);
+        assert_eq!(s.objects[0].shape.area(), 1600.0);
+        assert_eq!(s.objects[1].shape.area(), 1.0);
+        assert!(s.objects[1].material.two_sided);
+        assert_eq!(
+            s.objects[2].shape,
+            Shape::disk(DVec3::new(0.0, 0.0, 3.0), -DVec3::Z, 0.5, false).unwrap()
+        );
+        assert_eq!(s.objects[2].emission, 10.0);
+        assert_eq!(s.lights, vec![Light::Area { object: 2 }]);
+        assert_eq!((s.camera.width, s.camera.height), (256, 256));
+    }
+
+    /// Every error is one line naming the field.
+    #[test]
+    fn errors_are_one_line_and_name_the_field() {
+        let cases: &[(&[&str], &str)] = &[
+            (&["light.radius=-1"], "light.radius: must be finite and > 0"),
+            (
+                &["light.radius=nan"],
+                "light.radius: must be finite and > 0",
+            ),
+            (&["light.colour=1"], "light.colour"),
+            (&["camera.fov=3"], "camera"),
+            (&["camera.width=0"], "camera.width"),
+            (&["nothing.radius=1"], "--set nothing.radius"),
+            (&["light.radius"], "--set"),
+            (&["light.radius=\"big\""], "light.radius"),
+            (&["ground.radius=1"], "ground.radius: must be absent"),
+            (
+                &["blocker.material.type=\"velvet\""],
+                "blocker.material.type",
+            ),
+            (&["blocker.material.albedo=1.5"], "blocker.material.albedo"),
+            (&["ground.edge_v=40,0,0"], "ground.edge_v"),
+            (&["environment.radiance=-1"], "environment.radiance"),
+            (&["integrator.depth=3"], "integrator"),
+        ];
+        for (sets, expected) in cases {
+            let e = load(SHADOW, sets).unwrap_err().0;
+            assert!(!e.contains('\n'), "{sets:?}: multi-line {e:?}");
+            assert!(e.contains(expected), "{sets:?}: {e:?} lacks {expected:?}");
+        }
+        let e = load("[camera]\nfoo = 1\n", &[]).unwrap_err().0;
+        assert!(e.contains("camera") && !e.contains('\n'), "{e}");
+        let e = load("[camera\n", &[]).unwrap_err().0;
+        assert!(e.starts_with("line 1") && !e.contains('\n'), "{e}");
+    }
+
+    #[test]
+    fn environment_map_from_a_pfm_file() {
+        let dir = std::env::temp_dir().join(format!("mclab-scene-pfm-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // 4 × 2: the upper row 1, the lower row 0 (a sky over a black ground).
+        let bytes =
+            crate::tracer::image_io::pfm_bytes(4, 2, &[1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        std::fs::write(dir.join("sky.pfm"), bytes).unwrap();
+        let text = format!(
+            "{}\n[environment]\nmap = \"sky.pfm\"\nscale = 2.0\n",
+            SHADOW
+        );
+        let s = Scene::from_toml(&text, &[], &dir).unwrap();
+        let env = s.environment.as_ref().unwrap();
+        assert_eq!(env.radiance(DVec3::Z), 2.0);
+        assert_eq!(env.radiance(-DVec3::Z), 0.0);
+        // ∫L dω = 2 · 2π (the upper hemisphere).
+        assert!((env.integral() - 4.0 * std::f64::consts::PI).abs() < 1e-12);
+        assert_eq!(s.lights.len(), 2);
+        let e = Scene::from_toml(&text.replace("sky.pfm", "missing.pfm"), &[], &dir).unwrap_err();
+        assert!(
+            e.0.starts_with("environment.map: must be a readable PFM file"),
+            "{e}"
+        );
+        assert!(!e.0.contains('\n'));
+    }
+}

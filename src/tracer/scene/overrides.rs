@@ -103,3 +103,43 @@ fn object_names(table: &toml::Table) -> Vec<String> {
     }
     names
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{SHADOW, load};
+    use super::*;
+    use crate::tracer::material::Bsdf;
+    use crate::tracer::shape::Shape;
+    use glam::DVec3;
+
+    #[test]
+    fn overrides_address_shapes_by_name() {
+        let s = load(
+            SHADOW,
+            &[
+                "light.radius=0.05",
+                "camera.width=64",
+                "blocker.material.albedo=0.25",
+                "light.center=0,0,2",
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.camera.width, 64);
+        assert_eq!(
+            s.objects[2].shape,
+            Shape::disk(DVec3::new(0.0, 0.0, 2.0), -DVec3::Z, 0.05, false).unwrap()
+        );
+        assert_eq!(s.objects[1].material.bsdf, Bsdf::Diffuse { albedo: 0.25 });
+    }
+
+    #[test]
+    fn value_parsing() {
+        assert_eq!(parse_value("64"), toml::Value::Integer(64));
+        assert_eq!(parse_value("0.05"), toml::Value::Float(0.05));
+        assert_eq!(
+            parse_value("0,0,3"),
+            toml::Value::Array(vec![0.0.into(), 0.0.into(), 3.0.into()])
+        );
+        assert_eq!(parse_value("sky"), toml::Value::String("sky".into()));
+    }
+}
