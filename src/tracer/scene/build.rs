@@ -109,7 +109,7 @@ impl Scene {
     /// emission = 3.0
     /// "#;
     /// let s = Scene::from_toml(text, &["lamp.radius=0.25".into()], ".".as_ref()).unwrap();
-    /// assert_eq!(s.objects[0].shape.area(), std::f64::consts::PI * 0.25);
+    /// assert_eq!(s.objects()[0].shape.area(), std::f64::consts::PI * 0.25);
     /// let e = Scene::from_toml(text, &["lamp.radius=-1".into()], ".".as_ref()).unwrap_err();
     /// assert_eq!(e.to_string(), "lamp.radius: must be finite and > 0, got -1");
     /// ```
