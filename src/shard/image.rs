@@ -3,7 +3,7 @@
 //! [`render`](crate::tracer::render::render) computes in one go.
 //!
 //! Unit `u = t·B + b` is batch `b` (of `B =` [`batch_count`]`(spp)`, each
-//! [`SPP_BATCH`](crate::tracer::tiling::SPP_BATCH) samples per pixel) of tile `t` (of
+//! [`SPP_BATCH`] samples per pixel) of tile `t` (of
 //! [`tiles`], in tile order). Pixel `p`'s batch `b` draws from its own stream
 //! `(seed, p, b)`, so a unit is a function of the scene, integrator, spp, seed and `u`
 //! alone.
