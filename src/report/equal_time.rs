@@ -3,8 +3,9 @@
 //!
 //! The speeds come from the equal-samples renders of `shadow-images` (seconds per sample
 //! per pixel, measured inside `mclab render`, at the largest spp each integrator was
-//! rendered with). The target time `T` is the hemisphere render's measured time (the
-//! lecture's reference), or the first render's where there is none; integrator `i` gets
+//! rendered with). The target time `T` is the hemisphere render's measured time (uniform
+//! hemisphere sampling, the first estimator of the Path tracing lecture), or the first
+//! render's where there is none; integrator `i` gets
 //! `sppᵢ = max(1, round(T / sᵢ))` with `sᵢ` its seconds per spp. Because the spp are
 //! computed from timings, they differ from run to run and machine to machine: the plan is
 //! written beside the renders (`plan.csv`) and shown on the page and in the manifest.
@@ -12,23 +13,24 @@
 //! # Example
 //!
 //! ```
-//! use mclab::experiment::results::{Row, Table, Value};
 //! use mclab::report::equal_time::plan;
-//! let mut t = Table::default();
-//! for (name, spp, secs) in [("hemisphere", 100.0, 1.0), ("mis", 100.0, 2.0)] {
-//!     let mut r = Row::default();
-//!     r.set("estimator", Value::Text(name.into()));
-//!     r.set("samples", Value::Num(spp));
-//!     r.set("seconds", Value::Num(secs));
-//!     t.push(r);
-//! }
-//! let p = plan(&t).unwrap();
+//! use mclab::report::rows::RenderRow;
+//! let renders: Vec<RenderRow> = [("hemisphere", 1.0), ("mis", 2.0)]
+//!     .iter()
+//!     .map(|&(name, secs)| RenderRow {
+//!         integrator: name.into(),
+//!         spp: 100,
+//!         seconds: Some(secs),
+//!         ..RenderRow::default()
+//!     })
+//!     .collect();
+//! let p = plan(&renders).unwrap();
 //! assert_eq!(p.target_seconds, 1.0);
 //! assert_eq!(p.entries[1].spp, 50); // mis is twice as slow per sample
 //! ```
 
-use crate::experiment::results::Table;
 use crate::experiment::spec::{CellKind, Spec, Sweep};
+use crate::report::rows::RenderRow;
 
 /// The seed of the equal-time renders (distinct from the equal-samples renders').
 pub const EQUAL_TIME_SEED: u64 = 0x5eed_000b;
@@ -67,20 +69,20 @@ pub struct Plan {
     pub entries: Vec<PlanEntry>,
 }
 
-/// The plan from the equal-samples renders' rows (`estimator`, `samples`, `seconds`);
-/// `None` without a timed render.
-pub fn plan(renders: &Table) -> Option<Plan> {
+/// The plan from the equal-samples renders (integrator, spp, measured seconds); `None`
+/// without a timed render.
+pub fn plan<'a>(renders: impl IntoIterator<Item = &'a RenderRow>) -> Option<Plan> {
     let mut entries: Vec<PlanEntry> = Vec::new();
-    for r in &renders.rows {
-        let (Some(spp), Some(secs)) = (r.num("samples"), r.num("seconds")) else {
+    for r in renders {
+        let (spp, Some(secs)) = (r.spp, r.seconds) else {
             continue;
         };
-        if !(spp >= 1.0 && secs.is_finite() && secs > 0.0) {
+        if !(spp >= 1 && secs.is_finite() && secs > 0.0) {
             continue;
         }
         let e = PlanEntry {
-            integrator: r.text("estimator"),
-            pilot_spp: spp as u64,
+            integrator: r.integrator.clone(),
+            pilot_spp: spp,
             pilot_seconds: secs,
             spp: 0,
         };
@@ -160,28 +162,25 @@ pub fn plan_csv(plan: &Plan) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::results::{Row, Value};
 
-    fn row(name: &str, spp: f64, secs: f64) -> Row {
-        let mut r = Row::default();
-        r.set("estimator", Value::Text(name.into()));
-        r.set("samples", Value::Num(spp));
-        r.set("seconds", Value::Num(secs));
-        r
+    fn row(name: &str, spp: u64, secs: f64) -> RenderRow {
+        RenderRow {
+            integrator: name.into(),
+            spp,
+            seconds: Some(secs),
+            ..RenderRow::default()
+        }
     }
 
     #[test]
     fn spp_follow_the_measured_speeds_and_the_largest_render_is_the_pilot() {
-        let mut t = Table::default();
-        for r in [
-            row("light", 100.0, 0.5),
-            row("hemisphere", 100.0, 0.4),
-            row("light", 16.0, 0.2), // fewer spp: not the pilot
-            row("mis", 100.0, 1.6),
-            row("bsdf", 100.0, 1e-9), // very fast: many spp, finite
-        ] {
-            t.push(r);
-        }
+        let t = [
+            row("light", 100, 0.5),
+            row("hemisphere", 100, 0.4),
+            row("light", 16, 0.2), // fewer spp: not the pilot
+            row("mis", 100, 1.6),
+            row("bsdf", 100, 1e-9), // very fast: many spp, finite
+        ];
         let p = plan(&t).unwrap();
         assert_eq!(
             (p.reference.as_str(), p.target_seconds),
@@ -209,11 +208,11 @@ mod tests {
 
     #[test]
     fn no_timed_render_means_no_plan_and_a_slow_one_gets_one_spp() {
-        let mut t = Table::default();
-        t.push(row("light", 100.0, 0.0));
+        let mut t: Vec<RenderRow> = Vec::new();
+        t.push(row("light", 100, 0.0));
         assert_eq!(plan(&t), None);
-        t.push(row("nee", 10.0, 1.0));
-        t.push(row("mis", 10.0, 1e6));
+        t.push(row("nee", 10, 1.0));
+        t.push(row("mis", 10, 1e6));
         let p = plan(&t).unwrap();
         assert_eq!(p.reference, "nee"); // no hemisphere: the first timed render
         assert_eq!(p.entries[1].spp, 1);
@@ -223,9 +222,7 @@ mod tests {
     fn the_equal_time_spec_renders_the_base_scene_once_per_integrator_at_its_spp() {
         let base =
             Spec::from_toml_str(include_str!("../../experiments/shadow-images.toml")).unwrap();
-        let mut t = Table::default();
-        t.push(row("hemisphere", 100.0, 0.4));
-        t.push(row("mis", 100.0, 1.6));
+        let t = [row("hemisphere", 100, 0.4), row("mis", 100, 1.6)];
         let p = plan(&t).unwrap();
         let s = spec(&p, &base).unwrap();
         assert_eq!(

@@ -145,27 +145,87 @@ fn outside(status: &str, top: &std::path::Path, out: &std::path::Path) -> Vec<St
         .collect()
 }
 
+/// What became of one experiment of a report, as the manifest records it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentSummary {
+    /// Its name.
+    pub name: String,
+    /// The spec's seed.
+    pub seed: u64,
+    /// The spec's repetitions.
+    pub repetitions: u64,
+    /// Cells evaluated, where it ran.
+    pub cells: Option<usize>,
+    /// The distinct sample counts of its rows, in first-seen order.
+    pub sample_counts: Vec<String>,
+    /// Wall time, seconds.
+    pub seconds: f64,
+    /// What became of it.
+    pub status: RunState,
+}
+
+/// Whether an experiment ran.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunState {
+    /// It ran.
+    Ran,
+    /// It could not run in this build (why).
+    NotMeasured(String),
+    /// It failed (the failing cell and error).
+    Failed(String),
+}
+
+impl RunState {
+    /// `ran`, `not yet measured: WHY` or `failed: MESSAGE`.
+    pub fn text(&self) -> String {
+        match self {
+            RunState::Ran => "ran".to_string(),
+            RunState::NotMeasured(why) => format!("not yet measured: {why}"),
+            RunState::Failed(msg) => format!("failed: {msg}"),
+        }
+    }
+}
+
+/// The summary of every experiment of `runs`, in order.
+pub fn experiments(runs: &super::Runs) -> Vec<ExperimentSummary> {
+    use super::Status;
+    runs.runs
+        .iter()
+        .map(|r| {
+            let (status, cells, sample_counts) = match &r.status {
+                Status::Done { outcome, rows, .. } => (
+                    RunState::Ran,
+                    Some(outcome.cells),
+                    rows.as_ref()
+                        .map(super::rows::Rows::sample_counts)
+                        .unwrap_or_default(),
+                ),
+                Status::NotMeasured(why) => (RunState::NotMeasured(why.clone()), None, vec![]),
+                Status::Failed(msg) => (RunState::Failed(msg.clone()), None, vec![]),
+            };
+            ExperimentSummary {
+                name: r.name.clone(),
+                seed: r.spec.seed,
+                repetitions: r.spec.repetitions,
+                cells,
+                sample_counts,
+                seconds: r.seconds,
+                status,
+            }
+        })
+        .collect()
+}
+
 /// The manifest as JSON (`manifest.json` beside `index.html`): provenance, size, machine,
 /// seeds, and each experiment's seed, cells, sample counts, wall time and status.
 pub fn to_json(runs: &super::Runs) -> serde_json::Value {
-    use super::Status;
-    let experiments: Vec<serde_json::Value> = runs
-        .runs
+    let experiments: Vec<serde_json::Value> = experiments(runs)
         .iter()
-        .map(|r| {
-            let (status, cells, samples) = match &r.status {
-                Status::Done { outcome, .. } => (
-                    "ran".to_string(),
-                    Some(outcome.cells),
-                    outcome.table.distinct("samples"),
-                ),
-                Status::NotMeasured(why) => (format!("not yet measured: {why}"), None, vec![]),
-                Status::Failed(msg) => (format!("failed: {msg}"), None, vec![]),
-            };
+        .map(|e| {
             serde_json::json!({
-                "name": r.name, "seed": r.spec.seed, "repetitions": r.spec.repetitions,
-                "cells": cells, "sample_counts": samples, "seconds": r.seconds,
-                "status": status,
+                "name": e.name, "seed": e.seed, "repetitions": e.repetitions,
+                "cells": e.cells, "sample_counts": e.sample_counts, "seconds": e.seconds,
+                "status": e.status.text(),
             })
         })
         .collect();

@@ -1,12 +1,19 @@
 //! The report: runs the shipped experiments and writes `index.html`, a page read top to
 //! bottom, with each experiment's CSV and figures in its own folder beside it.
 //!
-//! - [`plot`]: SVG figures; [`page`]: the HTML; [`sections`]: one function per section,
-//!   each a function of the measured data; [`manifest`]: commit, machine, seeds, times.
+//! - [`sections`]: one file per section (`sections/NAME.rs`), each computing its typed
+//!   findings before any HTML; [`page`]: the HTML page; [`figures`]: the chi-square
+//!   histogram figures;
+//! - [`rows`]: the experiments' results read once into typed rows (the one place that
+//!   names result columns); [`regions`]: the shadow scene's geometric regions added to
+//!   render rows; [`variance_images`]: variance images on one shared scale;
+//! - measured for the report: [`equal_time`] (the equal-time renders' spp),
+//!   [`warp_speed`] (hemisphere warp speeds), [`sampler_health`] (chi-square verdicts and
+//!   mutants); [`manifest`]: commit, machine, seeds, times.
 //!
 //! The report is whole or not at all: it is built in the output folder's sibling temporary
 //! folder and swapped into place by rename ([`crate::experiment::staging`]); it writes only
-//! there. Experiments whose subcommand does not exist yet (`estimate`, `render`) are shown
+//! there. Experiments whose subcommand this build lacks (`estimate`, `render`) are shown
 //! as "not yet measured", never with made-up numbers.
 
 pub mod equal_time;
@@ -14,6 +21,7 @@ pub mod figures;
 pub mod manifest;
 pub mod page;
 pub mod regions;
+pub mod rows;
 pub mod sampler_health;
 pub mod sections;
 pub mod variance_images;
@@ -67,6 +75,8 @@ pub enum Status {
         outcome: Box<Outcome>,
         /// Sweep kinds left out because their subcommand does not exist yet.
         missing: Vec<CellKind>,
+        /// The run's rows, typed, or why they could not be read.
+        rows: Result<rows::Rows, rows::RowsError>,
     },
     /// Nothing of it could run yet.
     NotMeasured(String),
@@ -188,8 +198,10 @@ pub fn build_report_with(
         // Right after the equal-samples renders: the equal-time renders, their spp chosen
         // from the speeds just measured (see `equal_time`).
         let equal = match (&status, name) {
-            (Status::Done { outcome, .. }, "shadow-images") => equal_time::plan(&outcome.table)
-                .and_then(|p| equal_time::spec(&p, &spec).map(|s| (p, s))),
+            (Status::Done { rows: Ok(rows), .. }, sections::shadow_images::EQUAL_SAMPLES) => {
+                equal_time::plan(rows.renders())
+                    .and_then(|p| equal_time::spec(&p, &spec).map(|s| (p, s)))
+            }
             _ => None,
         };
         runs.push(Run {
@@ -303,10 +315,19 @@ fn run_one(
     };
     let keep = |c: &crate::experiment::runner::Cell| available.contains(&c.kind);
     match run_experiment_where(spec, &eval, &dir.join(&spec.name), &run_opts, &keep) {
-        Ok(outcome) => Status::Done {
-            outcome: Box::new(outcome),
-            missing,
-        },
+        Ok(outcome) => {
+            let mut regions: Vec<String> = Vec::new();
+            for r in spec.sweeps.iter().flat_map(|s| &s.regions) {
+                if !regions.contains(&r.name) {
+                    regions.push(r.name.clone());
+                }
+            }
+            Status::Done {
+                rows: rows::Rows::read(&outcome.table, &regions),
+                outcome: Box::new(outcome),
+                missing,
+            }
+        }
         Err(e) => Status::Failed(e.to_string()),
     }
 }

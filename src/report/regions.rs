@@ -49,15 +49,16 @@
 //! ```
 
 use crate::error::{ParamError, direction, finite_vec3, positive};
-use crate::experiment::evaluate::{Image, read_pfm};
+use crate::experiment::evaluate::{Image, read_pfm, resolve_scene};
 use crate::experiment::results::{Row, Value};
 use crate::experiment::runner::Cell;
 use crate::experiment::spec::CellKind;
 use crate::math::Frame;
+use crate::report::rows::{RegionColumn, region_column, render_image};
 use crate::tracer::scene::Scene;
 use crate::tracer::shape::Shape;
 use glam::{DVec2, DVec3};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Lattice subdivisions per pixel side: `(LATTICE + 1)²` test points per pixel.
 pub const LATTICE: u32 = 4;
@@ -288,7 +289,7 @@ pub fn pixel_classes(
 /// Statistics of one class over a render: pixel count, mean radiance and mean per-sample
 /// variance (`variance image × spp`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RegionStats {
+pub struct ClassStats {
     /// Pixels of the class.
     pub pixels: usize,
     /// Mean of the mean image over them.
@@ -301,13 +302,13 @@ pub struct RegionStats {
 }
 
 /// The statistics of `class` over `mean` and `var` (the render's images) at `spp`.
-pub fn region_stats(
+pub fn class_stats(
     classes: &[Option<Class>],
     class: Class,
     mean: &Image,
     var: &Image,
     spp: u64,
-) -> RegionStats {
+) -> ClassStats {
     let (mut m, mut v, mut v2, mut n) = (0.0, 0.0, 0.0, 0usize);
     for (i, c) in classes.iter().enumerate() {
         if *c == Some(class) {
@@ -324,22 +325,12 @@ pub fn region_stats(
     } else {
         0.0
     };
-    RegionStats {
+    ClassStats {
         pixels: n,
         mean: m / k,
         sample_variance: v / k,
         sample_variance_se: (spread / k).sqrt(),
     }
-}
-
-/// A scene path as the cell gives it, or else relative to the crate's folder.
-fn resolve_scene(scene: &str) -> PathBuf {
-    let p = PathBuf::from(scene);
-    if p.exists() {
-        return p;
-    }
-    let q = Path::new(env!("CARGO_MANIFEST_DIR")).join(scene);
-    if q.exists() { q } else { p }
 }
 
 /// Adds to the rows of a render cell of a shadow scene (see
@@ -348,7 +339,7 @@ fn resolve_scene(scene: &str) -> PathBuf {
 /// R_sample_variance / R_mean²`, read from the render's images (`image` with `.pfm` and
 /// `.variance.pfm` for `.png`, inside `dir`). Other cells, other scenes and renders without
 /// images are left as they are. `R_rel_variance_lo`/`_hi` are ± 1.96 standard errors of
-/// the mean per-sample variance over the region's pixels ([`RegionStats`]).
+/// the mean per-sample variance over the region's pixels ([`ClassStats`]).
 pub fn annotate(cell: &Cell, dir: &Path, rows: &mut [Row]) -> Result<(), ParamError> {
     if cell.kind != CellKind::Render {
         return Ok(());
@@ -366,7 +357,9 @@ pub fn annotate(cell: &Cell, dir: &Path, rows: &mut [Row]) -> Result<(), ParamEr
     };
     let mut classes: Option<Vec<Option<Class>>> = None;
     for row in rows.iter_mut() {
-        let png = row.text("image");
+        let Some(png) = render_image(row) else {
+            continue;
+        };
         let Some(stem) = png.strip_suffix(".png") else {
             continue;
         };
@@ -388,34 +381,27 @@ pub fn annotate(cell: &Cell, dir: &Path, rows: &mut [Row]) -> Result<(), ParamEr
         }
         let classes = classes.get_or_insert_with(|| pixel_classes(&scene, &geometry, ground));
         for class in Class::ALL {
-            let s = region_stats(classes, class, &mean, &var, cell.samples);
-            let name = class.name();
-            row.set(&format!("{name}_pixels"), Value::Num(s.pixels as f64));
+            let s = class_stats(classes, class, &mean, &var, cell.samples);
+            let mut set = |q: RegionColumn, x: f64| {
+                row.set(&region_column(class.name(), q), Value::Num(x));
+            };
+            set(RegionColumn::Pixels, s.pixels as f64);
             if s.pixels == 0 {
                 continue;
             }
-            row.set(&format!("{name}_mean"), Value::Num(s.mean));
-            row.set(
-                &format!("{name}_sample_variance"),
-                Value::Num(s.sample_variance),
-            );
+            set(RegionColumn::Mean, s.mean);
+            set(RegionColumn::SampleVariance, s.sample_variance);
             if s.mean != 0.0 {
                 let m2 = s.mean * s.mean;
-                row.set(
-                    &format!("{name}_rel_variance"),
-                    Value::Num(s.sample_variance / m2),
-                );
+                set(RegionColumn::RelVariance, s.sample_variance / m2);
                 // ± 1.96 standard errors of the mean per-sample variance (the region's
                 // mean radiance, over many pixels, is taken as known).
                 let half = 1.96 * s.sample_variance_se;
-                row.set(
-                    &format!("{name}_rel_variance_lo"),
-                    Value::Num((s.sample_variance - half).max(0.0) / m2),
+                set(
+                    RegionColumn::RelVarianceLo,
+                    (s.sample_variance - half).max(0.0) / m2,
                 );
-                row.set(
-                    &format!("{name}_rel_variance_hi"),
-                    Value::Num((s.sample_variance + half) / m2),
-                );
+                set(RegionColumn::RelVarianceHi, (s.sample_variance + half) / m2);
             }
         }
     }
@@ -427,8 +413,10 @@ mod tests {
     use super::*;
     use crate::tracer::ray::Ray;
 
-    /// The shadow scene's light (height 3, facing down) and unit blocker (height 1).
-    fn lecture(r: f64) -> ShadowGeometry {
+    /// The light (height 3, facing down, radius `r`) and unit blocker (height 1) of
+    /// `experiments/scenes/shadow.toml`, the light-and-blocker scene of the Path tracing
+    /// lecture's shadow images.
+    fn shadow_toml_geometry(r: f64) -> ShadowGeometry {
         ShadowGeometry::new(
             DVec3::new(0.0, 0.0, 3.0),
             -DVec3::Z,
@@ -440,7 +428,7 @@ mod tests {
         .unwrap()
     }
 
-    /// By hand, for the lecture's geometry: seen from the ground point `(x, y, 0)` the
+    /// By hand, for that geometry: seen from the ground point `(x, y, 0)` the
     /// blocker projects onto the light's plane as the square of half-side 3/2 about
     /// `(−2x, −2y)` (the blocker is a third of the way up). Lit when the disk misses it,
     /// umbra when the square holds the disk.
@@ -463,7 +451,7 @@ mod tests {
         let at = |g: &ShadowGeometry, x: f64, y: f64| g.classify(DVec3::new(x, y, 0.0), DVec3::Z);
         let e = 1e-9;
         for r in [0.01, 0.5, 1.0] {
-            let g = lecture(r);
+            let g = shadow_toml_geometry(r);
             // Along ±x and ±y: umbra below 3/4 − r/2, lit above 3/4 + r/2.
             for s in [1.0, -1.0] {
                 let (inner, outer) = (0.75 - 0.5 * r, 0.75 + 0.5 * r);
@@ -483,10 +471,13 @@ mod tests {
             assert_eq!(at(&g, corner + e, -(corner + e)), Some(Class::Lit), "r {r}");
         }
         // A light wider than the blocker's projection has no umbra.
-        assert_eq!(at(&lecture(2.0), 0.0, 0.0), Some(Class::Penumbra));
+        assert_eq!(
+            at(&shadow_toml_geometry(2.0), 0.0, 0.0),
+            Some(Class::Penumbra)
+        );
         // On a grid, everything agrees with the closed form.
         for r in [0.03, 0.5, 1.2] {
-            let g = lecture(r);
+            let g = shadow_toml_geometry(r);
             for i in 0..=60 {
                 for j in 0..=60 {
                     let (x, y) = (-1.5 + 0.05 * i as f64 + 1e-3, -1.5 + 0.05 * j as f64 + 2e-3);
@@ -498,7 +489,7 @@ mod tests {
 
     #[test]
     fn points_the_light_does_not_wholly_face_are_not_classified() {
-        let g = lecture(0.5);
+        let g = shadow_toml_geometry(0.5);
         // Above the light (behind its emitting side).
         assert_eq!(g.classify(DVec3::new(0.0, 0.0, 4.0), DVec3::Z), None);
         // The disk partly below the receiver's horizon (receiver at height 3).
@@ -553,7 +544,7 @@ mod tests {
         for trial in 0..20 {
             let (q, t) = motion(&mut rng);
             let r = 0.05 + 0.1 * trial as f64;
-            let g0 = lecture(r);
+            let g0 = shadow_toml_geometry(r);
             let g1 = ShadowGeometry::new(
                 q * DVec3::new(0.0, 0.0, 3.0) + t,
                 q * -DVec3::Z,
@@ -653,7 +644,11 @@ mod tests {
             ]);
             let (g, ground) = ShadowGeometry::from_scene(&scene).unwrap();
             // The closed form assumes shadow.toml's placement; say so if it moved.
-            assert_eq!(g, lecture(r), "shadow.toml's light or blocker moved");
+            assert_eq!(
+                g,
+                shadow_toml_geometry(r),
+                "shadow.toml's light or blocker moved"
+            );
             let classes = pixel_classes(&scene, &g, ground);
             assert_eq!(classes.len(), size * size);
             let mut counts = [0usize; 3];
@@ -676,7 +671,7 @@ mod tests {
     }
 
     #[test]
-    fn region_stats_average_over_the_class_and_give_the_spread() {
+    fn class_stats_average_over_the_class_and_give_the_spread() {
         let img = |data: Vec<f32>| Image {
             width: 2,
             height: 2,
@@ -685,12 +680,12 @@ mod tests {
         let classes = [Some(Class::Lit), None, Some(Class::Lit), Some(Class::Umbra)];
         let mean = img(vec![1.0, 9.0, 3.0, 0.0]);
         let var = img(vec![0.1, 9.0, 0.3, 0.0]);
-        let s = region_stats(&classes, Class::Lit, &mean, &var, 10);
+        let s = class_stats(&classes, Class::Lit, &mean, &var, 10);
         assert_eq!((s.pixels, s.mean), (2, 2.0));
         assert!((s.sample_variance - 2.0).abs() < 1e-6, "{s:?}");
         // Per-sample variances 1 and 3: sd √2, standard error √2/√2 = 1.
         assert!((s.sample_variance_se - 1.0).abs() < 1e-6, "{s:?}");
-        let none = region_stats(&classes, Class::Penumbra, &mean, &var, 10);
+        let none = class_stats(&classes, Class::Penumbra, &mean, &var, 10);
         assert_eq!(none.pixels, 0);
         assert!(none.mean.is_finite() && none.sample_variance_se == 0.0);
     }

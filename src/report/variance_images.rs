@@ -6,7 +6,7 @@
 //! differs by orders of magnitude stay visible side by side.
 
 use crate::experiment::evaluate::read_pfm;
-use crate::experiment::results::Table;
+use crate::report::rows::RenderRow;
 use std::path::Path;
 
 /// Decades of standard deviation the grey scale spans: black is `white / 10^DECADES` (and 0).
@@ -17,20 +17,20 @@ pub const DECADES: f64 = 3.0;
 pub struct SharedScale {
     /// The standard deviation shown as white.
     pub white: f64,
-    /// For each row of the table, its image (relative to the experiment's folder), if the
+    /// For each render, its image (relative to the experiment's folder), if the
     /// render had a variance file.
     pub files: Vec<Option<String>>,
 }
 
-/// Writes `renders/STEM.sd-shared.png` beside each render of `table` (rows with `image` =
+/// Writes `renders/STEM.sd-shared.png` beside each of `renders` (with image
 /// `renders/STEM.png` and `renders/STEM.variance.pfm` in `dir/exp`); `None` when no render
 /// has a variance file or the images cannot be written.
-pub fn write_shared(dir: &Path, exp: &str, table: &Table) -> Option<SharedScale> {
+pub fn write_shared(dir: &Path, exp: &str, renders: &[&RenderRow]) -> Option<SharedScale> {
     let folder = dir.join(exp);
     let mut images = Vec::new();
-    for r in &table.rows {
+    for r in renders {
         let img = r
-            .text("image")
+            .image
             .strip_suffix(".png")
             .map(|stem| {
                 (
@@ -84,7 +84,6 @@ pub fn write_shared(dir: &Path, exp: &str, table: &Table) -> Option<SharedScale>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::results::{Row, Value};
 
     fn write_pfm(path: &Path, w: usize, h: usize, data: &[f32]) {
         let mut bytes = format!("Pf\n{w} {h}\n-1.0\n").into_bytes();
@@ -104,13 +103,14 @@ mod tests {
         // Variances: image a holds sd 1 (100 pixels), image b sd 1e-3 and sd 10^-1.5.
         write_pfm(&renders.join("a.variance.pfm"), 10, 10, &[1.0; 100]);
         write_pfm(&renders.join("b.variance.pfm"), 2, 1, &[1e-6, 1e-3]);
-        let mut t = Table::default();
-        for stem in ["a", "b", "c"] {
-            let mut r = Row::default();
-            r.set("image", Value::Text(format!("renders/{stem}.png")));
-            t.push(r);
-        }
-        let s = write_shared(&dir, "exp", &t).unwrap();
+        let rows: Vec<RenderRow> = ["a", "b", "c"]
+            .iter()
+            .map(|stem| RenderRow {
+                image: format!("renders/{stem}.png"),
+                ..RenderRow::default()
+            })
+            .collect();
+        let s = write_shared(&dir, "exp", &rows.iter().collect::<Vec<_>>()).unwrap();
         assert_eq!(s.white, 1.0);
         assert_eq!(s.files[2], None, "c has no variance file");
         let b = image::open(dir.join("exp").join(s.files[1].as_ref().unwrap()))

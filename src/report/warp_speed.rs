@@ -23,6 +23,12 @@ use crate::warp::hemisphere::{CosineHemisphere, CosineHemisphereInversion, Unifo
 use glam::{DVec2, DVec3};
 use std::hint::black_box;
 
+/// The command-line name of Malley's cosine-weighted hemisphere warp.
+pub const MALLEY: &str = "cosine-hemisphere";
+
+/// The command-line name of the cosine-weighted hemisphere warp by inversion.
+pub const INVERSION: &str = "cosine-hemisphere-inversion";
+
 /// One warp's measurements.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WarpSpeed {
@@ -102,7 +108,7 @@ pub fn measure(n: usize, repeats: usize, seed: u64) -> Vec<WarpSpeed> {
         ),
         run(
             &CosineHemisphere,
-            "cosine-hemisphere",
+            MALLEY,
             &us,
             repeats,
             |w| w.z * INV_PI,
@@ -110,7 +116,7 @@ pub fn measure(n: usize, repeats: usize, seed: u64) -> Vec<WarpSpeed> {
         ),
         run(
             &CosineHemisphereInversion,
-            "cosine-hemisphere-inversion",
+            INVERSION,
             &us,
             repeats,
             |w| w.z * INV_PI,

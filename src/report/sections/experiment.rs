@@ -1,0 +1,166 @@
+//! What every experiment-backed section shows first: the experiment's state (not yet
+//! measured, failed, or done), then for a done run its question, its figures with their
+//! fitted power laws, and a link to its `results.csv`.
+
+use crate::experiment::Outcome;
+use crate::experiment::figure::fit_text;
+use crate::experiment::results::PowerFit;
+use crate::experiment::spec::CellKind;
+use crate::plot::escape;
+use crate::report::page::{Section, table};
+use crate::report::rows::{Rows, RowsError};
+use crate::report::{Runs, Status};
+
+/// The state of one experiment, as its section shows it.
+#[derive(Debug, Clone)]
+pub enum Experiment<'a> {
+    /// No experiment of that name is shipped.
+    Unknown {
+        /// The name asked for.
+        name: &'a str,
+    },
+    /// Nothing of it could run in this build.
+    NotMeasured {
+        /// Its name.
+        name: &'a str,
+        /// Why.
+        why: &'a str,
+    },
+    /// A cell failed.
+    Failed {
+        /// Its name.
+        name: &'a str,
+        /// The failing cell and error.
+        message: &'a str,
+    },
+    /// It ran.
+    Done(Done<'a>),
+}
+
+/// A run that completed.
+#[derive(Debug, Clone)]
+pub struct Done<'a> {
+    /// The experiment's name (its folder).
+    pub name: &'a str,
+    /// Sweep kinds left out because their subcommand does not exist in this build.
+    pub missing: &'a [CellKind],
+    /// The run (spec, figures with fits, counts).
+    pub outcome: &'a Outcome,
+    /// Its rows, typed, or why they could not be read.
+    pub rows: Result<&'a Rows, &'a RowsError>,
+}
+
+impl<'a> Experiment<'a> {
+    /// The experiment `name` of `runs`.
+    pub fn of(runs: &'a Runs, name: &'a str) -> Experiment<'a> {
+        let Some(run) = runs.get(name) else {
+            return Experiment::Unknown { name };
+        };
+        match &run.status {
+            Status::NotMeasured(why) => Experiment::NotMeasured { name, why },
+            Status::Failed(message) => Experiment::Failed { name, message },
+            Status::Done {
+                outcome,
+                missing,
+                rows,
+            } => Experiment::Done(Done {
+                name,
+                missing,
+                outcome,
+                rows: rows.as_ref(),
+            }),
+        }
+    }
+
+    /// The completed run, if it ran.
+    pub fn done(&self) -> Option<&Done<'a>> {
+        match self {
+            Experiment::Done(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// The typed rows of a completed run whose rows could be read.
+    pub fn rows(&self) -> Option<&'a Rows> {
+        self.done().and_then(|d| d.rows.ok())
+    }
+
+    /// Appends the experiment's state to `sec`; `true` when the section's own findings
+    /// follow (the run completed and its rows were read).
+    pub fn render(&self, sec: &mut Section) -> bool {
+        let d = match self {
+            Experiment::Unknown { name } => {
+                sec.not_measured(name, "no such experiment is shipped");
+                return false;
+            }
+            Experiment::NotMeasured { name, why } => {
+                sec.not_measured(&format!("experiment {name}"), why);
+                return false;
+            }
+            Experiment::Failed { name, message } => {
+                failed(sec, &format!("Experiment {name} failed:"), message);
+                return false;
+            }
+            Experiment::Done(d) => d,
+        };
+        let name = d.name;
+        for k in d.missing {
+            sec.not_measured(
+                &format!("the {} sweeps of {name}", k.name()),
+                &format!("`mclab {}` does not exist in this build yet", k.name()),
+            );
+        }
+        sec.para(&d.outcome.spec.question);
+        for f in &d.outcome.figures {
+            if f.table.rows.is_empty() {
+                continue; // its sweeps did not run (said above)
+            }
+            sec.figure(&format!("{name}/{}", f.file), &f.title);
+            if !f.fits.is_empty() {
+                sec.html(&fits_table(&f.title, &f.fits));
+            }
+        }
+        sec.html(&format!(
+            "<p>Data: <a href=\"{n}/results.csv\">{n}/results.csv</a> ({} cells, {} rows, \
+             {:.1} s).</p>\n",
+            d.outcome.cells,
+            d.outcome.table.rows.len(),
+            d.outcome.seconds,
+            n = escape(name)
+        ));
+        match d.rows {
+            Ok(_) => true,
+            Err(e) => {
+                failed(
+                    sec,
+                    &format!("The results of {name} could not be read:"),
+                    &e.to_string(),
+                );
+                false
+            }
+        }
+    }
+}
+
+fn failed(sec: &mut Section, what: &str, why: &str) {
+    sec.html(&format!(
+        "<p class=\"failed\"><b>{}</b> {}</p>\n",
+        escape(what),
+        escape(why)
+    ));
+}
+
+fn fits_table(title: &str, fits: &[(String, PowerFit)]) -> String {
+    let rows: Vec<Vec<String>> = fits
+        .iter()
+        .map(|(g, fit)| vec![g.clone(), fit_text(fit), fit.n.to_string()])
+        .collect();
+    table(
+        &[
+            format!("{title}: curve"),
+            "fitted power law (95 % interval)".into(),
+            "points".into(),
+        ],
+        &rows,
+    )
+}

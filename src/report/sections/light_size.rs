@@ -1,0 +1,392 @@
+//! Section 2, the question of the Path tracing lecture: how the noise of hemisphere
+//! sampling and of light sampling changes as the light shrinks (`variance-vs-light-size`):
+//! fitted slopes of relative variance against light radius, classified, and the shadow
+//! scene's geometric region counts.
+
+use super::experiment::Experiment;
+use crate::experiment::results::{PowerFit, Value};
+use crate::report::Runs;
+use crate::report::page::{Section, num, table};
+use crate::report::rows::{Rows, ShadowPixels};
+
+/// The experiment.
+pub const NAME: &str = "variance-vs-light-size";
+
+/// Slope of relative variance per sample against light radius below which a curve grows as
+/// the light shrinks: a curve grows when its interval's top is below it, does not grow when
+/// its interval's bottom is above it, and is undetermined otherwise.
+pub const GROWTH_SLOPE: f64 = -0.5;
+
+/// One fitted slope of a curve in one figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slope {
+    /// The figure's name.
+    pub figure: String,
+    /// The fit.
+    pub fit: PowerFit,
+}
+
+/// A curve (estimator or region) and its slopes over the figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// The curve's label.
+    pub group: String,
+    /// Its slopes, in figure order.
+    pub slopes: Vec<Slope>,
+}
+
+/// The curves by how their variance follows the light's radius.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Growth {
+    /// Clearly grows as the light shrinks.
+    pub grows: Vec<Curve>,
+    /// Clearly does not.
+    pub bounded: Vec<Curve>,
+    /// Interval too wide, or no interval.
+    pub unclear: Vec<Curve>,
+}
+
+impl Growth {
+    /// Classifies every fit of `figures` (name, fits): a curve seen in several figures is
+    /// listed once per class it falls in, with its slopes there.
+    pub fn classify<'a>(
+        figures: impl IntoIterator<Item = (&'a str, &'a [(String, PowerFit)])>,
+    ) -> Growth {
+        let mut g = Growth::default();
+        for (figure, fits) in figures {
+            for (group, fit) in fits {
+                let list = match fit.slope_ci {
+                    Some((_, hi)) if hi < GROWTH_SLOPE => &mut g.grows,
+                    Some((lo, _)) if lo > GROWTH_SLOPE => &mut g.bounded,
+                    _ => &mut g.unclear,
+                };
+                let slope = Slope {
+                    figure: figure.to_string(),
+                    fit: *fit,
+                };
+                match list.iter_mut().find(|c| &c.group == group) {
+                    Some(c) => c.slopes.push(slope),
+                    None => list.push(Curve {
+                        group: group.clone(),
+                        slopes: vec![slope],
+                    }),
+                }
+            }
+        }
+        g
+    }
+
+    /// Whether the measurement shows the lecture's contrast: a hemisphere curve grows and a
+    /// light-sampling curve does not.
+    pub fn shows_the_contrast(&self) -> bool {
+        self.grows.iter().any(|c| c.group.contains("hemisphere"))
+            && self.bounded.iter().any(|c| c.group.starts_with("light"))
+    }
+
+    fn is_empty(&self) -> bool {
+        self.grows.is_empty() && self.bounded.is_empty() && self.unclear.is_empty()
+    }
+}
+
+/// Which part of the scene a render sees.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ViewKind {
+    /// The scene's own camera.
+    Whole,
+    /// A camera zoomed on a point.
+    Zoomed {
+        /// The point looked at, as the spec gave it.
+        look_at: String,
+        /// The field of view, degrees.
+        fov_deg: f64,
+    },
+}
+
+/// The region counts of one view and light radius.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionCounts {
+    /// The view.
+    pub view: ViewKind,
+    /// `W×H` as the spec gave them.
+    pub pixels: String,
+    /// The light's radius.
+    pub light_radius: Option<f64>,
+    /// The counts.
+    pub counts: ShadowPixels,
+}
+
+/// What the section shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Findings {
+    /// One row per view and radius (first render of each).
+    pub regions: Vec<RegionCounts>,
+    /// The fitted slopes, classified.
+    pub growth: Growth,
+    /// Estimates with zero relative variance (not on a log axis).
+    pub zero_variance: usize,
+}
+
+/// The findings from the run's rows and its figures' fits.
+pub fn findings<'a>(
+    rows: &Rows,
+    figures: impl IntoIterator<Item = (&'a str, &'a [(String, PowerFit)])>,
+) -> Findings {
+    let text = |v: &Option<Value>| v.as_ref().map(Value::text).unwrap_or_default();
+    let mut seen: Vec<(ViewKind, String)> = Vec::new();
+    let mut regions = Vec::new();
+    for r in rows.renders() {
+        let Some(counts) = r.shadow else { continue };
+        let view = match r.view.fov_deg.as_ref().and_then(Value::as_f64) {
+            Some(fov_deg) => ViewKind::Zoomed {
+                look_at: text(&r.view.look_at),
+                fov_deg,
+            },
+            None => ViewKind::Whole,
+        };
+        let key = (view.clone(), text(&r.view.light_radius));
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        regions.push(RegionCounts {
+            view,
+            pixels: format!("{}×{}", text(&r.view.width), text(&r.view.height)),
+            light_radius: r.view.light_radius.as_ref().and_then(Value::as_f64),
+            counts,
+        });
+    }
+    Findings {
+        regions,
+        growth: Growth::classify(figures),
+        zero_variance: rows
+            .estimates()
+            .filter(|e| e.rel_variance == Some(0.0))
+            .count(),
+    }
+}
+
+/// The section.
+pub fn section(runs: &Runs) -> Section {
+    let exp = Experiment::of(runs, NAME);
+    let f = exp.done().zip(exp.rows()).map(|(d, rows)| {
+        findings(
+            rows,
+            d.outcome
+                .figures
+                .iter()
+                .map(|f| (f.name.as_str(), f.fits.as_slice())),
+        )
+    });
+    render(&exp, f.as_ref())
+}
+
+/// The section's HTML from the experiment's state and, where it ran, its findings.
+pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
+    let mut sec = Section::new(
+        "light-size",
+        "The lecture's question: shrinking the light",
+        "With hemisphere sampling, if the light shrinks toward a point the image gets noisier \
+         and noisier. What happens with light sampling, and why?",
+    );
+    if !exp.render(&mut sec) {
+        return sec;
+    }
+    let Some(f) = f else { return sec };
+    region_counts(&mut sec, &f.regions);
+    if f.growth.is_empty() {
+        sec.para("No fitted slopes: the figures had too few positive points to fit.");
+    } else {
+        let why = if f.growth.shows_the_contrast() {
+            " Why: a hemisphere sample finds the light with probability proportional to its \
+             solid angle (∝ radius² for a small light, hence slopes near −2), so ever fewer \
+             samples carry ever larger values; a light sample always lands on the light, and \
+             its relative variance is set by how the integrand varies over the light (and by \
+             visibility in the penumbra), which does not blow up as the light becomes a point."
+        } else {
+            ""
+        };
+        sec.answer(&format!(
+            "Measured slopes of relative variance per sample against light radius (figure, \
+             slope, 95 % interval). Grows as the light shrinks: {}. Does not grow: {}. \
+             Undetermined (interval too wide or too few points with hits): {}.{why}",
+            curves_text(&f.growth.grows),
+            curves_text(&f.growth.bounded),
+            curves_text(&f.growth.unclear)
+        ));
+    }
+    if f.zero_variance > 0 {
+        sec.para(&format!(
+            "{} estimate(s) had zero sample variance (no sample found the light, or a \
+             zero-variance estimator); a log axis cannot show them, and the exact curves \
+             (dashed) show where they belong.",
+            f.zero_variance
+        ));
+    }
+    sec
+}
+
+fn curves_text(curves: &[Curve]) -> String {
+    if curves.is_empty() {
+        return "none".to_string();
+    }
+    curves
+        .iter()
+        .map(|c| {
+            let slopes: Vec<String> = c
+                .slopes
+                .iter()
+                .map(|s| match s.fit.slope_ci {
+                    Some((lo, hi)) => {
+                        format!("{} {:.2} [{:.2}, {:.2}]", s.figure, s.fit.slope, lo, hi)
+                    }
+                    None => format!("{} {:.2}, {} points", s.figure, s.fit.slope, s.fit.n),
+                })
+                .collect();
+            format!("{} ({})", c.group, slopes.join("; "))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The geometric regions' pixel counts of each shadow-scene render, and how they were found.
+fn region_counts(sec: &mut Section, regions: &[RegionCounts]) {
+    if regions.is_empty() {
+        return;
+    }
+    let rows: Vec<Vec<String>> = regions
+        .iter()
+        .map(|r| {
+            vec![
+                match &r.view {
+                    ViewKind::Whole => "whole view".to_string(),
+                    ViewKind::Zoomed { look_at, fov_deg } => format!(
+                        "zoomed on {look_at} (field of view {}°)",
+                        num(Some(*fov_deg))
+                    ),
+                },
+                r.pixels.clone(),
+                num(r.light_radius),
+                r.counts.lit.to_string(),
+                r.counts.penumbra.to_string(),
+                r.counts.umbra.to_string(),
+            ]
+        })
+        .collect();
+    sec.para(
+        "The shadow scene's regions are computed for every render from the scene's geometry \
+         (report/regions.rs): from a ground point, the blocker hides the part of the light's \
+         disk inside the blocker's projection onto the light's plane, a convex polygon; the \
+         point is fully lit when the disk misses it, umbra when the disk lies inside it, \
+         penumbra otherwise (exact tests). A pixel counts for a region when all 25 points of \
+         a 5×5 lattice over its footprint (the camera's box filter) see the ground in that \
+         region; pixels straddling a boundary, or seeing the blocker, are left out. Regions \
+         with no pixel have no point in the figures. Pixels per render:",
+    );
+    sec.html(&table(
+        &[
+            "view".into(),
+            "pixels".into(),
+            "light radius".into(),
+            "fully lit".into(),
+            "penumbra".into(),
+            "umbra".into(),
+        ],
+        &rows,
+    ));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::rows::{EstimateRow, RenderRow, ResultRow, View};
+
+    fn fit(slope: f64, ci: Option<(f64, f64)>) -> PowerFit {
+        PowerFit {
+            slope,
+            slope_ci: ci,
+            intercept: 0.0,
+            n: 5,
+        }
+    }
+
+    #[test]
+    fn slopes_are_classified_against_minus_one_half() {
+        let a = vec![
+            (
+                "uniform-hemisphere".to_string(),
+                fit(-2.0, Some((-2.2, -1.8))),
+            ),
+            ("light-area".to_string(), fit(0.1, Some((-0.2, 0.4)))),
+            ("mis-balance".to_string(), fit(-0.5, Some((-0.9, -0.1)))),
+        ];
+        let b = vec![("uniform-hemisphere".to_string(), fit(-1.9, None))];
+        let g = Growth::classify([("lit", a.as_slice()), ("penumbra", b.as_slice())]);
+        let names = |c: &[Curve]| c.iter().map(|c| c.group.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&g.grows), ["uniform-hemisphere"]);
+        assert_eq!(names(&g.bounded), ["light-area"]);
+        assert_eq!(names(&g.unclear), ["mis-balance", "uniform-hemisphere"]);
+        assert!(g.shows_the_contrast());
+        assert_eq!(
+            curves_text(&g.unclear),
+            "mis-balance (lit -0.50 [-0.90, -0.10]), uniform-hemisphere (penumbra -1.90, 5 points)"
+        );
+    }
+
+    #[test]
+    fn one_region_row_per_view_and_radius_and_zero_variances_counted() {
+        let shadow = |radius: f64, fov: Option<f64>, lit: u64| {
+            ResultRow::Render(RenderRow {
+                view: View {
+                    light_radius: Some(Value::Num(radius)),
+                    fov_deg: fov.map(Value::Num),
+                    look_at: fov.map(|_| Value::Text("0.75,0,0".into())),
+                    width: Some(Value::Num(64.0)),
+                    height: Some(Value::Num(64.0)),
+                },
+                shadow: Some(ShadowPixels {
+                    lit,
+                    penumbra: 1,
+                    umbra: 2,
+                }),
+                ..RenderRow::default()
+            })
+        };
+        let zero = ResultRow::Estimate(EstimateRow {
+            rel_variance: Some(0.0),
+            ..EstimateRow::default()
+        });
+        let rows = Rows {
+            rows: vec![
+                shadow(0.5, None, 100),
+                shadow(0.5, None, 999), // same view and radius: not listed again
+                shadow(0.5, Some(10.0), 7),
+                shadow(0.1, None, 50),
+                zero,
+            ],
+            non_finite: 0,
+        };
+        let f = findings(&rows, []);
+        let got: Vec<(ViewKind, Option<f64>, u64)> = f
+            .regions
+            .iter()
+            .map(|r| (r.view.clone(), r.light_radius, r.counts.lit))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (ViewKind::Whole, Some(0.5), 100),
+                (
+                    ViewKind::Zoomed {
+                        look_at: "0.75,0,0".into(),
+                        fov_deg: 10.0
+                    },
+                    Some(0.5),
+                    7
+                ),
+                (ViewKind::Whole, Some(0.1), 50),
+            ]
+        );
+        assert_eq!(f.regions[0].pixels, "64×64");
+        assert_eq!(f.zero_variance, 1);
+    }
+}

@@ -1,0 +1,328 @@
+//! Section 1, the shadow scene of the Path tracing lecture rendered by every integrator: at
+//! equal samples (`shadow-images`) and at equal time (`shadow-images-equal-time`, spp from
+//! the measured speeds, see [`crate::report::equal_time`]).
+
+use super::experiment::Experiment;
+use super::gallery::Gallery;
+use super::ranking::{Ranked, rank, ranking_text};
+use crate::report::Runs;
+use crate::report::equal_time::{self, Plan};
+use crate::report::page::{Section, num, table};
+use crate::report::rows::RenderRow;
+use std::path::Path;
+
+/// The experiment of the equal-samples renders.
+pub const EQUAL_SAMPLES: &str = "shadow-images";
+
+/// What the section shows.
+#[derive(Debug, Clone)]
+pub struct Findings<'a> {
+    /// The equal-samples experiment.
+    pub equal_samples: Experiment<'a>,
+    /// Its renders, where it ran.
+    pub renders: Option<Renders>,
+    /// The equal-time plan and renders, where the equal-samples renders were timed.
+    pub equal_time: Option<(&'a Plan, Experiment<'a>, Option<EqualTime>)>,
+}
+
+/// The equal-samples renders.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Renders {
+    /// The images.
+    pub gallery: Gallery,
+    /// The renders (a table row each).
+    pub rows: Vec<RenderRow>,
+    /// Mean pixel variance, lowest first.
+    pub ranking: Vec<Ranked>,
+}
+
+/// One equal-time render against the plan and its equal-samples pilot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EqualTimeRow {
+    /// The integrator.
+    pub integrator: String,
+    /// Seconds per spp measured in its pilot render.
+    pub seconds_per_spp: Option<f64>,
+    /// The spp it got.
+    pub spp: u64,
+    /// Its render time, seconds.
+    pub seconds: Option<f64>,
+    /// Its mean pixel variance.
+    pub pixel_variance: Option<f64>,
+    /// The mean pixel variance its pilot predicts at `spp`: pilot per-sample variance / spp.
+    pub predicted: Option<f64>,
+    /// `pixel_variance` / the reference integrator's.
+    pub ratio: Option<f64>,
+}
+
+/// The equal-time renders.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EqualTime {
+    /// The images.
+    pub gallery: Gallery,
+    /// A row per render.
+    pub rows: Vec<EqualTimeRow>,
+    /// Shortest measured render time, seconds.
+    pub fastest: f64,
+    /// Longest measured render time, seconds.
+    pub slowest: f64,
+    /// Mean of the finite render times, seconds.
+    pub mean_seconds: f64,
+    /// Mean pixel variance, lowest first.
+    pub ranking: Vec<Ranked>,
+}
+
+/// The section's findings from the runs; writes the galleries' shared-scale images in `dir`.
+pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
+    let equal_samples = Experiment::of(runs, EQUAL_SAMPLES);
+    let Some(rows) = equal_samples.rows() else {
+        return Findings {
+            equal_samples,
+            renders: None,
+            equal_time: None,
+        };
+    };
+    let pilots: Vec<&RenderRow> = rows.renders().collect();
+    let renders = Renders {
+        gallery: Gallery::build(dir, EQUAL_SAMPLES, &pilots),
+        rows: pilots.iter().map(|r| (*r).clone()).collect(),
+        ranking: rank(pilots.iter().copied(), RenderRow::pixel_variance),
+    };
+    let equal_time = runs.equal_time.as_ref().map(|plan| {
+        let exp = Experiment::of(runs, equal_time::NAME);
+        let eq = exp.rows().map(|rows| {
+            let renders: Vec<&RenderRow> = rows.renders().collect();
+            equal_time_findings(
+                plan,
+                &pilots,
+                &renders,
+                Gallery::build(dir, equal_time::NAME, &renders),
+            )
+        });
+        (plan, exp, eq)
+    });
+    Findings {
+        equal_samples,
+        renders: Some(renders),
+        equal_time,
+    }
+}
+
+/// The equal-time renders against `plan` and their equal-samples `pilots`.
+pub fn equal_time_findings(
+    plan: &Plan,
+    pilots: &[&RenderRow],
+    renders: &[&RenderRow],
+    gallery: Gallery,
+) -> EqualTime {
+    let reference = renders
+        .iter()
+        .find(|r| r.integrator == plan.reference)
+        .and_then(|r| r.pixel_variance());
+    let rows = renders
+        .iter()
+        .map(|r| {
+            let entry = plan.entries.iter().find(|e| e.integrator == r.integrator);
+            let pilot = pilots
+                .iter()
+                .filter(|p| p.integrator == r.integrator)
+                .find(|p| Some(p.spp) == entry.map(|e| e.pilot_spp));
+            let predicted = match (pilot.and_then(|p| p.mean_sample_variance), r.spp) {
+                (Some(v), n) if n > 0 => Some(v / n as f64),
+                _ => None,
+            };
+            EqualTimeRow {
+                integrator: r.integrator.clone(),
+                seconds_per_spp: entry.map(|e| e.seconds_per_spp()),
+                spp: r.spp,
+                seconds: r.seconds,
+                pixel_variance: r.pixel_variance(),
+                predicted,
+                ratio: r.pixel_variance().zip(reference).map(|(v, f)| v / f),
+            }
+        })
+        .collect();
+    let times: Vec<f64> = renders
+        .iter()
+        .map(|r| r.seconds.unwrap_or(f64::NAN))
+        .collect();
+    let finite: Vec<f64> = times.iter().copied().filter(|t| t.is_finite()).collect();
+    EqualTime {
+        gallery,
+        rows,
+        fastest: times.iter().copied().fold(f64::INFINITY, f64::min),
+        slowest: times.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        mean_seconds: finite.iter().sum::<f64>() / finite.len().max(1) as f64,
+        ranking: rank(renders.iter().copied(), RenderRow::pixel_variance),
+    }
+}
+
+/// The section.
+pub fn section(runs: &Runs, dir: &Path) -> Section {
+    render(&findings(runs, dir))
+}
+
+/// The section's HTML from its findings.
+pub fn render(f: &Findings<'_>) -> Section {
+    let mut sec = Section::new(
+        "lecture-images",
+        "The lecture's images",
+        "Hemisphere sampling, light-area sampling and light sampling of the shadow scene \
+         (and bsdf, nee, mis): how noisy is each at equal samples and at equal time?",
+    );
+    sec.html("<h3>At equal samples</h3>\n");
+    if !f.equal_samples.render(&mut sec) {
+        return sec;
+    }
+    let Some(r) = &f.renders else {
+        return sec;
+    };
+    r.gallery.render(&mut sec);
+    let rows: Vec<Vec<String>> = r
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.integrator.clone(),
+                r.spp.to_string(),
+                num(r.seconds),
+                num(r.mean_sample_variance),
+                num(r.pixel_variance()),
+            ]
+        })
+        .collect();
+    sec.html(&table(
+        &[
+            "integrator".into(),
+            "spp".into(),
+            "render time (s)".into(),
+            "mean per-sample variance".into(),
+            "mean pixel variance".into(),
+        ],
+        &rows,
+    ));
+    sec.answer(&format!(
+        "Mean pixel variance at the renders' sample counts, lowest first: {}.",
+        ranking_text(&r.ranking)
+    ));
+    sec.html("<h3>At equal time</h3>\n");
+    let Some((plan, exp, eq)) = &f.equal_time else {
+        sec.not_measured(
+            "the equal-time renders",
+            "no equal-samples render was timed, so no spp could be chosen",
+        );
+        return sec;
+    };
+    sec.para(&format!(
+        "Target time per render: {} s, the measured time of the {} render above. Each \
+         integrator's spp is that time divided by its seconds per spp measured in its \
+         equal-samples render (at the largest spp it was rendered with), rounded. These spp \
+         depend on timings on this machine (shared with other work) and change from run to \
+         run; they are recorded in {}/plan.csv, in results.csv and in the manifest.",
+        num(Some(plan.target_seconds)),
+        plan.reference,
+        equal_time::NAME
+    ));
+    if !exp.render(&mut sec) {
+        return sec;
+    }
+    let Some(eq) = eq else {
+        return sec;
+    };
+    eq.gallery.render(&mut sec);
+    let rows: Vec<Vec<String>> = eq
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.integrator.clone(),
+                num(r.seconds_per_spp),
+                r.spp.to_string(),
+                num(r.seconds),
+                num(r.pixel_variance),
+                num(r.predicted),
+                num(r.ratio),
+            ]
+        })
+        .collect();
+    sec.html(&table(
+        &[
+            "integrator".into(),
+            "measured s per spp".into(),
+            "spp chosen".into(),
+            "render time (s)".into(),
+            "mean pixel variance".into(),
+            "predicted from the equal-samples render".into(),
+            format!("variance / {}'s", plan.reference),
+        ],
+        &rows,
+    ));
+    sec.html(&format!(
+        "<p>Plan: <a href=\"{n}/plan.csv\">{n}/plan.csv</a>.</p>\n",
+        n = equal_time::NAME
+    ));
+    sec.answer(&format!(
+        "At equal time (target {} s; measured render times {}–{} s, within ±{:.0} % of their \
+         mean {} s, which is {:+.0} % off the target: a change of the machine's load between \
+         the pilot renders and these shifts all times alike), mean pixel variance, lowest \
+         first: {}.",
+        num(Some(plan.target_seconds)),
+        num(Some(eq.fastest)),
+        num(Some(eq.slowest)),
+        50.0 * (eq.slowest - eq.fastest) / eq.mean_seconds,
+        num(Some(eq.mean_seconds)),
+        100.0 * (eq.mean_seconds / plan.target_seconds - 1.0),
+        ranking_text(&eq.ranking)
+    ));
+    sec
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::equal_time::plan;
+
+    fn render(name: &str, spp: u64, seconds: f64, msv: f64) -> RenderRow {
+        RenderRow {
+            integrator: name.into(),
+            spp,
+            seconds: Some(seconds),
+            mean_sample_variance: Some(msv),
+            ..RenderRow::default()
+        }
+    }
+
+    #[test]
+    fn equal_time_rows_compare_with_the_pilots_prediction_and_the_reference() {
+        let pilots = [
+            render("hemisphere", 100, 1.0, 40.0),
+            render("mis", 100, 2.0, 4.0),
+            render("mis", 10, 0.5, 99.0), // not the pilot: fewer spp
+        ];
+        let p = plan(&pilots).unwrap();
+        assert_eq!(p.entries[1].spp, 50);
+        let eq = [
+            render("hemisphere", 100, 1.1, 42.0),
+            render("mis", 50, 0.9, 5.0),
+        ];
+        let refs: Vec<&RenderRow> = pilots.iter().collect();
+        let got = equal_time_findings(
+            &p,
+            &refs,
+            &eq.iter().collect::<Vec<_>>(),
+            Gallery {
+                shown: vec![],
+                scale: None,
+            },
+        );
+        let mis = &got.rows[1];
+        assert_eq!(mis.seconds_per_spp, Some(0.02));
+        assert_eq!(mis.pixel_variance, Some(0.1));
+        assert_eq!(mis.predicted, Some(4.0 / 50.0));
+        assert_eq!(mis.ratio, Some(0.1 / 0.42));
+        assert_eq!((got.fastest, got.slowest), (0.9, 1.1));
+        assert!((got.mean_seconds - 1.0).abs() < 1e-15);
+        let order: Vec<&str> = got.ranking.iter().map(|r| r.integrator.as_str()).collect();
+        assert_eq!(order, ["mis", "hemisphere"]);
+    }
+}
