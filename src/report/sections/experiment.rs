@@ -164,3 +164,81 @@ fn fits_table(title: &str, fits: &[(String, PowerFit)]) -> String {
         &rows,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::results::Table;
+    use crate::experiment::runner::Size;
+    use crate::experiment::spec::Spec;
+
+    fn outcome() -> Outcome {
+        let spec = Spec::from_toml_str(
+            "name = \"toy\"\ntitle = \"Toy\"\nquestion = \"Q?\"\nseed = 1\n\
+             [[sweep]]\ncase = \"power\"\nestimators = \"uniform\"\nsamples = [10]\n",
+        )
+        .unwrap();
+        Outcome {
+            spec,
+            size: Size::Quick,
+            table: Table::default(),
+            figures: vec![],
+            cells: 3,
+            seconds: 0.5,
+        }
+    }
+
+    #[test]
+    fn unreadable_rows_are_said_and_stop_the_section() {
+        let o = outcome();
+        let err = RowsError::MissingColumn {
+            row: 2,
+            column: "samples".into(),
+        };
+        let exp = Experiment::Done(Done {
+            name: "toy",
+            missing: &[CellKind::Render],
+            outcome: &o,
+            rows: Err(&err),
+        });
+        let mut sec = Section::new("s", "S", "?");
+        assert!(!exp.render(&mut sec));
+        assert!(
+            sec.body.contains("the render sweeps of toy"),
+            "{}",
+            sec.body
+        );
+        assert!(sec.body.contains("<p>Q?</p>"), "{}", sec.body);
+        assert!(
+            sec.body.contains("(3 cells, 0 rows, 0.5 s)"),
+            "{}",
+            sec.body
+        );
+        assert!(
+            sec.body
+                .contains("could not be read:</b> row 2 has no column `samples`"),
+            "{}",
+            sec.body
+        );
+        let rows = Rows::default();
+        let ok = Experiment::Done(Done {
+            name: "toy",
+            missing: &[],
+            outcome: &o,
+            rows: Ok(&rows),
+        });
+        assert!(ok.render(&mut Section::new("s", "S", "?")));
+        let mut sec = Section::new("s", "S", "?");
+        assert!(
+            !Experiment::Failed {
+                name: "toy",
+                message: "cell 3: boom"
+            }
+            .render(&mut sec)
+        );
+        assert!(
+            sec.body
+                .contains("<b>Experiment toy failed:</b> cell 3: boom")
+        );
+    }
+}

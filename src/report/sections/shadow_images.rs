@@ -22,7 +22,18 @@ pub struct Findings<'a> {
     /// Its renders, where it ran.
     pub renders: Option<Renders>,
     /// The equal-time plan and renders, where the equal-samples renders were timed.
-    pub equal_time: Option<(&'a Plan, Experiment<'a>, Option<EqualTime>)>,
+    pub equal_time: Option<Planned<'a>>,
+}
+
+/// The equal-time part: the plan, its experiment, and what the renders show.
+#[derive(Debug, Clone)]
+pub struct Planned<'a> {
+    /// The spp chosen from the measured speeds.
+    pub plan: &'a Plan,
+    /// The equal-time experiment.
+    pub experiment: Experiment<'a>,
+    /// Its renders, where it ran.
+    pub renders: Option<EqualTime>,
 }
 
 /// The equal-samples renders.
@@ -89,8 +100,8 @@ pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
         ranking: rank(pilots.iter().copied(), RenderRow::pixel_variance),
     };
     let equal_time = runs.equal_time.as_ref().map(|plan| {
-        let exp = Experiment::of(runs, equal_time::NAME);
-        let eq = exp.rows().map(|rows| {
+        let experiment = Experiment::of(runs, equal_time::NAME);
+        let renders = experiment.rows().map(|rows| {
             let renders: Vec<&RenderRow> = rows.renders().collect();
             equal_time_findings(
                 plan,
@@ -99,7 +110,11 @@ pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
                 Gallery::build(dir, equal_time::NAME, &renders),
             )
         });
-        (plan, exp, eq)
+        Planned {
+            plan,
+            experiment,
+            renders,
+        }
     });
     Findings {
         equal_samples,
@@ -206,7 +221,12 @@ pub fn render(f: &Findings<'_>) -> Section {
         ranking_text(&r.ranking)
     ));
     sec.html("<h3>At equal time</h3>\n");
-    let Some((plan, exp, eq)) = &f.equal_time else {
+    let Some(Planned {
+        plan,
+        experiment,
+        renders,
+    }) = &f.equal_time
+    else {
         sec.not_measured(
             "the equal-time renders",
             "no equal-samples render was timed, so no spp could be chosen",
@@ -223,10 +243,10 @@ pub fn render(f: &Findings<'_>) -> Section {
         plan.reference,
         equal_time::NAME
     ));
-    if !exp.render(&mut sec) {
+    if !experiment.render(&mut sec) {
         return sec;
     }
-    let Some(eq) = eq else {
+    let Some(eq) = renders else {
         return sec;
     };
     eq.gallery.render(&mut sec);
