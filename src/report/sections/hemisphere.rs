@@ -179,7 +179,7 @@ pub fn mis_vs_parts(renders: &[&RenderRow]) -> Option<MisVsParts> {
     }
 }
 
-/// The findings from the run's rows; writes the gallery's shared-scale images in `dir`.
+/// What the run's rows show; writes the gallery's shared-scale images in `dir`.
 pub fn measured(rows: &Rows, dir: &Path) -> Measured {
     let estimates: Vec<&EstimateRow> = rows.estimates().collect();
     let renders: Vec<&RenderRow> = rows.renders().collect();
@@ -195,17 +195,22 @@ pub fn measured(rows: &Rows, dir: &Path) -> Measured {
     }
 }
 
-/// The section.
-pub fn section(runs: &Runs, dir: &Path) -> Section {
+/// The section's findings from the runs; writes the gallery's shared-scale images in `dir`.
+pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
     let experiment = Experiment::of(runs, NAME);
     let measured = experiment.rows().map(|r| measured(r, dir));
-    render(&Findings {
+    Findings {
         speeds: &runs.warp_speeds,
         speed_seed: runs.warp_speed_seed,
         malley_vs_inversion: malley_vs_inversion(&runs.warp_speeds),
         experiment,
         measured,
-    })
+    }
+}
+
+/// The section.
+pub fn section(runs: &Runs, dir: &Path) -> Section {
+    render(&findings(runs, dir))
 }
 
 const ESTIMATE_COLUMNS: [Column<EstimateRow>; 8] = [
