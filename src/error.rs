@@ -17,7 +17,8 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    /// A new error for parameter `name`.
+    /// A new error for parameter `name`. Numbers in `allowed` and `got` are shown as
+    /// [`compact_numbers`] makes them: `1e300`, not the 301 digits of `f64`'s `Display`.
     pub fn new(
         name: impl Into<String>,
         allowed: impl Into<String>,
@@ -25,8 +26,8 @@ impl ParamError {
     ) -> Self {
         Self {
             name: name.into(),
-            allowed: allowed.into(),
-            got: got.to_string(),
+            allowed: compact_numbers(&allowed.into()),
+            got: compact_numbers(&got.to_string()),
         }
     }
 
@@ -68,6 +69,50 @@ impl fmt::Display for OneLine<'_> {
 }
 
 impl std::error::Error for ParamError {}
+
+/// A number as an error message shows it: the shortest text that reads back to the same
+/// `f64` — positional (`{}`) for magnitudes in `[1e-5, 1e16)` and zero, scientific (`{:e}`)
+/// otherwise, so that `1e300` is `1e300`, not 301 digits.
+pub fn fmt_number(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// `text` with every number written positionally in more than 21 characters (what `f64`'s
+/// `Display` makes of magnitudes from `1e21` up and below about `1e-19`) rewritten by
+/// [`fmt_number`]. Shorter runs — every `u64`, every number a user typed that reads back
+/// as itself — are left as they are.
+pub fn compact_numbers(text: &str) -> String {
+    let is_num = |c: char| c.is_ascii_digit() || c == '.' || c == '-';
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(is_num) {
+        out.push_str(&rest[..start]);
+        let run = &rest[start..];
+        let end = run.find(|c: char| !is_num(c)).unwrap_or(run.len());
+        let token = &run[..end];
+        match token.parse::<f64>() {
+            Ok(x) if token.len() > 21 => out.push_str(&fmt_number(x)),
+            _ => out.push_str(token),
+        }
+        rest = &run[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A vector as `x,y,z` (the `--param` syntax), its numbers by [`fmt_number`].
+pub fn fmt_vec3(v: glam::DVec3) -> String {
+    format!(
+        "{},{},{}",
+        fmt_number(v.x),
+        fmt_number(v.y),
+        fmt_number(v.z)
+    )
+}
 
 /// Checks that `value` is finite.
 pub fn finite(name: &str, value: f64) -> Result<f64, ParamError> {
@@ -113,24 +158,31 @@ pub fn finite_vec3(name: &str, v: glam::DVec3) -> Result<glam::DVec3, ParamError
         Err(ParamError::new(
             name,
             "a vector of finite numbers",
-            format!("{},{},{}", v.x, v.y, v.z),
+            fmt_vec3(v),
         ))
     }
 }
 
 /// Normalises a finite, non-zero vector (`normal = 0,0,0` is an error, not a NaN).
+///
+/// `v/|v|` where `|v|` is a normal number; a vector whose length overflows or underflows
+/// (`1e300,0,0`, `1e-320,0,0`) is first divided by its largest component, so every finite
+/// non-zero vector has its direction.
 pub fn direction(name: &str, v: glam::DVec3) -> Result<glam::DVec3, ParamError> {
     let v = finite_vec3(name, v)?;
     let len = v.length();
     if len > 0.0 && len.is_finite() && (v / len).is_finite() {
-        Ok(v / len)
-    } else {
-        Err(ParamError::new(
-            name,
-            "a non-zero vector",
-            format!("{},{},{}", v.x, v.y, v.z),
-        ))
+        return Ok(v / len);
     }
+    let largest = v.abs().max_element();
+    if largest > 0.0 {
+        let s = v / largest;
+        let d = s / s.length();
+        if d.is_finite() {
+            return Ok(d);
+        }
+    }
+    Err(ParamError::new(name, "a non-zero vector", fmt_vec3(v)))
 }
 
 #[cfg(test)]

@@ -1174,3 +1174,236 @@ fn fuzz_checks_pass_on_the_shipped_files_and_defaults() {
         }
     }
 }
+
+/// Runs mclab on `args`: exit code and stderr.
+fn run_mclab(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(MCLAB).args(args).output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The range `mclab list --json` states for a number is the range enforced: for every
+/// warp and case parameter listed as exactly `in [a, b]`, `finite and > a`,
+/// `finite and >= a` or `an integer in [a, b]`, values at the ends (and far inside, for an
+/// open end: `1e300`, `1e-300`) are accepted — or refused for another parameter — and
+/// values just outside are refused for this one, with the listed words.
+#[test]
+fn listed_ranges_are_the_enforced_ranges() {
+    let out = Command::new(MCLAB)
+        .args(["list", "--json"])
+        .output()
+        .unwrap();
+    let list: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let next_up = |x: f64| {
+        f64::from_bits(if x >= 0.0 {
+            x.to_bits() + 1
+        } else {
+            x.to_bits() - 1
+        })
+    };
+    let next_down = |x: f64| -next_up(-x);
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    for (section, kind) in [("warps", "sample"), ("cases", "estimate")] {
+        for item in list[section].as_array().unwrap() {
+            let name = item["name"].as_str().unwrap();
+            for p in item["params"].as_array().unwrap() {
+                let (key, allowed) = (p["name"].as_str().unwrap(), p["allowed"].as_str().unwrap());
+                let num = |s: &str| s.trim().parse::<f64>().ok();
+                let (inside, outside): (Vec<f64>, Vec<f64>) = if let Some(r) = allowed
+                    .strip_prefix("in [")
+                    .and_then(|r| r.strip_suffix(']'))
+                {
+                    let (a, b) = r.split_once(", ").unwrap();
+                    let (a, b) = (num(a).unwrap(), num(b).unwrap());
+                    (vec![a, b], vec![next_down(a), next_up(b)])
+                } else if let Some(r) = allowed
+                    .strip_prefix("an integer in [")
+                    .and_then(|r| r.strip_suffix(']'))
+                {
+                    let (a, b) = r.split_once(", ").unwrap();
+                    let (a, b) = (num(a).unwrap(), num(b).unwrap());
+                    (vec![a, b], vec![a - 1.0, b + 1.0, a + 0.5])
+                } else if let Some(a) = allowed.strip_prefix("finite and >= ").and_then(num) {
+                    (vec![a, a.max(1.0) * 1e300], vec![next_down(a)])
+                } else if let Some(a) = allowed.strip_prefix("finite and > ").and_then(num) {
+                    (vec![next_up(a), a + 1e-300, a + 1e300], vec![a])
+                } else {
+                    continue;
+                };
+                for (x, ok) in inside
+                    .iter()
+                    .map(|x| (x, true))
+                    .chain(outside.iter().map(|x| (x, false)))
+                {
+                    let kv = format!("{key}={x:e}");
+                    let args: Vec<&str> = if kind == "sample" {
+                        vec!["sample", name, "-n", "2", "--seed", "1", "--param", &kv]
+                    } else {
+                        vec![
+                            "estimate",
+                            name,
+                            "--estimator",
+                            "all",
+                            "--samples",
+                            "100",
+                            "--param",
+                            &kv,
+                        ]
+                    };
+                    let (code, stderr) = run_mclab(&args);
+                    let about_key = stderr.starts_with(&format!("mclab: --param {key}:"));
+                    let good = if ok {
+                        code != Some(2) || !about_key
+                    } else {
+                        code == Some(2) && about_key
+                    };
+                    checked += 1;
+                    if !good {
+                        failures.push(format!(
+                            "{name} {kv} (listed {allowed:?}, expected {}): exit {code:?} {stderr:?}",
+                            if ok { "accepted" } else { "refused" }
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 40, "only {checked} values checked");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A finite, non-zero vector is a direction however large or small its components:
+/// `1e300,0,0` is not "not non-zero".
+#[test]
+fn huge_and_tiny_vectors_are_directions() {
+    for axis in [
+        "axis=1e300,0,0",
+        "axis=1e300,1e300,1e300",
+        "axis=0,1e-320,0",
+    ] {
+        let (code, stderr) = run_mclab(&[
+            "sample",
+            "cosine-power-lobe",
+            "-n",
+            "2",
+            "--seed",
+            "1",
+            "--param",
+            axis,
+        ]);
+        assert_eq!(code, Some(0), "{axis}: {stderr}");
+    }
+    let (code, stderr) = run_mclab(&[
+        "estimate",
+        "disk",
+        "--estimator",
+        "light-area",
+        "--samples",
+        "100",
+        "--param",
+        "normal=0,0,-1e300",
+    ]);
+    assert!(code != Some(2), "{stderr}");
+}
+
+/// Numbers in messages are short: `1e300`, not 301 digits.
+#[test]
+fn numbers_in_messages_are_short() {
+    let cases: &[&[&str]] = &[
+        &[
+            "sample",
+            "uniform-disk-polar",
+            "-n",
+            "1",
+            "--seed",
+            "1",
+            "--param",
+            "radius=1e300",
+        ],
+        &[
+            "sample",
+            "tent",
+            "-n",
+            "1",
+            "--seed",
+            "1",
+            "--param",
+            "radius=1e-200",
+        ],
+        &[
+            "sample",
+            "uniform-triangle",
+            "-n",
+            "1",
+            "--seed",
+            "1",
+            "--param",
+            "vertices=1e300,0,0;2e300,0,0;3e300,0,0",
+        ],
+        &[
+            "sample",
+            "uniform-rectangle",
+            "-n",
+            "1",
+            "--seed",
+            "1",
+            "--param",
+            "edge_u=1e300,0,0",
+            "--param",
+            "edge_v=2e300,0,0",
+        ],
+    ];
+    for args in cases {
+        let (code, stderr) = run_mclab(args);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        let longest = stderr
+            .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(
+            longest <= 21,
+            "{args:?}: a number of {longest} characters in {stderr:?}"
+        );
+    }
+    let (_, stderr) = run_mclab(&[
+        "sample",
+        "uniform-disk-polar",
+        "-n",
+        "1",
+        "--seed",
+        "1",
+        "--param",
+        "radius=1e300",
+    ]);
+    assert_eq!(
+        stderr,
+        "mclab: --param radius: must be in [1e-150, 1e150], got 1e300\n"
+    );
+}
+
+/// A polygon in a plane through the origin is refused for solid-angle sampling naming its
+/// `vertices`, not a `reference` parameter that does not exist.
+#[test]
+fn polygon_through_the_origin_names_its_vertices() {
+    for estimator in ["light-solid-angle", "mis-balance"] {
+        let (code, stderr) = run_mclab(&[
+            "estimate",
+            "polygon",
+            "--estimator",
+            estimator,
+            "--samples",
+            "100",
+            "--param",
+            "vertices=-1,0,0;1,0,1;0,1,1",
+        ]);
+        assert_eq!(code, Some(2), "{estimator}: {stderr}");
+        assert!(
+            stderr.starts_with("mclab: --param vertices: ") && !stderr.contains("reference"),
+            "{estimator}: {stderr}"
+        );
+    }
+}

@@ -2,7 +2,7 @@
 //! --test large_exact`): at 10⁹ samples and beyond, against exact values.
 //!
 //! 1. A deterministic sequence with an exact mean and variance, accumulated as the sample
-//!    loop accumulates (each batch of `BATCH` summarised by `Moments::from_batch`, chunks of `GROUP` batches
+//!    loop accumulates (each batch of `ESTIMATOR_BATCH` summarised by `Moments::from_batch`, chunks of `GROUP` batches
 //!    merged in batch order in parallel, chunks merged in chunk order): `xᵢ = 10⁸ + (i mod m)`,
 //!    `m = 1 000 003` (prime, so batches never repeat), over `N = 1000·m` values (≈ 10⁹):
 //!    mean `10⁸ + (m − 1)/2`, `M₂ = N·(m² − 1)/12`, both exact in `f64`. A plain `f64`
@@ -14,7 +14,7 @@
 
 #![cfg(feature = "slow-tests")]
 
-use mclab::estimator::run::{BATCH, GROUP};
+use mclab::estimator::run::{ESTIMATOR_BATCH, GROUP};
 use mclab::stats::moments::Moments;
 use rayon::prelude::*;
 
@@ -24,7 +24,7 @@ fn a_billion_values_keep_their_exact_mean_and_variance() {
     const N: u64 = 1000 * M;
     const C: f64 = 1e8;
     let value = |i: u64| C + (i % M) as f64;
-    let batches = N.div_ceil(BATCH);
+    let batches = N.div_ceil(ESTIMATOR_BATCH);
     let start = std::time::Instant::now();
     let mut total = Moments::new();
     let mut first = 0;
@@ -33,7 +33,9 @@ fn a_billion_values_keep_their_exact_mean_and_variance() {
         let parts: Vec<Moments> = (first..last)
             .into_par_iter()
             .map(|k| {
-                let xs: Vec<f64> = (k * BATCH..((k + 1) * BATCH).min(N)).map(value).collect();
+                let xs: Vec<f64> = (k * ESTIMATOR_BATCH..((k + 1) * ESTIMATOR_BATCH).min(N))
+                    .map(value)
+                    .collect();
                 Moments::from_batch(&xs)
             })
             .collect();

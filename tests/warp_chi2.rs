@@ -8,12 +8,12 @@
 //! Every seed is fixed and named; every α and tolerance is fixed here, before any run.
 
 use glam::{DVec2, DVec3};
-use mclab::catalog::chart::{Chart, MARGINAL_CELLS};
-use mclab::catalog::warp_test::{FAMILY_ALPHA, expected_probabilities, tests_per_warp, warp_test};
 use mclab::catalog::warps::{self, DynWarp, WARPS};
+use mclab::harness::warp_test::{FAMILY_ALPHA, expected_probabilities, tests_per_warp, warp_test};
 use mclab::math::{Frame, ONE_MINUS_EPSILON};
 use mclab::params::Params;
 use mclab::points::stream::{batch_rng, uniform};
+use mclab::stats::chart::{Chi2Chart, MARGINAL_CELLS};
 use mclab::stats::chi2::Layout;
 use mclab::stats::sidak::sidak_alpha;
 use mclab::warp::cone::UniformCone;
@@ -179,8 +179,8 @@ fn catalog_case(name: &str, kv: &[&str]) -> Case {
 }
 
 /// A square chart `[−h, h]²` in the plane z = 0.
-fn square(h: f64) -> Chart {
-    Chart::Planar {
+fn square(h: f64) -> Chi2Chart {
+    Chi2Chart::Planar {
         origin: DVec3::ZERO,
         frame: Frame::IDENTITY,
         lo: DVec2::splat(-h),
@@ -189,8 +189,8 @@ fn square(h: f64) -> Chart {
 }
 
 /// A spherical chart about +z reaching `w_max`.
-fn cap(w_max: f64) -> Chart {
-    Chart::Spherical {
+fn cap(w_max: f64) -> Chi2Chart {
+    Chi2Chart::Spherical {
         frame: Frame::IDENTITY,
         w_max,
         w_split: None,
@@ -311,7 +311,7 @@ fn family_of_every_warp() {
             let why: Vec<String> = r
                 .failure
                 .iter()
-                .cloned()
+                .map(|f| f.to_string())
                 .chain(r.binnings.iter().filter(|b| !b.passed).map(|b| {
                     format!(
                         "{}: p = {:.3e}{}",
@@ -420,10 +420,10 @@ fn lobe_noncentrality(edges: &[f64], n: f64) -> f64 {
         * SAMPLES as f64
 }
 
-/// The marginal cell count of [`Chart::layouts`] is the most powerful of the decimations of
+/// The marginal cell count of [`Chi2Chart::layouts`] is the most powerful of the decimations of
 /// the fine rows against cos^1.01 vs cos^1 at `N = 10⁶` and the Šidák α of one `warp-test`
 /// (5 tests: 3 binnings, 2 trends); recomputes the table in the doc comment of
-/// `Chart::layouts` (to 1e-3).
+/// `Chi2Chart::layouts` (to 1e-3).
 /// Would catch a change of the marginals (e.g. back to 16 cells) that loses power.
 #[test]
 fn marginal_cell_count_maximises_power() {
@@ -548,7 +548,7 @@ fn edge_cell_probabilities_are_exact() {
 /// support, a wrong Jacobian, or cell probabilities that lose slivers along a support edge
 /// (the three cases that missed before session 3: a disk of 10⁻⁶ at 1118, +7.4e-6; the
 /// default and the grazing spherical rectangle, −3.1e-6 and −1.1e-5). Returns the failures.
-fn check_integral(label: &str, r: &mclab::catalog::warp_test::WarpTestReport) -> Option<String> {
+fn check_integral(label: &str, r: &mclab::harness::warp_test::WarpTestReport) -> Option<String> {
     let h = r.histogram.as_ref()?;
     let sum = h.expected.iter().sum::<f64>() / r.samples as f64;
     println!("    Σp − 1 = {:.2e}", sum - 1.0);

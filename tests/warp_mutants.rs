@@ -8,11 +8,11 @@
 //! Every seed is fixed and named; every α is fixed here, before any run.
 
 use glam::{DVec2, DVec3};
-use mclab::catalog::chart::Chart;
-use mclab::catalog::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use mclab::catalog::warps::{self, DynWarp};
+use mclab::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use mclab::math::TWO_PI;
 use mclab::params::Params;
+use mclab::stats::chart::Chi2Chart;
 use mclab::stats::sidak::sidak_alpha;
 use mclab::warp::cone::UniformCone;
 use mclab::warp::hemisphere::{CosineHemisphere, UniformHemisphere};
@@ -153,7 +153,7 @@ impl Warp for HalfAzimuth {
 }
 
 /// The catalog chart of `name` at `params` (the chart the correct warp is tested on).
-fn chart_of(name: &str, kv: &[&str]) -> Chart {
+fn chart_of(name: &str, kv: &[&str]) -> Chi2Chart {
     warps::build(name, &Params::parse(kv).unwrap())
         .unwrap()
         .chart()
@@ -233,7 +233,7 @@ fn mutants() -> Vec<(&'static str, Box<dyn DynWarp>)> {
                     declared: Tabulated1D::new(&table, 0.0, 1.0).unwrap(),
                 },
                 info("tabulated-1d"),
-                Chart::Interval { a: 0.0, b: 1.0 },
+                Chi2Chart::Interval { a: 0.0, b: 1.0 },
             ),
         ),
         ("cos^1.01 declared cos^1", {
@@ -311,7 +311,7 @@ fn mutants_are_rejected_within_the_documented_count() {
                     .binnings
                     .iter()
                     .filter(|b| !b.passed)
-                    .map(|b| b.binning.clone())
+                    .map(|b| b.binning.to_string())
                     .chain(r.failure.iter().map(|_| "pdf".to_string()))
                     .collect::<Vec<_>>()
                     .join("+");

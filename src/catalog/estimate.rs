@@ -18,7 +18,7 @@ pub fn build(
     let c = cases::build(case, case_params)?;
     estimators::info(estimator)?;
     let mut allowed = cases::param_names(case);
-    allowed.extend_from_slice(estimators::param_names(estimator));
+    allowed.extend(estimators::param_names(estimator));
     case_params.reject_unknown(&allowed)?;
     let e = estimators::build(&c, estimator, case_params)?;
     Ok((c, e))
@@ -90,7 +90,7 @@ pub fn estimate_all(
     let names = estimators::applicable_names(&c);
     let mut allowed = cases::param_names(case);
     for n in &names {
-        allowed.extend_from_slice(estimators::param_names(n));
+        allowed.extend(estimators::param_names(n));
     }
     case_params.reject_unknown(&allowed)?;
     let mut out = Vec::with_capacity(names.len());

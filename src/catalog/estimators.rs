@@ -2,6 +2,7 @@
 //! to, and how it is built from the sampler library.
 
 use super::cases::Case;
+use super::param::{Listed, Param, Range};
 use crate::case::{LightCase, Line1D};
 use crate::error::ParamError;
 use crate::estimator::Estimator;
@@ -16,15 +17,66 @@ use crate::warp::interval::{Linear, Tent, TruncatedExponential};
 use crate::warp::lobe::CosinePowerLobe;
 use crate::warp::tabulated::Tabulated1D;
 
-/// An estimator's entry in the catalog.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+/// An estimator's entry in the catalog: its name, the cases it applies to (the one
+/// statement of applicability: [`is_applicable`] tests it and `mclab list` prints it) and
+/// its parameters.
+#[derive(Debug, Clone, Copy)]
 pub struct EstimatorInfo {
     /// Command-line name.
     pub name: &'static str,
     /// One line.
     pub summary: &'static str,
-    /// Cases it applies to, in words (`mclab list`).
-    pub cases: &'static str,
+    /// The cases it applies to, by name.
+    pub cases: &'static [&'static str],
+    /// A further condition on one of those cases' parameters.
+    pub condition: Option<Condition>,
+    /// A case it does not apply to, and why (in the list, and in the error).
+    pub not: Option<Exclusion>,
+    /// Its own parameters (besides the case's).
+    pub params: &'static [&'static dyn Listed],
+}
+
+/// A condition on a case's parameters for an estimator to apply.
+#[derive(Debug, Clone, Copy)]
+pub struct Condition {
+    /// The case it concerns.
+    pub case: &'static str,
+    /// The condition in words (`a > 0`).
+    pub words: &'static str,
+    /// Why, for the error when it fails.
+    pub why: &'static str,
+    /// The test.
+    pub holds: fn(&Case) -> bool,
+}
+
+/// A case an estimator does not apply to, with the reason.
+#[derive(Debug, Clone, Copy)]
+pub struct Exclusion {
+    /// The case.
+    pub case: &'static str,
+    /// The reason, as `mclab list` prints it.
+    pub listed: &'static str,
+    /// The reason, as the error for that pairing says it.
+    pub error: &'static str,
+}
+
+impl EstimatorInfo {
+    /// The cases it applies to, in words (`mclab list`): `power (a > 0), square, step`.
+    pub fn cases_text(&self) -> String {
+        let mut s = self
+            .cases
+            .iter()
+            .map(|c| match self.condition {
+                Some(k) if k.case == *c => format!("{c} ({})", k.words),
+                _ => c.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        if let Some(n) = self.not {
+            s += &format!(" ({})", n.listed);
+        }
+        s
+    }
 }
 
 /// The default number of bins of `tabulated`.
@@ -32,78 +84,125 @@ pub const DEFAULT_BINS: usize = 16;
 /// The largest number of bins of `tabulated`.
 pub const MAX_BINS: usize = 1 << 20;
 
+const BINS: Param<u64> = Param::new(
+    "bins",
+    DEFAULT_BINS as u64,
+    Range::Count {
+        lo: 1,
+        hi: MAX_BINS as u64,
+    },
+);
+
+const LIGHTS: &[&str] = &["disk", "sphere", "polygon"];
+const DIRECTIONAL: &[&str] = &["disk", "sphere", "polygon", "sky", "cosine-power"];
+const FINITE_1D: &[&str] = &["power", "sine", "bump", "step", "square"];
+const NOT_EXP: Option<Exclusion> = Some(Exclusion {
+    case: "exp",
+    listed: "not exp: infinite domain",
+    error: "",
+});
+
+const fn entry(
+    name: &'static str,
+    summary: &'static str,
+    cases: &'static [&'static str],
+) -> EstimatorInfo {
+    EstimatorInfo {
+        name,
+        summary,
+        cases,
+        condition: None,
+        not: None,
+        params: &[],
+    }
+}
+
 /// Every estimator, in the order `mclab list` prints them.
 pub const ESTIMATORS: &[EstimatorInfo] = &[
+    entry(
+        "uniform-hemisphere",
+        "uniform directions on the receiver's hemisphere",
+        DIRECTIONAL,
+    ),
+    entry(
+        "cosine-hemisphere",
+        "cosine-weighted directions about the receiver normal (Malley)",
+        DIRECTIONAL,
+    ),
+    entry(
+        "light-area",
+        "uniform by area on the light, pdf_ω = pdf_A·d²/cos θ′",
+        LIGHTS,
+    ),
     EstimatorInfo {
-        name: "uniform-hemisphere",
-        summary: "uniform directions on the receiver's hemisphere",
-        cases: "disk, sphere, polygon, sky, cosine-power",
+        not: Some(Exclusion {
+            case: "disk",
+            listed: "not disk: no solid-angle warp for disks",
+            error: "no solid-angle sampler for disks; use light-area",
+        }),
+        ..entry(
+            "light-solid-angle",
+            "uniform by solid angle: the cone (sphere), spherical rectangle or triangles (polygon)",
+            &["sphere", "polygon"],
+        )
+    },
+    entry(
+        "mis-balance",
+        "multi-sample MIS of cosine-hemisphere and light (solid angle, else area), balance heuristic",
+        LIGHTS,
+    ),
+    entry(
+        "mis-power",
+        "multi-sample MIS of cosine-hemisphere and light, power heuristic (β = 2)",
+        LIGHTS,
+    ),
+    entry(
+        "mis-one-sample",
+        "one-sample MIS: cosine-hemisphere or light with probability 1/2, balance heuristic",
+        LIGHTS,
+    ),
+    entry(
+        "cosine-power-lobe",
+        "pdf ∝ cosⁿθ, the ideal (zero-variance) density",
+        &["cosine-power"],
+    ),
+    EstimatorInfo {
+        not: NOT_EXP,
+        ..entry("uniform", "uniform on the finite domain", FINITE_1D)
     },
     EstimatorInfo {
-        name: "cosine-hemisphere",
-        summary: "cosine-weighted directions about the receiver normal (Malley)",
-        cases: "disk, sphere, polygon, sky, cosine-power",
+        condition: Some(Condition {
+            case: "power",
+            words: "a > 0",
+            why: "a ramp p ∝ x needs a > 0 for finite variance",
+            holds: |c| matches!(c, Case::Line(Line1D::Power { a }) if *a > 0.0),
+        }),
+        ..entry(
+            "linear",
+            "a ramp: p ∝ x for power (a > 0) and square, 1 → 1/4 for step",
+            &["power", "square", "step"],
+        )
     },
+    entry(
+        "tent",
+        "a tent centred on the domain (p ∝ min(x, π − x) for sine)",
+        &["sine"],
+    ),
+    entry("exponential", "exponential of rate 1/2 on [0, ∞)", &["exp"]),
     EstimatorInfo {
-        name: "light-area",
-        summary: "uniform by area on the light, pdf_ω = pdf_A·d²/cos θ′",
-        cases: "disk, sphere, polygon",
+        not: NOT_EXP,
+        params: &[&BINS],
+        ..entry(
+            "tabulated",
+            "piecewise-constant fit of f, --param bins=K (default 16), f at bin midpoints",
+            FINITE_1D,
+        )
     },
-    EstimatorInfo {
-        name: "light-solid-angle",
-        summary: "uniform by solid angle: the cone (sphere), spherical rectangle or triangles (polygon)",
-        cases: "sphere, polygon (not disk: no solid-angle warp for disks)",
-    },
-    EstimatorInfo {
-        name: "mis-balance",
-        summary: "multi-sample MIS of cosine-hemisphere and light (solid angle, else area), balance heuristic",
-        cases: "disk, sphere, polygon",
-    },
-    EstimatorInfo {
-        name: "mis-power",
-        summary: "multi-sample MIS of cosine-hemisphere and light, power heuristic (β = 2)",
-        cases: "disk, sphere, polygon",
-    },
-    EstimatorInfo {
-        name: "mis-one-sample",
-        summary: "one-sample MIS: cosine-hemisphere or light with probability 1/2, balance heuristic",
-        cases: "disk, sphere, polygon",
-    },
-    EstimatorInfo {
-        name: "cosine-power-lobe",
-        summary: "pdf ∝ cosⁿθ, the ideal (zero-variance) density",
-        cases: "cosine-power",
-    },
-    EstimatorInfo {
-        name: "uniform",
-        summary: "uniform on the finite domain",
-        cases: "power, sine, bump, step, square (not exp: infinite domain)",
-    },
-    EstimatorInfo {
-        name: "linear",
-        summary: "a ramp: p ∝ x for power (a > 0) and square, 1 → 1/4 for step",
-        cases: "power (a > 0), square, step",
-    },
-    EstimatorInfo {
-        name: "tent",
-        summary: "a tent centred on the domain (p ∝ min(x, π − x) for sine)",
-        cases: "sine",
-    },
-    EstimatorInfo {
-        name: "exponential",
-        summary: "exponential of rate 1/2 on [0, ∞)",
-        cases: "exp",
-    },
-    EstimatorInfo {
-        name: "tabulated",
-        summary: "piecewise-constant fit of f, --param bins=K (default 16), f at bin midpoints",
-        cases: "power, sine, bump, step, square (not exp: infinite domain)",
-    },
-    EstimatorInfo {
-        name: "ideal",
-        summary: "pdf ∝ f exactly (zero variance), closed-form inverse",
-        cases: "power, sine, bump, exp, step, square",
-    },
+    entry(
+        "ideal",
+        "pdf ∝ f exactly (zero variance), closed-form inverse",
+        &["power", "sine", "bump", "exp", "step", "square"],
+    ),
 ];
 
 /// The catalog entry of estimator `name` (the error lists the valid names).
@@ -119,23 +218,21 @@ pub fn info(name: &str) -> Result<&'static EstimatorInfo, ParamError> {
 }
 
 /// The parameters an estimator takes besides the case's.
-pub fn param_names(name: &str) -> &'static [&'static str] {
-    if name == "tabulated" { &["bins"] } else { &[] }
+pub fn param_names(name: &str) -> Vec<&'static str> {
+    info(name)
+        .map(|e| e.params.iter().map(|p| p.name()).collect())
+        .unwrap_or_default()
 }
 
 /// Whether estimator `name` applies to `case`; `Err` says why not.
 pub fn applicable(case: &Case, name: &str) -> Result<(), ParamError> {
-    info(name)?;
-    if is_applicable(case, name) {
+    let e = info(name)?;
+    if applies(e, case) {
         return Ok(());
     }
-    let why = match (name, case) {
-        ("light-solid-angle", Case::Disk(_)) => {
-            " (no solid-angle sampler for disks; use light-area)".to_string()
-        }
-        ("linear", Case::Line(Line1D::Power { .. })) => {
-            " (a ramp p ∝ x needs a > 0 for finite variance)".to_string()
-        }
+    let why = match (e.condition, e.not) {
+        (Some(k), _) if k.case == case.name() => format!(" ({})", k.why),
+        (_, Some(n)) if n.case == case.name() && !n.error.is_empty() => format!(" ({})", n.error),
         _ => String::new(),
     };
     Err(ParamError::new(
@@ -149,36 +246,26 @@ pub fn applicable(case: &Case, name: &str) -> Result<(), ParamError> {
     ))
 }
 
+fn applies(e: &EstimatorInfo, case: &Case) -> bool {
+    let name = case.name();
+    e.cases.contains(&name)
+        && match e.condition {
+            Some(k) if k.case == name => (k.holds)(case),
+            _ => true,
+        }
+}
+
 /// Whether estimator `name` applies to `case`.
 pub fn is_applicable(case: &Case, name: &str) -> bool {
-    let light = matches!(case, Case::Disk(_) | Case::Sphere(_) | Case::Polygon(_));
-    match name {
-        "uniform-hemisphere" | "cosine-hemisphere" => !matches!(case, Case::Line(_)),
-        "light-area" | "mis-balance" | "mis-power" | "mis-one-sample" => light,
-        "light-solid-angle" => matches!(case, Case::Sphere(_) | Case::Polygon(_)),
-        "cosine-power-lobe" => matches!(case, Case::CosinePower(_)),
-        "uniform" | "tabulated" => {
-            matches!(case, Case::Line(l) if !matches!(l, Line1D::Exp))
-        }
-        "linear" => {
-            matches!(
-                case,
-                Case::Line(Line1D::Square | Line1D::Step) | Case::Line(Line1D::Power { a: _ })
-            ) && !matches!(case, Case::Line(Line1D::Power { a }) if *a <= 0.0)
-        }
-        "tent" => matches!(case, Case::Line(Line1D::Sine)),
-        "exponential" => matches!(case, Case::Line(Line1D::Exp)),
-        "ideal" => matches!(case, Case::Line(_)),
-        _ => false,
-    }
+    info(name).is_ok_and(|e| applies(e, case))
 }
 
 /// Every estimator applicable to `case`, in catalog order.
 pub fn applicable_names(case: &Case) -> Vec<&'static str> {
     ESTIMATORS
         .iter()
+        .filter(|e| applies(e, case))
         .map(|e| e.name)
-        .filter(|n| is_applicable(case, n))
         .collect()
 }
 
@@ -198,7 +285,7 @@ pub fn build(case: &Case, name: &str, params: &Params) -> Result<Box<dyn Estimat
             c.clone(),
             name,
             || Technique::polygon_area(c),
-            || Technique::polygon_solid_angle(c).map(Some),
+            || polygon_solid_angle(c).map(Some),
         )?,
         Case::Sky(c) => light_estimator(c.clone(), name, unreachable_light, || Ok(None))?,
         Case::CosinePower(c) => {
@@ -212,6 +299,26 @@ pub fn build(case: &Case, name: &str, params: &Params) -> Result<Box<dyn Estimat
         }
         Case::Line(l) => Box::new(LineEstimator::new(*l, line_sampler(l, name, params)?)),
     })
+}
+
+/// The solid-angle technique of a polygon light. Its spherical polygons are seen from the
+/// origin, which must lie off the polygon's plane (the test the spherical triangle and
+/// rectangle make of their reference point, relative `10⁻¹²`); every error it can give is
+/// about the polygon's `vertices`.
+fn polygon_solid_angle(c: &crate::case::PolygonLight) -> Result<Technique, ParamError> {
+    let vertices = |e: ParamError| ParamError {
+        name: "vertices".into(),
+        ..e
+    };
+    let v0 = c.vertices()[0];
+    if c.normal().dot(v0).abs() <= 1e-12 * v0.length() {
+        return Err(ParamError::new(
+            "vertices",
+            "a polygon whose plane misses the origin (solid-angle sampling sees it edge-on)",
+            "a polygon in a plane through the origin",
+        ));
+    }
+    Technique::polygon_solid_angle(c).map_err(vertices)
 }
 
 fn unreachable_light() -> Result<Technique, ParamError> {
@@ -279,15 +386,8 @@ fn line_sampler(case: &Line1D, name: &str, params: &Params) -> Result<Sampler1D,
         "tent" => Sampler1D::Tent(Tent::new(0.5 * PI)?, 0.5 * PI),
         "exponential" => Sampler1D::Exponential(TruncatedExponential::new(0.5, f64::INFINITY)?),
         "tabulated" => {
-            let k = params.f64_or("bins", DEFAULT_BINS as f64)?;
-            if !(k.fract() == 0.0 && (1.0..=MAX_BINS as f64).contains(&k)) {
-                return Err(ParamError::new(
-                    "--param bins",
-                    format!("an integer in [1, {MAX_BINS}]"),
-                    k,
-                ));
-            }
-            Sampler1D::Tabulated(LineEstimator::tabulated_fit(case, k as usize).map_err(pre)?)
+            let k = BINS.get(params)? as usize;
+            Sampler1D::Tabulated(LineEstimator::tabulated_fit(case, k).map_err(pre)?)
         }
         "ideal" => match *case {
             Line1D::Power { a } => Sampler1D::PowerIdeal(a),

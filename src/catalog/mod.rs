@@ -1,10 +1,10 @@
 //! Names for the command line and for tests: every warp, case and estimator by its
-//! kebab-case name, with its parameters and their valid ranges.
+//! kebab-case name, one table entry each, with its parameters (typed defaults and ranges,
+//! [`param`]) and its builder.
 
 pub mod cases;
-pub mod chart;
 pub mod estimate;
 pub mod estimators;
-pub mod warp_test;
+pub mod param;
 pub mod warps;
 pub use estimate::{build, estimate, estimate_all};

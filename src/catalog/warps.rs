@@ -1,11 +1,14 @@
-//! Every warp by its command-line name: parameters with defaults and valid ranges, a
-//! builder from `--param` values, and a type-erased [`DynWarp`] the command line and the
-//! chi-square suite use.
+//! Every warp by its command-line name, one table entry each ([`WARPS`]): parameters with
+//! typed defaults and ranges, a builder from `--param` values, and a type-erased
+//! [`DynWarp`] that the command line uses and the chi-square runner tests (every
+//! [`DynWarp`] is a [`Sampler`]).
 
-use super::chart::Chart;
-use crate::error::ParamError;
+use super::param::{Listed, Param, Range};
+use crate::error::{ParamError, fmt_number, fmt_vec3};
+use crate::harness::Sampler;
 use crate::math::{Frame, ONE_MINUS_EPSILON};
 use crate::params::Params;
+use crate::stats::chart::Chi2Chart;
 use crate::warp::{self, Measure, Warp};
 use glam::{DVec2, DVec3};
 
@@ -43,18 +46,8 @@ impl Output {
     }
 }
 
-/// One parameter of a warp.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct ParamSpec {
-    /// Name, as given to `--param`.
-    pub name: &'static str,
-    /// Default value, as text.
-    pub default: &'static str,
-    /// Valid range, in words.
-    pub allowed: &'static str,
-}
-
-/// A warp's entry in the catalog.
+/// A warp's entry in the catalog: its name, what it samples, its parameters (typed
+/// defaults and ranges, [`Param`]) and its builder.
 #[derive(Debug, Clone, Copy)]
 pub struct WarpInfo {
     /// Command-line name.
@@ -65,19 +58,98 @@ pub struct WarpInfo {
     pub measure: Measure,
     /// What the samples are.
     pub output: Output,
-    /// Parameters.
-    pub params: &'static [ParamSpec],
+    /// Parameters, in the order `mclab list` prints them.
+    pub params: &'static [&'static dyn Listed],
+    /// Builds the warp from `--param` values already known to name only `params`.
+    pub build: fn(&'static WarpInfo, &Params) -> Result<Box<dyn DynWarp>, ParamError>,
 }
 
-const fn p(name: &'static str, default: &'static str, allowed: &'static str) -> ParamSpec {
-    ParamSpec {
-        name,
-        default,
-        allowed,
-    }
+const fn num(name: &'static str, default: f64, range: Range) -> Param<f64> {
+    Param::new(name, default, range)
 }
 
-const RADIUS: ParamSpec = p("radius", "1", "finite and > 0");
+const fn vector(name: &'static str, default: DVec3, range: Range) -> Param<DVec3> {
+    Param::new(name, default, range)
+}
+
+/// A radius: positive, and small and large enough that `1/(π r²)` (and `1/(4π r²)`, and a
+/// tent's `1/r²`) are finite, positive normal numbers.
+const RADIUS_RANGE: Range = Range::Magnitude {
+    min: 1e-150,
+    max: 1e150,
+};
+const RADIUS: Param<f64> = num("radius", 1.0, RADIUS_RANGE);
+const ORIGIN: DVec3 = DVec3::ZERO;
+const CENTER: Param<DVec3> = vector("center", ORIGIN, Range::Vector);
+const NORMAL: Param<DVec3> = vector("normal", DVec3::Z, Range::Direction);
+const LOBE_EXPONENT: Param<f64> = num(
+    "exponent",
+    10.0,
+    Range::closed(0.0, warp::lobe::MAX_EXPONENT),
+);
+const LOBE_AXIS: Param<DVec3> = vector("axis", DVec3::Z, Range::Direction);
+const COS_THETA_MAX: Param<f64> = num(
+    "cos_theta_max",
+    0.9,
+    Range::closed(-1.0, warp::cone::COS_THETA_MAX_LIMIT),
+);
+const TRIANGLE: Param<&'static [DVec3]> =
+    Param::<&'static [DVec3]>::new("vertices", &[DVec3::ZERO, DVec3::X, DVec3::Y], Range::List)
+        .also("three non-collinear points x,y,z;x,y,z;x,y,z");
+const EDGE_U: Param<DVec3> = vector("edge_u", DVec3::X, Range::Vector);
+const EDGE_V: Param<DVec3> =
+    vector("edge_v", DVec3::Y, Range::Vector).also("not parallel to edge_u");
+const SPHERE_CENTER: Param<DVec3> = vector("center", DVec3::new(0.0, 0.0, 2.0), Range::Vector);
+const SPHERE_RADIUS: Param<f64> =
+    num("radius", 0.5, Range::POSITIVE).also("< |center|, with (radius/|center|)² a normal number");
+const SPHERICAL_TRIANGLE: Param<&'static [DVec3]> = Param::<&'static [DVec3]>::new(
+    "vertices",
+    &[
+        DVec3::new(-0.5, -0.5, 1.0),
+        DVec3::new(0.5, -0.5, 1.0),
+        DVec3::new(0.0, 0.5, 1.0),
+    ],
+    Range::List,
+)
+.also("three points not collinear with the origin");
+const RECTANGLE_CENTER: Param<DVec3> =
+    vector("center", DVec3::Z, Range::Vector).also("off the rectangle's plane through the origin");
+const RECTANGLE_EDGE_V: Param<DVec3> =
+    vector("edge_v", DVec3::Y, Range::Vector).also("orthogonal to edge_u");
+const LINEAR_A: Param<f64> = num("a", 1.0, Range::NON_NEGATIVE);
+const LINEAR_B: Param<f64> = num("b", 3.0, Range::NON_NEGATIVE).also("a + b > 0");
+/// An exponential's rate: positive, and large enough that the largest sample, about
+/// `37/rate` on `[0, ∞)`, is finite.
+const RATE: Param<f64> = num(
+    "rate",
+    1.0,
+    Range::Magnitude {
+        min: 1e-300,
+        max: f64::MAX,
+    },
+);
+const X_MAX: Param<f64> = num("x_max", f64::INFINITY, Range::POSITIVE).also("or omitted for ∞");
+const TABLE_1D: Param<&'static [f64]> =
+    Param::<&[f64]>::new("values", &[1.0, 2.0, 0.0, 4.0, 3.0], Range::List)
+        .also("comma-separated numbers >= 0");
+const TABLE_MIN: Param<f64> = num("min", 0.0, Range::FINITE);
+const TABLE_MAX: Param<f64> = num("max", 1.0, Range::FINITE).also("> min");
+const TABLE_2D: Param<&'static [f64]> = Param::<&[f64]>::new(
+    "values",
+    &[1.0, 2.0, 0.0, 4.0, 3.0, 1.0, 0.5, 2.0, 2.0, 0.0, 1.0, 6.0],
+    Range::List,
+)
+.also("nu·nv numbers >= 0, row-major");
+/// Cells along one axis of a 2D table.
+const CELLS: Range = Range::Count {
+    lo: 1,
+    hi: 1_000_000,
+};
+const NU: Param<u64> = Param::new("nu", 4, CELLS);
+const NV: Param<u64> = Param::new("nv", 3, CELLS);
+const WEIGHTS: Param<&'static [f64]> =
+    Param::<&[f64]>::new("weights", &[1.0, 2.0, 3.0, 0.0, 4.0], Range::List)
+        .also("comma-separated numbers >= 0, sum > 0");
 
 /// Every warp, in the order `mclab list` prints them.
 pub const WARPS: &[WarpInfo] = &[
@@ -86,25 +158,42 @@ pub const WARPS: &[WarpInfo] = &[
         summary: "uniform on a disk, r = R·√u0 (polar map)",
         measure: Measure::Area,
         output: Output::Plane,
-        params: &[RADIUS],
+        params: &[&RADIUS],
+        build: |info, p| {
+            let r = RADIUS.get(p)?;
+            let w = warp::disk::UniformDiskPolar::new(r).map_err(pre)?;
+            Ok(custom(w, info, square_chart(r)))
+        },
     },
     WarpInfo {
         name: "uniform-disk-concentric",
         summary: "uniform on a disk, Shirley–Chiu concentric map",
         measure: Measure::Area,
         output: Output::Plane,
-        params: &[RADIUS],
+        params: &[&RADIUS],
+        build: |info, p| {
+            let r = RADIUS.get(p)?;
+            let w = warp::disk::UniformDiskConcentric::new(r).map_err(pre)?;
+            Ok(custom(w, info, square_chart(r)))
+        },
     },
     WarpInfo {
         name: "uniform-disk-area",
         summary: "uniform by area on a disk in 3D",
         measure: Measure::Area,
         output: Output::Point3,
-        params: &[
-            p("center", "0,0,0", "finite x,y,z"),
-            p("normal", "0,0,1", "non-zero x,y,z"),
-            RADIUS,
-        ],
+        params: &[&CENTER, &NORMAL, &RADIUS],
+        build: |info, p| {
+            let (c, n, r) = (CENTER.get(p)?, NORMAL.get(p)?, RADIUS.get(p)?);
+            let w = warp::disk::DiskArea::new(c, n, r).map_err(pre)?;
+            let chart = Chi2Chart::Planar {
+                origin: c,
+                frame: Frame::from_z(w.normal()),
+                lo: DVec2::splat(-r),
+                hi: DVec2::splat(r),
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "uniform-sphere",
@@ -112,13 +201,30 @@ pub const WARPS: &[WarpInfo] = &[
         measure: Measure::SolidAngle,
         output: Output::Direction,
         params: &[],
+        build: |info, _| {
+            let chart = Chi2Chart::Spherical {
+                frame: Frame::IDENTITY,
+                w_max: 2.0,
+                w_split: None,
+            };
+            Ok(custom(warp::sphere::UniformSphere, info, chart))
+        },
     },
     WarpInfo {
         name: "uniform-sphere-area",
         summary: "uniform by area on a sphere's surface",
         measure: Measure::Area,
         output: Output::Point3,
-        params: &[p("center", "0,0,0", "finite x,y,z"), RADIUS],
+        params: &[&CENTER, &RADIUS],
+        build: |info, p| {
+            let (c, r) = (CENTER.get(p)?, RADIUS.get(p)?);
+            let w = warp::sphere::SphereArea::new(c, r).map_err(pre)?;
+            let chart = Chi2Chart::SphereSurface {
+                center: c,
+                radius: r,
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "uniform-hemisphere",
@@ -126,6 +232,10 @@ pub const WARPS: &[WarpInfo] = &[
         measure: Measure::SolidAngle,
         output: Output::Direction,
         params: &[],
+        build: |info, _| {
+            let w = warp::hemisphere::UniformHemisphere;
+            Ok(custom(w, info, hemisphere_chart()))
+        },
     },
     WarpInfo {
         name: "cosine-hemisphere",
@@ -133,6 +243,10 @@ pub const WARPS: &[WarpInfo] = &[
         measure: Measure::SolidAngle,
         output: Output::Direction,
         params: &[],
+        build: |info, _| {
+            let w = warp::hemisphere::CosineHemisphere;
+            Ok(custom(w, info, hemisphere_chart()))
+        },
     },
     WarpInfo {
         name: "cosine-hemisphere-inversion",
@@ -140,142 +254,225 @@ pub const WARPS: &[WarpInfo] = &[
         measure: Measure::SolidAngle,
         output: Output::Direction,
         params: &[],
+        build: |info, _| {
+            let w = warp::hemisphere::CosineHemisphereInversion;
+            Ok(custom(w, info, hemisphere_chart()))
+        },
     },
     WarpInfo {
         name: "cosine-power-lobe",
         summary: "(n+1)/(2π)·cosⁿθ about an axis (Phong lobe)",
         measure: Measure::SolidAngle,
         output: Output::Direction,
-        params: &[
-            p("exponent", "10", "in [0, 10000]"),
-            p("axis", "0,0,1", "non-zero x,y,z"),
-        ],
+        params: &[&LOBE_EXPONENT, &LOBE_AXIS],
+        build: |info, p| {
+            let (n, axis) = (LOBE_EXPONENT.get(p)?, LOBE_AXIS.get(p)?);
+            let w = warp::lobe::CosinePowerLobe::new(n, axis).map_err(pre)?;
+            let axis = crate::error::direction("axis", axis)?;
+            // Fine cells up to where the tail (1 − w)^(n+1) holds 10⁻³ of the mass.
+            let split = -(1e-3f64.ln() / (n + 1.0)).exp_m1();
+            let chart = Chi2Chart::Spherical {
+                frame: Frame::from_z(axis),
+                w_max: 1.0,
+                w_split: Some(split),
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "uniform-cone",
         summary: "uniform in a spherical cap about +z",
         measure: Measure::SolidAngle,
         output: Output::Direction,
-        params: &[p("cos_theta_max", "0.9", "in [-1, 1 - 1e-14]")],
+        params: &[&COS_THETA_MAX],
+        build: |info, p| {
+            let c = COS_THETA_MAX.get(p)?;
+            let w = warp::cone::UniformCone::new(c).map_err(pre)?;
+            let chart = Chi2Chart::Spherical {
+                frame: Frame::IDENTITY,
+                w_max: 1.0 - c,
+                w_split: None,
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "uniform-triangle",
         summary: "uniform by area on a triangle in 3D",
         measure: Measure::Area,
         output: Output::Point3,
-        params: &[p(
-            "vertices",
-            "0,0,0;1,0,0;0,1,0",
-            "three non-collinear points x,y,z;x,y,z;x,y,z",
-        )],
+        params: &[&TRIANGLE],
+        build: |info, p| {
+            let v = three_points(TRIANGLE.get(p)?)?;
+            let w = warp::triangle::UniformTriangle::new(v[0], v[1], v[2]).map_err(pre)?;
+            let chart = plane_chart(v[0], w.normal(), v[1] - v[0], &v);
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "uniform-rectangle",
         summary: "uniform by area on a parallelogram in 3D",
         measure: Measure::Area,
         output: Output::Point3,
-        params: &[
-            p("center", "0,0,0", "finite x,y,z"),
-            p("edge_u", "1,0,0", "finite x,y,z"),
-            p("edge_v", "0,1,0", "finite x,y,z, not parallel to edge_u"),
-        ],
+        params: &[&CENTER, &EDGE_U, &EDGE_V],
+        build: |info, p| {
+            let (c, eu, ev) = (CENTER.get(p)?, EDGE_U.get(p)?, EDGE_V.get(p)?);
+            let w = warp::rectangle::UniformParallelogram::new(c, eu, ev).map_err(pre)?;
+            let n = eu.cross(ev).normalize();
+            let corners = parallelogram_corners(c, eu, ev);
+            Ok(custom(w, info, plane_chart(c, n, eu, &corners)))
+        },
     },
     WarpInfo {
         name: "sphere-solid-angle",
         summary: "uniform in the cone of directions toward a sphere, seen from the origin",
         measure: Measure::SolidAngle,
         output: Output::Direction,
-        params: &[
-            p("center", "0,0,2", "finite x,y,z"),
-            p("radius", "0.5", "finite, > 0, < |center|"),
-        ],
+        params: &[&SPHERE_CENTER, &SPHERE_RADIUS],
+        build: |info, p| {
+            let (c, r) = (SPHERE_CENTER.get(p)?, SPHERE_RADIUS.get(p)?);
+            // The origin, which no parameter sets, must lie outside the sphere: the test of
+            // `SphereSolidAngle::new` on its reference point, stated for the parameters.
+            let d = c.length();
+            if !d.is_finite() {
+                return Err(ParamError::new(
+                    "--param center",
+                    "of finite length",
+                    fmt_vec3(c),
+                ));
+            }
+            if !(d > r) {
+                return Err(ParamError::new(
+                    "--param radius",
+                    format!(
+                        "< |center| = {} (the origin outside the sphere)",
+                        fmt_number(d)
+                    ),
+                    r,
+                ));
+            }
+            let w = warp::sphere::SphereSolidAngle::new(ORIGIN, c, r).map_err(pre)?;
+            let chart = Chi2Chart::Spherical {
+                frame: Frame::from_z(w.axis()),
+                w_max: w.one_minus_cos_theta_max(),
+                w_split: None,
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "spherical-triangle",
         summary: "uniform in solid angle over a triangle seen from the origin (Arvo 1995)",
         measure: Measure::SolidAngle,
         output: Output::Direction,
-        params: &[p(
-            "vertices",
-            "-0.5,-0.5,1;0.5,-0.5,1;0,0.5,1",
-            "three points not collinear with the origin",
-        )],
+        params: &[&SPHERICAL_TRIANGLE],
+        build: |info, p| {
+            let v = three_points(SPHERICAL_TRIANGLE.get(p)?)?;
+            let w = spherical_triangle(v[0], v[1], v[2])?;
+            Ok(custom(w, info, polygon_direction_chart(&v)))
+        },
     },
     WarpInfo {
         name: "spherical-rectangle",
         summary: "uniform in solid angle over a rectangle seen from the origin (Ureña et al. 2013)",
         measure: Measure::SolidAngle,
         output: Output::Direction,
-        params: &[
-            p(
-                "center",
-                "0,0,1",
-                "finite x,y,z off the rectangle's plane through the origin",
-            ),
-            p("edge_u", "1,0,0", "finite x,y,z"),
-            p("edge_v", "0,1,0", "finite x,y,z, orthogonal to edge_u"),
-        ],
+        params: &[&RECTANGLE_CENTER, &EDGE_U, &RECTANGLE_EDGE_V],
+        build: |info, p| {
+            let c = RECTANGLE_CENTER.get(p)?;
+            let (eu, ev) = (EDGE_U.get(p)?, RECTANGLE_EDGE_V.get(p)?);
+            let w = spherical_rectangle(c, eu, ev)?;
+            let corners = parallelogram_corners(c, eu, ev);
+            Ok(custom(w, info, polygon_direction_chart(&corners)))
+        },
     },
     WarpInfo {
         name: "linear",
         summary: "density ∝ (1−x)·a + x·b on [0, 1]",
         measure: Measure::Length,
         output: Output::Line,
-        params: &[p("a", "1", ">= 0"), p("b", "3", ">= 0, a + b > 0")],
+        params: &[&LINEAR_A, &LINEAR_B],
+        build: |info, p| {
+            let w = warp::interval::Linear::new(LINEAR_A.get(p)?, LINEAR_B.get(p)?).map_err(pre)?;
+            Ok(custom(w, info, Chi2Chart::Interval { a: 0.0, b: 1.0 }))
+        },
     },
     WarpInfo {
         name: "tent",
         summary: "tent density on [−r, r]",
         measure: Measure::Length,
         output: Output::Line,
-        params: &[RADIUS],
+        params: &[&RADIUS],
+        build: |info, p| {
+            let r = RADIUS.get(p)?;
+            let w = warp::interval::Tent::new(r).map_err(pre)?;
+            Ok(custom(w, info, Chi2Chart::Interval { a: -r, b: r }))
+        },
     },
     WarpInfo {
         name: "exponential",
         summary: "rate·e^(−rate·x), truncated to [0, x_max] (omit x_max for [0, ∞))",
         measure: Measure::Length,
         output: Output::Line,
-        params: &[
-            p("rate", "1", "finite and > 0"),
-            p("x_max", "inf", "finite and > 0, or omitted for ∞"),
-        ],
+        params: &[&RATE, &X_MAX],
+        build: |info, p| {
+            let (rate, x_max) = (RATE.get(p)?, X_MAX.get(p)?);
+            let w = warp::interval::TruncatedExponential::new(rate, x_max).map_err(pre)?;
+            let chart = if x_max.is_finite() {
+                Chi2Chart::Interval { a: 0.0, b: x_max }
+            } else {
+                Chi2Chart::HalfLine {
+                    a: 0.0,
+                    scale: 2.0 / rate,
+                }
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "tabulated-1d",
         summary: "piecewise-constant density from a table",
         measure: Measure::Length,
         output: Output::Line,
-        params: &[
-            p("values", "1,2,0,4,3", "comma-separated numbers >= 0"),
-            p("min", "0", "finite"),
-            p("max", "1", "finite, > min"),
-        ],
+        params: &[&TABLE_1D, &TABLE_MIN, &TABLE_MAX],
+        build: |info, p| {
+            let values = TABLE_1D.get(p)?;
+            let (min, max) = (TABLE_MIN.get(p)?, TABLE_MAX.get(p)?);
+            let w = warp::tabulated::Tabulated1D::new(&values, min, max).map_err(pre)?;
+            Ok(custom(w, info, Chi2Chart::Interval { a: min, b: max }))
+        },
     },
     WarpInfo {
         name: "tabulated-2d",
         summary: "piecewise-constant density on [0,1]² from a table (marginal and conditional)",
         measure: Measure::Area,
         output: Output::Plane,
-        params: &[
-            p(
-                "values",
-                "1,2,0,4,3,1,0.5,2,2,0,1,6",
-                "nu·nv numbers >= 0, row-major",
-            ),
-            p("nu", "4", "integer >= 1"),
-            p("nv", "3", "integer >= 1"),
-        ],
+        params: &[&TABLE_2D, &NU, &NV],
+        build: |info, p| {
+            let values = TABLE_2D.get(p)?;
+            let (nu, nv) = (NU.get(p)? as usize, NV.get(p)? as usize);
+            let w = warp::tabulated::Tabulated2D::new(&values, nu, nv).map_err(pre)?;
+            let chart = Chi2Chart::Planar {
+                origin: DVec3::ZERO,
+                frame: Frame::IDENTITY,
+                lo: DVec2::ZERO,
+                hi: DVec2::ONE,
+            };
+            Ok(custom(w, info, chart))
+        },
     },
     WarpInfo {
         name: "alias",
         summary: "discrete distribution by Walker/Vose alias table",
         measure: Measure::Counting,
         output: Output::Discrete,
-        params: &[p(
-            "weights",
-            "1,2,3,0,4",
-            "comma-separated numbers >= 0, sum > 0",
-        )],
+        params: &[&WEIGHTS],
+        build: |info, p| {
+            let weights = WEIGHTS.get(p)?;
+            let w = warp::alias::AliasTable::new(&weights).map_err(pre)?;
+            let pmf = (0..weights.len()).map(|i| w.pdf(i)).collect();
+            Ok(custom(w, info, Chi2Chart::Discrete { pmf }))
+        },
     },
 ];
 
@@ -291,6 +488,11 @@ pub fn info(name: &str) -> Result<&'static WarpInfo, ParamError> {
     })
 }
 
+/// A constructor's error with its parameter named as on the command line.
+fn pre(e: ParamError) -> ParamError {
+    e.within("--param ")
+}
+
 /// A warp behind a uniform interface: points and `u` embedded in `DVec3` and `DVec2`
 /// (a plane point is `(x, y, 0)`, a line point or index `(x, 0, 0)`, 1D `u` is `u.x`).
 pub trait DynWarp: Send + Sync {
@@ -303,7 +505,28 @@ pub trait DynWarp: Send + Sync {
     /// Inverse, where one exists.
     fn invert(&self, x: DVec3) -> Option<DVec2>;
     /// How its samples are binned for the chi-square test.
-    fn chart(&self) -> Chart;
+    fn chart(&self) -> Chi2Chart;
+}
+
+/// A warp is tested as a [`Sampler`]: its name, its `u` dimensions, one sample per input.
+impl<T: DynWarp + ?Sized> Sampler for T {
+    fn name(&self) -> &str {
+        self.info().name
+    }
+    fn u_dims(&self) -> usize {
+        self.info().output.u_dims()
+    }
+    fn sample_batch(&self, u: &[DVec2], points: &mut [DVec3], pdfs: &mut [f64]) {
+        for ((u, x), pdf) in u.iter().zip(points.iter_mut()).zip(pdfs.iter_mut()) {
+            (*x, *pdf) = DynWarp::sample(self, *u);
+        }
+    }
+    fn pdf(&self, x: DVec3) -> f64 {
+        DynWarp::pdf(self, x)
+    }
+    fn chart(&self) -> Chi2Chart {
+        DynWarp::chart(self)
+    }
 }
 
 /// Values a warp's samples can be embedded in `DVec3` from.
@@ -377,7 +600,7 @@ impl EmbedU for DVec2 {
 struct Adapter<W> {
     warp: W,
     info: &'static WarpInfo,
-    chart: Chart,
+    chart: Chi2Chart,
 }
 
 impl<W> DynWarp for Adapter<W>
@@ -399,15 +622,15 @@ where
     fn invert(&self, x: DVec3) -> Option<DVec2> {
         self.warp.invert(W::X::extract(x)).map(EmbedU::into_u)
     }
-    fn chart(&self) -> Chart {
+    fn chart(&self) -> Chi2Chart {
         self.chart.clone()
     }
 }
 
 /// Any [`Warp`] behind the [`DynWarp`] interface, with a catalog entry and a chart: how
 /// users' own warps (and the test suite's deliberately wrong ones) reach
-/// [`warp_test`](super::warp_test::warp_test).
-pub fn custom<W>(warp: W, info: &'static WarpInfo, chart: Chart) -> Box<dyn DynWarp>
+/// [`warp_test`](crate::harness::warp_test::warp_test).
+pub fn custom<W>(warp: W, info: &'static WarpInfo, chart: Chi2Chart) -> Box<dyn DynWarp>
 where
     W: Warp + Send + Sync + 'static,
     W::U: EmbedU,
@@ -416,25 +639,16 @@ where
     Box::new(Adapter { warp, info, chart })
 }
 
-fn boxed<W>(warp: W, info: &'static WarpInfo, chart: Chart) -> Box<dyn DynWarp>
-where
-    W: Warp + Send + Sync + 'static,
-    W::U: EmbedU,
-    W::X: Embed,
-{
-    custom(warp, info, chart)
-}
-
-fn hemisphere_chart() -> Chart {
-    Chart::Spherical {
+fn hemisphere_chart() -> Chi2Chart {
+    Chi2Chart::Spherical {
         frame: Frame::IDENTITY,
         w_max: 1.0,
         w_split: None,
     }
 }
 
-fn square_chart(half: f64) -> Chart {
-    Chart::Planar {
+fn square_chart(half: f64) -> Chi2Chart {
+    Chi2Chart::Planar {
         origin: DVec3::ZERO,
         frame: Frame::IDENTITY,
         lo: DVec2::splat(-half),
@@ -444,7 +658,7 @@ fn square_chart(half: f64) -> Chart {
 
 /// A planar chart over points `pts` lying in a plane with unit normal `n`, the local x axis
 /// along `x_dir`.
-fn plane_chart(origin: DVec3, n: DVec3, x_dir: DVec3, pts: &[DVec3]) -> Chart {
+fn plane_chart(origin: DVec3, n: DVec3, x_dir: DVec3, pts: &[DVec3]) -> Chi2Chart {
     let x = (x_dir - n * x_dir.dot(n)).normalize();
     let frame = Frame {
         x,
@@ -461,7 +675,7 @@ fn plane_chart(origin: DVec3, n: DVec3, x_dir: DVec3, pts: &[DVec3]) -> Chart {
     let hi = local
         .iter()
         .fold(DVec2::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
-    Chart::Planar {
+    Chi2Chart::Planar {
         origin,
         frame,
         lo,
@@ -470,7 +684,7 @@ fn plane_chart(origin: DVec3, n: DVec3, x_dir: DVec3, pts: &[DVec3]) -> Chart {
 }
 
 /// A spherical chart about the mean direction of `dirs` reaching the farthest of them.
-fn polygon_direction_chart(dirs: &[DVec3]) -> Chart {
+fn polygon_direction_chart(dirs: &[DVec3]) -> Chi2Chart {
     let axis = dirs
         .iter()
         .map(|d| d.normalize())
@@ -481,7 +695,7 @@ fn polygon_direction_chart(dirs: &[DVec3]) -> Chart {
         .iter()
         .map(|d| crate::math::one_minus_cos_theta(frame.to_local(d.normalize())))
         .fold(0.0, f64::max);
-    Chart::Spherical {
+    Chi2Chart::Spherical {
         frame,
         w_max: (w_max * (1.0 + 1e-6)).min(2.0),
         w_split: None,
@@ -491,260 +705,70 @@ fn polygon_direction_chart(dirs: &[DVec3]) -> Chart {
 /// Builds warp `name` from `params` (unknown keys rejected).
 pub fn build(name: &str, params: &Params) -> Result<Box<dyn DynWarp>, ParamError> {
     let info = info(name)?;
-    let allowed: Vec<&str> = info.params.iter().map(|p| p.name).collect();
-    let pre = |e: ParamError| e.within("--param ");
-    let w: Box<dyn DynWarp> = match name {
-        "uniform-disk-polar" => {
-            let r = params.f64_or("radius", 1.0)?;
-            boxed(
-                warp::disk::UniformDiskPolar::new(r).map_err(pre)?,
-                info,
-                square_chart(r),
-            )
-        }
-        "uniform-disk-concentric" => {
-            let r = params.f64_or("radius", 1.0)?;
-            boxed(
-                warp::disk::UniformDiskConcentric::new(r).map_err(pre)?,
-                info,
-                square_chart(r),
-            )
-        }
-        "uniform-disk-area" => {
-            let c = params.vec3_or("center", DVec3::ZERO)?;
-            let n = params.vec3_or("normal", DVec3::Z)?;
-            let r = params.f64_or("radius", 1.0)?;
-            let w = warp::disk::DiskArea::new(c, n, r).map_err(pre)?;
-            let frame = Frame::from_z(w.normal());
-            let chart = Chart::Planar {
-                origin: c,
-                frame,
-                lo: DVec2::splat(-r),
-                hi: DVec2::splat(r),
-            };
-            boxed(w, info, chart)
-        }
-        "uniform-sphere" => boxed(
-            warp::sphere::UniformSphere,
-            info,
-            Chart::Spherical {
-                frame: Frame::IDENTITY,
-                w_max: 2.0,
-                w_split: None,
-            },
-        ),
-        "uniform-sphere-area" => {
-            let c = params.vec3_or("center", DVec3::ZERO)?;
-            let r = params.f64_or("radius", 1.0)?;
-            boxed(
-                warp::sphere::SphereArea::new(c, r).map_err(pre)?,
-                info,
-                Chart::SphereSurface {
-                    center: c,
-                    radius: r,
-                },
-            )
-        }
-        "uniform-hemisphere" => boxed(
-            warp::hemisphere::UniformHemisphere,
-            info,
-            hemisphere_chart(),
-        ),
-        "cosine-hemisphere" => boxed(warp::hemisphere::CosineHemisphere, info, hemisphere_chart()),
-        "cosine-hemisphere-inversion" => boxed(
-            warp::hemisphere::CosineHemisphereInversion,
-            info,
-            hemisphere_chart(),
-        ),
-        "cosine-power-lobe" => {
-            let n = params.f64_or("exponent", 10.0)?;
-            let axis = params.vec3_or("axis", DVec3::Z)?;
-            let w = warp::lobe::CosinePowerLobe::new(n, axis).map_err(pre)?;
-            let axis = crate::error::direction("axis", axis)?;
-            // Fine cells up to where the tail (1 − w)^(n+1) holds 10⁻³ of the mass.
-            let split = -(1e-3f64.ln() / (n + 1.0)).exp_m1();
-            let chart = Chart::Spherical {
-                frame: Frame::from_z(axis),
-                w_max: 1.0,
-                w_split: Some(split),
-            };
-            boxed(w, info, chart)
-        }
-        "uniform-cone" => {
-            let c = params.f64_or("cos_theta_max", 0.9)?;
-            let w = warp::cone::UniformCone::new(c).map_err(pre)?;
-            boxed(
-                w,
-                info,
-                Chart::Spherical {
-                    frame: Frame::IDENTITY,
-                    w_max: 1.0 - c,
-                    w_split: None,
-                },
-            )
-        }
-        "uniform-triangle" => {
-            let v = params.vertices_or("vertices", &[DVec3::ZERO, DVec3::X, DVec3::Y])?;
-            three_points(&v)?;
-            let w = warp::triangle::UniformTriangle::new(v[0], v[1], v[2]).map_err(pre)?;
-            let chart = plane_chart(v[0], w.normal(), v[1] - v[0], &v);
-            boxed(w, info, chart)
-        }
-        "uniform-rectangle" => {
-            let c = params.vec3_or("center", DVec3::ZERO)?;
-            let eu = params.vec3_or("edge_u", DVec3::X)?;
-            let ev = params.vec3_or("edge_v", DVec3::Y)?;
-            let w = warp::rectangle::UniformParallelogram::new(c, eu, ev).map_err(pre)?;
-            let n = eu.cross(ev).normalize();
-            let corners = parallelogram_corners(c, eu, ev);
-            boxed(w, info, plane_chart(c, n, eu, &corners))
-        }
-        "sphere-solid-angle" => {
-            let c = params.vec3_or("center", DVec3::new(0.0, 0.0, 2.0))?;
-            let r = params.f64_or("radius", 0.5)?;
-            // The reference point is the origin, which no parameter sets: name the radius.
-            let w = warp::sphere::SphereSolidAngle::new(DVec3::ZERO, c, r).map_err(|e| {
-                if e.name == "reference" && !c.length().is_finite() {
-                    ParamError::new(
-                        "--param center",
-                        "of finite length",
-                        format!("{},{},{}", c.x, c.y, c.z),
-                    )
-                } else if e.name == "reference" {
-                    ParamError::new(
-                        "--param radius",
-                        format!(
-                            "< |center| = {} (the origin outside the sphere)",
-                            c.length()
-                        ),
-                        r,
-                    )
-                } else {
-                    pre(e)
-                }
-            })?;
-            let chart = Chart::Spherical {
-                frame: Frame::from_z(w.axis()),
-                w_max: w.one_minus_cos_theta_max(),
-                w_split: None,
-            };
-            boxed(w, info, chart)
-        }
-        "spherical-triangle" => {
-            let v = params.vertices_or(
-                "vertices",
-                &[
-                    DVec3::new(-0.5, -0.5, 1.0),
-                    DVec3::new(0.5, -0.5, 1.0),
-                    DVec3::new(0.0, 0.5, 1.0),
-                ],
-            )?;
-            three_points(&v)?;
-            let w = warp::spherical_triangle::SphericalTriangle::new(DVec3::ZERO, v[0], v[1], v[2])
-                .map_err(|e| match e.name.as_str() {
-                    "a, b, c" => ParamError {
-                        name: "--param vertices".into(),
-                        ..e
-                    },
-                    "reference" => ParamError::new(
-                        "--param vertices",
-                        "three points whose plane misses the origin",
-                        format!("{} points in a plane through it", v.len()),
-                    ),
-                    _ => pre(e),
-                })?;
-            boxed(w, info, polygon_direction_chart(&v))
-        }
-        "spherical-rectangle" => {
-            let c = params.vec3_or("center", DVec3::Z)?;
-            let eu = params.vec3_or("edge_u", DVec3::X)?;
-            let ev = params.vec3_or("edge_v", DVec3::Y)?;
-            let w = warp::spherical_rectangle::SphericalRectangle::new(DVec3::ZERO, c, eu, ev)
-                .map_err(|e| match e.name.as_str() {
-                    "reference" => ParamError::new(
-                        "--param center",
-                        "off the plane through the origin spanned by edge_u and edge_v",
-                        format!("{},{},{}", c.x, c.y, c.z),
-                    ),
-                    _ => pre(e),
-                })?;
-            let corners = parallelogram_corners(c, eu, ev);
-            boxed(w, info, polygon_direction_chart(&corners))
-        }
-        "linear" => {
-            let a = params.f64_or("a", 1.0)?;
-            let b = params.f64_or("b", 3.0)?;
-            boxed(
-                warp::interval::Linear::new(a, b).map_err(pre)?,
-                info,
-                Chart::Interval { a: 0.0, b: 1.0 },
-            )
-        }
-        "tent" => {
-            let r = params.f64_or("radius", 1.0)?;
-            boxed(
-                warp::interval::Tent::new(r).map_err(pre)?,
-                info,
-                Chart::Interval { a: -r, b: r },
-            )
-        }
-        "exponential" => {
-            let rate = params.f64_or("rate", 1.0)?;
-            let x_max = if params.has("x_max") {
-                params.f64_or("x_max", f64::INFINITY)?
-            } else {
-                f64::INFINITY
-            };
-            let w = warp::interval::TruncatedExponential::new(rate, x_max).map_err(pre)?;
-            let chart = if x_max.is_finite() {
-                Chart::Interval { a: 0.0, b: x_max }
-            } else {
-                Chart::HalfLine {
-                    a: 0.0,
-                    scale: 2.0 / rate,
-                }
-            };
-            boxed(w, info, chart)
-        }
-        "tabulated-1d" => {
-            let values = params.list_or("values", &[1.0, 2.0, 0.0, 4.0, 3.0])?;
-            let min = params.f64_or("min", 0.0)?;
-            let max = params.f64_or("max", 1.0)?;
-            let w = warp::tabulated::Tabulated1D::new(&values, min, max).map_err(pre)?;
-            boxed(w, info, Chart::Interval { a: min, b: max })
-        }
-        "tabulated-2d" => {
-            let values = params.list_or(
-                "values",
-                &[1.0, 2.0, 0.0, 4.0, 3.0, 1.0, 0.5, 2.0, 2.0, 0.0, 1.0, 6.0],
-            )?;
-            let nu = count_param(params, "nu", 4)?;
-            let nv = count_param(params, "nv", 3)?;
-            let w = warp::tabulated::Tabulated2D::new(&values, nu, nv).map_err(pre)?;
-            let chart = Chart::Planar {
-                origin: DVec3::ZERO,
-                frame: Frame::IDENTITY,
-                lo: DVec2::ZERO,
-                hi: DVec2::ONE,
-            };
-            boxed(w, info, chart)
-        }
-        "alias" => {
-            let weights = params.list_or("weights", &[1.0, 2.0, 3.0, 0.0, 4.0])?;
-            let w = warp::alias::AliasTable::new(&weights).map_err(pre)?;
-            let pmf = (0..weights.len()).map(|i| w.pdf(i)).collect();
-            boxed(w, info, Chart::Discrete { pmf })
-        }
-        _ => unreachable!("every catalog name has a builder"),
-    };
+    let w = (info.build)(info, params)?;
+    let allowed: Vec<&str> = info.params.iter().map(|p| p.name()).collect();
     params.reject_unknown(&allowed)?;
     Ok(w)
 }
 
-/// Errors unless `v` holds exactly three points (the `vertices` of a triangle).
-fn three_points(v: &[DVec3]) -> Result<(), ParamError> {
+/// The spherical triangle `a, b, c` seen from the origin. The origin must lie off the
+/// triangle's plane — the test `SphericalTriangle::new` makes of its reference point,
+/// stated here for the vertices, which are the only parameters.
+fn spherical_triangle(
+    a: DVec3,
+    b: DVec3,
+    c: DVec3,
+) -> Result<warp::spherical_triangle::SphericalTriangle, ParamError> {
+    let vertices = |e: ParamError| ParamError {
+        name: "--param vertices".into(),
+        ..e
+    };
+    if a.is_finite() && b.is_finite() && c.is_finite() {
+        let n = (b - a).cross(c - a);
+        let det = a.dot(n);
+        let degenerate =
+            !n.is_finite() || n.length() <= 1e-12 * (b - a).length() * (c - a).length();
+        if !degenerate && (det.is_nan() || det.abs() <= 1e-12 * a.length() * n.length()) {
+            return Err(ParamError::new(
+                "--param vertices",
+                "three points whose plane misses the origin",
+                "3 points in a plane through it",
+            ));
+        }
+    }
+    warp::spherical_triangle::SphericalTriangle::new(ORIGIN, a, b, c).map_err(vertices)
+}
+
+/// The spherical rectangle of `center`, `edge_u`, `edge_v` seen from the origin. The origin
+/// must lie off the rectangle's plane — the test `SphericalRectangle::new` makes of its
+/// reference point (distance from the plane `> 10⁻¹²` of the rectangle's extent), stated
+/// here for the centre.
+fn spherical_rectangle(
+    c: DVec3,
+    eu: DVec3,
+    ev: DVec3,
+) -> Result<warp::spherical_rectangle::SphericalRectangle, ParamError> {
+    let (lu, lv) = (eu.length(), ev.length());
+    if c.is_finite() && lu > 0.0 && lu.is_finite() && lv > 0.0 && lv.is_finite() {
+        let ex = eu / lu;
+        let ey = (ev - ev.dot(ex) * ex).normalize();
+        let (xc, yc, z0) = (c.dot(ex), c.dot(ey), c.dot(ex.cross(ey)));
+        let scale = xc.abs().max(yc.abs()).max(lu).max(lv);
+        if ev.dot(eu).abs() <= 1e-9 * lu * lv && (z0.is_nan() || z0.abs() <= 1e-12 * scale) {
+            return Err(ParamError::new(
+                "--param center",
+                "off the plane through the origin spanned by edge_u and edge_v",
+                fmt_vec3(c),
+            ));
+        }
+    }
+    warp::spherical_rectangle::SphericalRectangle::new(ORIGIN, c, eu, ev).map_err(pre)
+}
+
+/// `v` if it holds exactly three points (the `vertices` of a triangle).
+fn three_points(v: Vec<DVec3>) -> Result<Vec<DVec3>, ParamError> {
     if v.len() == 3 {
-        Ok(())
+        Ok(v)
     } else {
         Err(ParamError::new(
             "--param vertices",
@@ -762,19 +786,6 @@ fn parallelogram_corners(c: DVec3, eu: DVec3, ev: DVec3) -> [DVec3; 4] {
         c + 0.5 * eu + 0.5 * ev,
         c - 0.5 * eu + 0.5 * ev,
     ]
-}
-
-fn count_param(params: &Params, name: &str, default: usize) -> Result<usize, ParamError> {
-    let v = params.f64_or(name, default as f64)?;
-    if v >= 1.0 && v.fract() == 0.0 && v <= 1e6 {
-        Ok(v as usize)
-    } else {
-        Err(ParamError::new(
-            format!("--param {name}"),
-            "an integer in [1, 1000000]",
-            v,
-        ))
-    }
 }
 
 /// The uniform input at the top corner, `(1 − 2⁻⁵³, 1 − 2⁻⁵³)`.

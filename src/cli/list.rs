@@ -2,6 +2,7 @@
 //! parameters and valid ranges.
 
 use super::CliError;
+use crate::catalog::param::ParamSpec;
 use crate::catalog::warps::WARPS;
 use crate::points::PointSet;
 use serde_json::{Value, json};
@@ -16,7 +17,7 @@ pub fn catalog_json() -> Value {
                 "summary": w.summary,
                 "measure": w.measure.name(),
                 "csv_columns": w.output.csv_header(),
-                "params": w.params,
+                "params": w.params.iter().map(|p| p.spec()).collect::<Vec<ParamSpec>>(),
             })
         })
         .collect();
@@ -26,16 +27,25 @@ pub fn catalog_json() -> Value {
         .collect();
     let cases: Vec<Value> = crate::catalog::cases::CASES
         .iter()
-        .map(|c| json!({ "name": c.name, "summary": c.summary, "params": c.params }))
+        .map(|c| {
+            let params: Vec<ParamSpec> = c.params.iter().map(|p| p.spec()).collect();
+            json!({ "name": c.name, "summary": c.summary, "params": params })
+        })
         .collect();
     let estimators: Vec<Value> = crate::catalog::estimators::ESTIMATORS
         .iter()
         .map(|e| {
-            json!({
+            let params: Vec<ParamSpec> = e.params.iter().map(|p| p.spec()).collect();
+            let cases = e.cases_text();
+            let mut v = json!({
                 "name": e.name,
-                "summary": format!("{} [cases: {}]", e.summary, e.cases),
-                "cases": e.cases,
-            })
+                "summary": format!("{} [cases: {cases}]", e.summary),
+                "cases": cases,
+            });
+            if !params.is_empty() {
+                v["params"] = json!(params);
+            }
+            v
         })
         .collect();
     let integrators: Vec<Value> = crate::tracer::integrator::IntegratorKind::ALL

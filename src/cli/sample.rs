@@ -45,7 +45,7 @@ pub fn run(args: SampleArgs) -> Result<(), CliError> {
     let output = warp.info().output;
     let write = |w: &mut dyn Write| -> io::Result<()> {
         writeln!(w, "{}", output.csv_header())?;
-        let batch = crate::catalog::warp_test::BATCH;
+        let batch = crate::harness::warp_test::SAMPLER_BATCH;
         for k in 0..args.n.div_ceil(batch) {
             let mut rng = batch_rng(args.seed, k);
             for _ in 0..batch.min(args.n - k * batch) {

@@ -3,8 +3,8 @@
 //! over the whole suite).
 
 use super::CliError;
-use crate::catalog::warp_test::{FAMILY_ALPHA, WarpTestReport, tests_per_warp, warp_test};
 use crate::catalog::warps::{self, DynWarp, WARPS};
+use crate::harness::warp_test::{FAMILY_ALPHA, WarpTestReport, tests_per_warp, warp_test};
 use crate::params::Params;
 use crate::stats::sidak::sidak_alpha;
 use std::path::PathBuf;
@@ -108,12 +108,10 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
             if let Some(f) = &r.failure {
                 println!("    {f}");
             }
-            for b in r.binnings.iter().filter(|b| b.failure.is_some()) {
-                println!(
-                    "    {}: {}",
-                    b.binning,
-                    b.failure.as_deref().unwrap_or_default()
-                );
+            for b in &r.binnings {
+                if let Some(f) = &b.failure {
+                    println!("    {}: {f}", b.binning);
+                }
             }
         }
     }

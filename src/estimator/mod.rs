@@ -86,7 +86,7 @@ pub struct Tally {
     /// Non-zero contributions of each branch ([`Estimator::branches`]).
     pub branch_hits: [u64; 2],
     /// Moments of the means of the full batches (one value per batch of
-    /// [`run::BATCH`] samples): independent replicates of a randomised point set, the error
+    /// [`run::ESTIMATOR_BATCH`] samples): independent replicates of a randomised point set, the error
     /// estimate for stratified and Sobol points ([`report::report_from_run`]).
     pub batch_means: Moments,
 }

@@ -9,12 +9,12 @@ use std::time::Instant;
 
 /// Samples per batch (a Sobol batch is one independently scrambled net of this many points,
 /// within [`SOBOL_MAX_BATCH`]).
-pub const BATCH: u64 = 4096;
+pub const ESTIMATOR_BATCH: u64 = 4096;
 
 /// Batches handed to rayon at once; the loop's memory is `O(GROUP)` whatever `N` is.
 pub const GROUP: u64 = 256;
 
-const _: () = assert!(BATCH as usize <= SOBOL_MAX_BATCH);
+const _: () = assert!(ESTIMATOR_BATCH as usize <= SOBOL_MAX_BATCH);
 
 /// What a run measured: the merged moments of `Y` and the wall time of the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,9 +31,9 @@ pub struct RunResult {
     pub seconds: f64,
 }
 
-/// Samples per chunk: [`GROUP`] batches of [`BATCH`] (`2²⁰`), the unit of work a sharded
+/// Samples per chunk: [`GROUP`] batches of [`ESTIMATOR_BATCH`] (`2²⁰`), the unit of work a sharded
 /// run hands out (`mclab run --shard`, docs/distributed.md).
-pub const CHUNK: u64 = BATCH * GROUP;
+pub const CHUNK: u64 = ESTIMATOR_BATCH * GROUP;
 
 /// The number of chunks of a run of `samples` samples (the last one may be shorter).
 pub fn chunk_count(samples: u64) -> u64 {
@@ -56,7 +56,7 @@ pub fn chunk_tally<E: Estimator + ?Sized>(
     c: u64,
 ) -> Tally {
     debug_assert!(c < chunk_count(samples));
-    let batches = samples.div_ceil(BATCH);
+    let batches = samples.div_ceil(ESTIMATOR_BATCH);
     let first = c * GROUP;
     let last = (first + GROUP).min(batches);
     let groups: Vec<u64> = (first..last).step_by(LANES).collect();
@@ -66,7 +66,7 @@ pub fn chunk_tally<E: Estimator + ?Sized>(
             || std::array::from_fn::<Vec<f64>, LANES, _>(|_| Vec::new()),
             |bufs, k0| {
                 let ks: Vec<u64> = (k0..(k0 + LANES as u64).min(last)).collect();
-                let n = |k: u64| (samples - k * BATCH).min(BATCH) as usize;
+                let n = |k: u64| (samples - k * ESTIMATOR_BATCH).min(ESTIMATOR_BATCH) as usize;
                 points.fill_batches(
                     seed,
                     k0,
@@ -92,7 +92,7 @@ pub fn chunk_tally<E: Estimator + ?Sized>(
 fn batch_tally<E: Estimator + ?Sized>(est: &E, buf: &[f64], n: usize) -> Tally {
     let mut t = Tally::default();
     est.accumulate(buf, &mut t);
-    if n as u64 == BATCH {
+    if n as u64 == ESTIMATOR_BATCH {
         t.batch_means.push(t.moments.mean());
     }
     t
@@ -102,7 +102,7 @@ fn batch_tally<E: Estimator + ?Sized>(est: &E, buf: &[f64], n: usize) -> Tally {
 ///
 /// # Mapping
 ///
-/// Batch `k` (size [`BATCH`], the last one shorter) draws its points from
+/// Batch `k` (size [`ESTIMATOR_BATCH`], the last one shorter) draws its points from
 /// `batch_rng(seed, k)` (eight batches at a time by [`PointSet::fill_batches`], the same
 /// points as [`PointSet::fill`] from each batch's stream) and accumulates its own
 /// [`Moments`]; groups of [`LANES`] batches of a chunk of [`GROUP`] run in parallel and are merged in batch order into the chunk's

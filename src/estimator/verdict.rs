@@ -1,6 +1,6 @@
 //! The verdict on a finished run (unbiasedness, variance interval, cost, efficiency): [`EstimateReport`].
 
-use crate::estimator::run::{BATCH, RunResult};
+use crate::estimator::run::{ESTIMATOR_BATCH, RunResult};
 
 use crate::error::ParamError;
 use crate::params::Params;
@@ -249,13 +249,13 @@ fn replicate_verdict(
     let se = (b.variance().max(0.0) / reps.max(1) as f64).sqrt();
     if reps < MIN_REPLICATES || !se.is_finite() {
         v.reasons.push(format!(
-            "{name} points: fewer than {MIN_REPLICATES} full batches of {BATCH} for replicate \
+            "{name} points: fewer than {MIN_REPLICATES} full batches of {ESTIMATOR_BATCH} for replicate \
              error bars; the z test uses the per-sample variance, which misstates the \
              error of the mean of stratified or quasi-random points"
         ));
         return None;
     }
-    let left_out = samples - reps * BATCH;
+    let left_out = samples - reps * ESTIMATOR_BATCH;
     let tail = if left_out > 0 {
         format!(" (the last {left_out} samples, a partial net, are left out of the test)")
     } else {
@@ -272,7 +272,7 @@ fn replicate_verdict(
             (f64::MAX.copysign(b.mean() - exact), 0.0, Verdict::Biased)
         };
         v.reasons.push(format!(
-            "{name} points: all {reps} independently randomised batches of {BATCH} give the \
+            "{name} points: all {reps} independently randomised batches of {ESTIMATOR_BATCH} give the \
              same mean to rounding{tail}"
         ));
         return Some(0.0);
@@ -298,7 +298,7 @@ fn replicate_verdict(
     };
     v.reasons.push(format!(
         "{name} points: t test on the mean of {reps} independently randomised batches of \
-         {BATCH} ({} dof), not the per-sample variance{tail}",
+         {ESTIMATOR_BATCH} ({} dof), not the per-sample variance{tail}",
         reps - 1
     ));
     Some(se)

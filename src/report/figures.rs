@@ -1,6 +1,6 @@
 //! Figures drawn with plotters as SVG.
 
-use crate::catalog::warp_test::{Histogram, WarpTestReport};
+use crate::harness::warp_test::{Histogram, WarpTestReport};
 use crate::stats::chi2::Layout;
 use plotters::prelude::*;
 use std::path::Path;

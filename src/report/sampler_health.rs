@@ -20,10 +20,10 @@
 //! ```
 
 use crate::ParamError;
-use crate::catalog::chart::Chart;
-use crate::catalog::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use crate::catalog::warps::{self, DynWarp, WARPS, WarpInfo};
+use crate::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use crate::params::Params;
+use crate::stats::chart::Chi2Chart as Chart;
 use crate::stats::sidak::sidak_alpha;
 use glam::{DVec2, DVec3};
 use std::path::Path;
@@ -235,10 +235,11 @@ pub fn measure(
             let r = warp_test(&m, Default::default(), n, seed, a);
             let a_parent = sidak_alpha(FAMILY_ALPHA, tests_per_warp(m.parent.as_ref(), n));
             let parent = warp_test(m.parent.as_ref(), Default::default(), n, seed, a_parent);
-            let failure = r
-                .failure
-                .clone()
-                .or_else(|| r.binnings.iter().find_map(|b| b.failure.clone()));
+            let failure = r.failure.map(|f| f.to_string()).or_else(|| {
+                r.binnings
+                    .iter()
+                    .find_map(|b| b.failure.as_ref().map(|f| f.to_string()))
+            });
             trials.push(Trial {
                 samples: n,
                 p_value: r.p_value,

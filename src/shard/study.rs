@@ -116,7 +116,7 @@ fn build_job(cell: &Cell) -> Result<Job, ParamError> {
                 let names = estimators::applicable_names(&c);
                 let mut allowed = cases::param_names(&cell.case);
                 for n in &names {
-                    allowed.extend_from_slice(estimators::param_names(n));
+                    allowed.extend(estimators::param_names(n));
                 }
                 params.reject_unknown(&allowed)?;
                 let built = names

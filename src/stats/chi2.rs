@@ -100,10 +100,10 @@ fn check_edges(name: &str, edges: &[f64]) -> Result<(), ParamError> {
     Ok(())
 }
 
-fn uniform_edges(a: f64, b: f64, n: usize) -> Vec<f64> {
-    debug_assert!(n > 0 && a < b && a.is_finite() && b.is_finite());
+/// `n + 1` evenly spaced edges `a + (b − a)·i/n` from `a` to `b`, the last exactly `b`
+/// (`n = 0` is taken as one cell).
+pub fn uniform_edges(a: f64, b: f64, n: usize) -> Vec<f64> {
     let n = n.max(1);
-    // a + (b − a)·i/n, with the last edge exactly b.
     (0..=n)
         .map(|i| {
             if i == n {
@@ -960,7 +960,7 @@ mod edges {
     use super::*;
     use std::f64::consts::PI;
 
-    /// The family's cell tolerance (`catalog::warp_test::CELL_TOLERANCE`).
+    /// The family's cell tolerance (`harness::warp_test::CELL_TOLERANCE`).
     const TOL: Tolerance = Tolerance {
         abs: 1e-12,
         rel: 1e-9,

@@ -1,5 +1,6 @@
 //! Statistics that know nothing of warps: they take densities and samples as functions.
 
+pub mod chart;
 pub mod chi2;
 pub mod efficiency;
 pub mod ks;

@@ -1,19 +1,21 @@
-//! The chi-square verdict on a warp: sample it, chart the samples, integrate its pdf over
-//! every cell independently of the sampler, and test each binning of its family.
+//! The chi-square verdict on a [`Sampler`]: sample it, chart the samples, integrate its pdf
+//! over every cell independently of the sampler, and test each binning of its family.
 
-use super::chart::Chart;
-use super::warps::DynWarp;
+use super::sampler::Sampler;
 use crate::points::stream::{batch_rng, uniform};
-use crate::stats::chi2::{self, Chi2Options, Layout};
+use crate::stats::chart::{Binning, Chi2Chart, aggregate};
+use crate::stats::chi2::{self, Chi2Failure, Chi2Options, Layout};
 use crate::stats::quadrature::Tolerance;
 use crate::stats::trend::trend_test;
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 use std::collections::BTreeMap;
+use std::fmt;
 
-/// Samples per batch; batch `k` draws from stream `(seed, k)`.
-pub const BATCH: u64 = 1 << 16;
+/// Uniform inputs per batch of the chi-square runner (and of `mclab sample`, which draws the
+/// same inputs): batch `k` draws from stream `(seed, k)`.
+pub const SAMPLER_BATCH: u64 = 1 << 16;
 
 /// The family-wise α of `warp-test` (before Šidák's correction over the tests run).
 pub const FAMILY_ALPHA: f64 = 0.01;
@@ -24,7 +26,7 @@ pub struct BinningResult {
     /// Which test: a chi-square binning (`grid`, `marginal-x`, `marginal-y`, `fine`,
     /// `coarse`, `categories`) or a trend test of the fine binning (`trend-x`, `trend-y`,
     /// `trend`; [`crate::stats::trend`]).
-    pub binning: String,
+    pub binning: Binning,
     /// Cells before pooling.
     pub cells: usize,
     /// Pearson's statistic.
@@ -35,8 +37,9 @@ pub struct BinningResult {
     pub p_value: f64,
     /// Whether `p_value ≥ alpha`.
     pub passed: bool,
-    /// Why the test failed outright, if it did.
-    pub failure: Option<String>,
+    /// Why the test failed outright, if it did (serialised as its one-line message).
+    #[serde(serialize_with = "as_message")]
+    pub failure: Option<Chi2Failure>,
 }
 
 /// The verdict on one warp: the contract's keys first, then the binnings behind it.
@@ -62,11 +65,42 @@ pub struct WarpTestReport {
     pub passed: bool,
     /// Every binning.
     pub binnings: Vec<BinningResult>,
-    /// A failure outside the binnings (a non-finite or non-positive returned pdf).
-    pub failure: Option<String>,
+    /// A failure outside the binnings: the first non-finite or non-positive returned pdf
+    /// (serialised as its one-line message).
+    #[serde(serialize_with = "as_message")]
+    pub failure: Option<PdfFailure>,
     /// Observed and expected counts of the first binning (for plots).
     #[serde(skip)]
     pub histogram: Option<Histogram>,
+}
+
+/// A sample whose returned density is not finite and `> 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PdfFailure {
+    /// Index of the sample in the run.
+    pub sample: u64,
+    /// Its uniform input.
+    pub u: DVec2,
+    /// The density returned with it.
+    pub pdf: f64,
+}
+
+impl fmt::Display for PdfFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "sample {} at u = ({}, {}) returned pdf {}",
+            self.sample, self.u.x, self.u.y, self.pdf
+        )
+    }
+}
+
+/// Serialises a failure as its message (`null` when there is none).
+fn as_message<T: fmt::Display, S: Serializer>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+    match v {
+        Some(f) => s.collect_str(f),
+        None => s.serialize_none(),
+    }
 }
 
 /// Observed and expected counts on a layout.
@@ -80,31 +114,33 @@ pub struct Histogram {
     pub expected: Vec<f64>,
 }
 
-/// How many tests [`warp_test`] runs on `warp` at `samples` samples (for Šidák): one
-/// chi-square test per layout of [`Chart::layouts`], and one trend test per axis of the
+/// How many tests [`warp_test`] runs on `sampler` at `samples` samples (for Šidák): one
+/// chi-square test per layout of [`Chi2Chart::layouts`], and one trend test per axis of the
 /// fine layout along which it has more than two cells ([`trend_axes`]).
-pub fn tests_per_warp(warp: &dyn DynWarp, samples: u64) -> usize {
-    let layouts = warp.chart().layouts(samples);
+pub fn tests_per_warp<S: Sampler + ?Sized>(sampler: &S, samples: u64) -> usize {
+    let layouts = sampler.chart().layouts(samples);
     layouts.len() + trend_axes(&layouts[0].1).len()
 }
 
 /// The trend tests of a fine layout: `(name, scores)` with each cell's score its centre
 /// along one axis (`trend-x`, `trend-y`; `trend` for 1D and categories, scored by index),
 /// for axes of more than two cells (with two, the trend is the χ² itself).
-pub fn trend_axes(fine: &Layout) -> Vec<(&'static str, Vec<f64>)> {
+pub fn trend_axes(fine: &Layout) -> Vec<(Binning, Vec<f64>)> {
     let centres = |e: &[f64]| -> Vec<f64> { e.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
     match fine {
-        Layout::OneD { edges } if edges.len() > 3 => vec![("trend", centres(edges))],
-        Layout::Discrete { n } if *n > 2 => vec![("trend", (0..*n).map(|i| i as f64).collect())],
+        Layout::OneD { edges } if edges.len() > 3 => vec![(Binning::Trend, centres(edges))],
+        Layout::Discrete { n } if *n > 2 => {
+            vec![(Binning::Trend, (0..*n).map(|i| i as f64).collect())]
+        }
         Layout::TwoD { x_edges, y_edges } => {
             let (nx, ny) = (x_edges.len() - 1, y_edges.len() - 1);
             let (cx, cy) = (centres(x_edges), centres(y_edges));
             let mut out = Vec::new();
             if nx > 2 {
-                out.push(("trend-x", (0..nx * ny).map(|k| cx[k % nx]).collect()));
+                out.push((Binning::TrendX, (0..nx * ny).map(|k| cx[k % nx]).collect()));
             }
             if ny > 2 {
-                out.push(("trend-y", (0..nx * ny).map(|k| cy[k / nx]).collect()));
+                out.push((Binning::TrendY, (0..nx * ny).map(|k| cy[k / nx]).collect()));
             }
             out
         }
@@ -112,45 +148,46 @@ pub fn trend_axes(fine: &Layout) -> Vec<(&'static str, Vec<f64>)> {
     }
 }
 
-/// Draws `samples` samples of `warp` from `seed` and returns them in chart coordinates,
-/// with the first problem of a returned pdf (non-finite, or not > 0), if any.
-pub fn chart_samples(
-    warp: &dyn DynWarp,
-    chart: &Chart,
+/// Draws `samples` samples of `sampler` from `seed` and returns them in chart coordinates,
+/// with the first returned pdf that is not finite and `> 0`, if any.
+pub fn chart_samples<S: Sampler + ?Sized>(
+    sampler: &S,
+    chart: &Chi2Chart,
     samples: u64,
     seed: u64,
-) -> (Vec<DVec2>, Option<String>) {
-    let batches = samples.div_ceil(BATCH);
-    let dims = warp.info().output.u_dims();
-    let parts: Vec<(Vec<DVec2>, Option<String>)> = (0..batches)
+) -> (Vec<DVec2>, Option<PdfFailure>) {
+    let batches = samples.div_ceil(SAMPLER_BATCH);
+    let dims = sampler.u_dims();
+    let parts: Vec<(Vec<DVec2>, Option<PdfFailure>)> = (0..batches)
         .into_par_iter()
         .map(|k| {
             let mut rng = batch_rng(seed, k);
-            let n = BATCH.min(samples - k * BATCH);
-            let mut out = Vec::with_capacity(n as usize);
-            let mut problem = None;
-            for i in 0..n {
-                let u0 = uniform(&mut rng);
-                let u = if dims == 2 {
-                    DVec2::new(u0, uniform(&mut rng))
-                } else {
-                    DVec2::new(u0, 0.0)
-                };
-                let (x, pdf) = warp.sample(u);
-                if problem.is_none() && !(pdf.is_finite() && pdf > 0.0) {
-                    problem = Some(format!(
-                        "sample {} at u = ({}, {}) returned pdf {pdf}",
-                        k * BATCH + i,
-                        u.x,
-                        u.y
-                    ));
-                }
-                out.push(chart.to_chart(x));
-            }
-            (out, problem)
+            let n = SAMPLER_BATCH.min(samples - k * SAMPLER_BATCH) as usize;
+            let u: Vec<DVec2> = (0..n)
+                .map(|_| {
+                    let u0 = uniform(&mut rng);
+                    if dims == 2 {
+                        DVec2::new(u0, uniform(&mut rng))
+                    } else {
+                        DVec2::new(u0, 0.0)
+                    }
+                })
+                .collect();
+            let mut x = vec![DVec3::ZERO; n];
+            let mut pdf = vec![0.0; n];
+            sampler.sample_batch(&u, &mut x, &mut pdf);
+            let problem = pdf
+                .iter()
+                .position(|p| !(p.is_finite() && *p > 0.0))
+                .map(|i| PdfFailure {
+                    sample: k * SAMPLER_BATCH + i as u64,
+                    u: u[i],
+                    pdf: pdf[i],
+                });
+            (x.iter().map(|&x| chart.to_chart(x)).collect(), problem)
         })
         .collect();
-    let problem = parts.iter().find_map(|(_, p)| p.clone());
+    let problem = parts.iter().find_map(|(_, p)| *p);
     (parts.into_iter().flat_map(|(v, _)| v).collect(), problem)
 }
 
@@ -161,18 +198,18 @@ pub const CELL_TOLERANCE: Tolerance = Tolerance {
     max_evals: 20_000,
 };
 
-/// The probability of every cell of `layout` under `warp`'s pdf, integrated independently
-/// of the sampler, with a bound on the error of their sum.
-pub fn expected_probabilities(
-    warp: &dyn DynWarp,
-    chart: &Chart,
+/// The probability of every cell of `layout` under `sampler`'s pdf, integrated
+/// independently of the sampler, with a bound on the error of their sum.
+pub fn expected_probabilities<S: Sampler + ?Sized>(
+    sampler: &S,
+    chart: &Chi2Chart,
     layout: &Layout,
 ) -> (Vec<f64>, f64) {
-    if let Chart::Discrete { pmf } = chart {
+    if let Chi2Chart::Discrete { pmf } = chart {
         return (pmf.clone(), chi2::MIN_SUM_TOLERANCE);
     }
     let density = |s: DVec2| {
-        let v = warp.pdf(chart.from_chart(s)) * chart.jacobian(s);
+        let v = sampler.pdf(chart.from_chart(s)) * chart.jacobian(s);
         if v.is_finite() { v } else { 0.0 }
     };
     let cp = chi2::cell_probabilities(layout, &density, CELL_TOLERANCE);
@@ -180,16 +217,16 @@ pub fn expected_probabilities(
     (cp.p, tol)
 }
 
-/// Runs the chi-square family on `warp`: every binning at level `alpha` each.
-pub fn warp_test(
-    warp: &dyn DynWarp,
+/// Runs the chi-square family on `sampler`: every binning at level `alpha` each.
+pub fn warp_test<S: Sampler + ?Sized>(
+    sampler: &S,
     params: BTreeMap<String, String>,
     samples: u64,
     seed: u64,
     alpha: f64,
 ) -> WarpTestReport {
-    let chart = warp.chart();
-    let (points, pdf_problem) = chart_samples(warp, &chart, samples, seed);
+    let chart = sampler.chart();
+    let (points, pdf_problem) = chart_samples(sampler, &chart, samples, seed);
     let options = Chi2Options {
         alpha,
         min_expected: 5.0,
@@ -198,7 +235,7 @@ pub fn warp_test(
     let mut histogram = None;
     let layouts = chart.layouts(samples);
     let fine = &layouts[0].1;
-    let (p_fine, sum_tol) = expected_probabilities(warp, &chart, fine);
+    let (p_fine, sum_tol) = expected_probabilities(sampler, &chart, fine);
     // Bin once on the fine layout; every other layout's counts are sums of its cells'
     // (their edges are a subset), as their probabilities are.
     let binned = chi2::bin_samples(fine, &points);
@@ -207,24 +244,24 @@ pub fn warp_test(
         let r = match &binned {
             Err(f) => {
                 binnings.push(BinningResult {
-                    binning: name.to_string(),
+                    binning: *name,
                     cells: layout.cells(),
                     statistic: 0.0,
                     dof: 0,
                     p_value: 0.0,
                     passed: false,
-                    failure: Some(f.to_string()),
+                    failure: Some(f.clone()),
                 });
                 continue;
             }
             Ok(counts) if is_fine => chi2::chi2_test_counts(counts, &p_fine, &options, sum_tol),
             Ok(counts) => {
                 let c: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
-                let counts: Vec<u64> = super::chart::aggregate(fine, &c, layout)
+                let counts: Vec<u64> = aggregate(fine, &c, layout)
                     .iter()
                     .map(|&c| c as u64)
                     .collect();
-                let p = super::chart::aggregate(fine, &p_fine, layout);
+                let p = aggregate(fine, &p_fine, layout);
                 chi2::chi2_test_counts(&counts, &p, &options, sum_tol)
             }
         };
@@ -236,13 +273,13 @@ pub fn warp_test(
             });
         }
         binnings.push(BinningResult {
-            binning: name.to_string(),
+            binning: *name,
             cells: layout.cells(),
             statistic: r.statistic,
             dof: r.dof,
             p_value: r.p_value,
             passed: r.passed,
-            failure: r.failure.as_ref().map(|f| f.to_string()),
+            failure: r.failure,
         });
     }
     for (name, scores) in trend_axes(fine) {
@@ -251,13 +288,13 @@ pub fn warp_test(
             Err(_) => None,
         };
         let (statistic, p_value, failure) = match (&binned, result) {
-            (Err(f), _) => (0.0, 0.0, Some(f.to_string())),
+            (Err(f), _) => (0.0, 0.0, Some(f.clone())),
             (Ok(_), Some(t)) => (t.statistic, t.p_value, None),
             // Nothing varies along this axis where the pdf lives: nothing to test.
             (Ok(_), None) => (0.0, 1.0, None),
         };
         binnings.push(BinningResult {
-            binning: name.to_string(),
+            binning: name,
             cells: scores.len(),
             statistic,
             dof: 1,
@@ -266,32 +303,23 @@ pub fn warp_test(
             failure,
         });
     }
-    let decider = binnings
-        .iter()
-        .min_by(|a, b| {
-            a.p_value
-                .partial_cmp(&b.p_value)
-                .unwrap_or(std::cmp::Ordering::Less)
-        })
-        .cloned();
-    let passed = pdf_problem.is_none() && binnings.iter().all(|b| b.passed);
-    let d = decider.unwrap_or(BinningResult {
-        binning: String::new(),
-        cells: 0,
-        statistic: f64::NAN,
-        dof: 0,
-        p_value: 0.0,
-        passed: false,
-        failure: None,
+    // The deciding binning: the smallest p-value (NaN ranks first).
+    let decider = binnings.iter().min_by(|a, b| {
+        a.p_value
+            .partial_cmp(&b.p_value)
+            .unwrap_or(std::cmp::Ordering::Less)
     });
+    let passed = pdf_problem.is_none() && binnings.iter().all(|b| b.passed);
+    let (statistic, dof, p_value) =
+        decider.map_or((f64::NAN, 0, 0.0), |d| (d.statistic, d.dof, d.p_value));
     WarpTestReport {
-        warp: warp.info().name.to_string(),
+        warp: sampler.name().to_string(),
         params,
         samples,
         seed,
-        statistic: d.statistic,
-        dof: d.dof,
-        p_value: d.p_value,
+        statistic,
+        dof,
+        p_value,
         alpha,
         passed,
         binnings,

@@ -1,10 +1,10 @@
-//! Charts: how a warp's samples are laid out for the chi-square test.
+//! The chi-square chart of a sampler's domain: how samples are laid out in cells.
 //!
-//! A chart maps a sample to two coordinates `s` in a rectangle where cells are equal-area
-//! (or of known Jacobian) in the warp's own measure, so that the expected count of a cell is
+//! A [`Chi2Chart`] maps a sample to two coordinates `s` in a rectangle where cells are
+//! equal-area (or of known Jacobian) in the sampler's own measure, so that the expected count of a cell is
 //! `N·∫_cell pdf(x(s))·J(s) ds`, integrated independently of the sampler.
 //!
-//! - directions: `(φ, w = 1 − cos θ)` about an axis; `dω = dφ dw`, so `J = 1`; peaky warps
+//! - directions: `(φ, w = 1 − cos θ)` about an axis; `dω = dφ dw`, so `J = 1`; peaky samplers
 //!   (small cones, high-exponent lobes, small spherical polygons, spheres seen from afar)
 //!   get an axis and a range of `w` of their own, so their cells resolve the support;
 //! - points on planar surfaces and in the plane: local `(x, y)` in the surface's plane, `J = 1`;
@@ -12,17 +12,87 @@
 //! - the line: `x` itself on a finite interval, or `t = 1 − e^(−(x − a)/s)` on a half-line
 //!   (`J = s/(1 − t)`);
 //! - discrete: the categories themselves, with the pmf as exact probabilities.
+//!
+//! Samples are embedded in `DVec3`: a direction or a point in 3D is itself, a plane point is
+//! `(x, y, 0)`, a point on the line or a category index is `(x, 0, 0)`.
 
 use crate::math::{Frame, TWO_PI, one_minus_cos_theta, safe_sqrt, spherical_phi};
-use crate::stats::chi2::Layout;
+use crate::stats::chi2::{Layout, uniform_edges};
 use glam::{DVec2, DVec3};
 
-/// Cells of each 2D marginal binning (see [`Chart::layouts`] for how 4 was chosen).
+/// Cells of each 2D marginal binning (see [`Chi2Chart::layouts`] for how 4 was chosen).
 pub const MARGINAL_CELLS: usize = 4;
 
-/// How a warp's samples are binned.
+/// A test of the chi-square family: a binning of a [`Chi2Chart`] ([`Chi2Chart::layouts`]),
+/// or a trend test along an axis of its fine binning ([`crate::stats::trend`]). Serialises
+/// as its kebab-case name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Binning {
+    /// The fine 2D grid.
+    Grid,
+    /// The coarse marginal along the chart's x axis.
+    MarginalX,
+    /// The coarse marginal along the chart's y axis.
+    MarginalY,
+    /// The fine 1D binning.
+    Fine,
+    /// The coarse 1D binning.
+    Coarse,
+    /// The categories of a discrete distribution.
+    Categories,
+    /// The trend of the fine grid along x.
+    TrendX,
+    /// The trend of the fine grid along y.
+    TrendY,
+    /// The trend of a fine 1D binning or of categories, scored by position.
+    Trend,
+}
+
+impl Binning {
+    /// Its name: `grid`, `marginal-x`, `marginal-y`, `fine`, `coarse`, `categories`,
+    /// `trend-x`, `trend-y`, `trend`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Binning::Grid => "grid",
+            Binning::MarginalX => "marginal-x",
+            Binning::MarginalY => "marginal-y",
+            Binning::Fine => "fine",
+            Binning::Coarse => "coarse",
+            Binning::Categories => "categories",
+            Binning::TrendX => "trend-x",
+            Binning::TrendY => "trend-y",
+            Binning::Trend => "trend",
+        }
+    }
+}
+
+impl std::fmt::Display for Binning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl serde::Serialize for Binning {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+impl PartialEq<str> for Binning {
+    fn eq(&self, other: &str) -> bool {
+        self.as_str() == other
+    }
+}
+
+impl PartialEq<&str> for Binning {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+/// How a sampler's samples are binned: its domain, in coordinates of known measure.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Chart {
+pub enum Chi2Chart {
     /// Unit directions binned by `(φ, w = 1 − cos θ)` about `frame.z`, `w ∈ [0, w_max]`;
     /// with `w_split`, the fine cells stop at `w_split` and one row covers `[w_split, w_max]`.
     Spherical {
@@ -73,57 +143,57 @@ pub enum Chart {
     },
 }
 
-impl Chart {
+impl Chi2Chart {
     /// Whether the chart is one-dimensional (interval, half-line, discrete).
     pub fn is_1d(&self) -> bool {
         matches!(
             self,
-            Chart::Interval { .. } | Chart::HalfLine { .. } | Chart::Discrete { .. }
+            Chi2Chart::Interval { .. } | Chi2Chart::HalfLine { .. } | Chi2Chart::Discrete { .. }
         )
     }
 
-    /// The chart coordinates of sample `x` (1D charts use `.x`; points are embedded in
-    /// `DVec3` as in [`crate::catalog::warps::DynWarp`]).
+    /// The chart coordinates of sample `x` (1D charts use `.x`; samples are embedded in
+    /// `DVec3` as the module documentation says).
     pub fn to_chart(&self, x: DVec3) -> DVec2 {
         match self {
-            Chart::Spherical { frame, .. } => {
+            Chi2Chart::Spherical { frame, .. } => {
                 let l = frame.to_local(x);
                 DVec2::new(spherical_phi(l), one_minus_cos_theta(l))
             }
-            Chart::Planar { origin, frame, .. } => {
+            Chi2Chart::Planar { origin, frame, .. } => {
                 let d = x - *origin;
                 DVec2::new(d.dot(frame.x), d.dot(frame.y))
             }
-            Chart::SphereSurface { center, radius } => {
+            Chi2Chart::SphereSurface { center, radius } => {
                 let l = (x - *center) / *radius;
                 let l = l / l.length();
                 DVec2::new(spherical_phi(l), one_minus_cos_theta(l))
             }
-            Chart::Interval { .. } => DVec2::new(x.x, 0.0),
-            Chart::HalfLine { a, scale } => DVec2::new(-(-(x.x - a) / scale).exp_m1(), 0.0),
-            Chart::Discrete { .. } => DVec2::new(x.x, 0.0),
+            Chi2Chart::Interval { .. } => DVec2::new(x.x, 0.0),
+            Chi2Chart::HalfLine { a, scale } => DVec2::new(-(-(x.x - a) / scale).exp_m1(), 0.0),
+            Chi2Chart::Discrete { .. } => DVec2::new(x.x, 0.0),
         }
     }
 
     /// The sample at chart coordinates `s`.
     pub fn from_chart(&self, s: DVec2) -> DVec3 {
         match self {
-            Chart::Spherical { frame, .. } => frame.from_local(direction_from_phi_w(s.x, s.y)),
-            Chart::Planar { origin, frame, .. } => *origin + frame.x * s.x + frame.y * s.y,
-            Chart::SphereSurface { center, radius } => {
+            Chi2Chart::Spherical { frame, .. } => frame.from_local(direction_from_phi_w(s.x, s.y)),
+            Chi2Chart::Planar { origin, frame, .. } => *origin + frame.x * s.x + frame.y * s.y,
+            Chi2Chart::SphereSurface { center, radius } => {
                 *center + *radius * direction_from_phi_w(s.x, s.y)
             }
-            Chart::Interval { .. } => DVec3::new(s.x, 0.0, 0.0),
-            Chart::HalfLine { a, scale } => DVec3::new(a - scale * (-s.x).ln_1p(), 0.0, 0.0),
-            Chart::Discrete { .. } => DVec3::new(s.x, 0.0, 0.0),
+            Chi2Chart::Interval { .. } => DVec3::new(s.x, 0.0, 0.0),
+            Chi2Chart::HalfLine { a, scale } => DVec3::new(a - scale * (-s.x).ln_1p(), 0.0, 0.0),
+            Chi2Chart::Discrete { .. } => DVec3::new(s.x, 0.0, 0.0),
         }
     }
 
     /// The Jacobian `d(measure)/d(chart)` at `s`.
     pub fn jacobian(&self, s: DVec2) -> f64 {
         match self {
-            Chart::SphereSurface { radius, .. } => radius * radius,
-            Chart::HalfLine { scale, .. } => scale / (1.0 - s.x),
+            Chi2Chart::SphereSurface { radius, .. } => radius * radius,
+            Chi2Chart::HalfLine { scale, .. } => scale / (1.0 - s.x),
             _ => 1.0,
         }
     }
@@ -142,7 +212,7 @@ impl Chart {
     /// cells is noncentral `χ²(k − 1, λ)` with `λ = N·Σ(p₁ − p₀)²/p₀` from the exact cell
     /// probabilities `(1 − a)^(n+1) − (1 − b)^(n+1)`. At `N = 10⁶` and the Šidák level of
     /// one `warp-test` (5 tests: these 3 binnings and the 2 trend tests of
-    /// [`crate::catalog::warp_test::trend_axes`], `α = 2.01e−3`), decimating the 32 fine
+    /// `trend_axes` of the chi-square runner (`harness::warp_test`), `α = 2.01e−3`), decimating the 32 fine
     /// rows gives (power from the Poisson mixture of central χ² survival functions):
     /// 2 cells λ = 15.9, power 0.816; **4 cells λ = 21.9, power 0.857**; 8 cells λ = 23.9,
     /// 0.776; 16 cells λ = 24.5, 0.606; 32 cells λ = 24.7, 0.386. Hence 4. No binning
@@ -150,21 +220,23 @@ impl Chart {
     /// test with 2 or more degrees of freedom below it. The 1-dof trend test of the fine
     /// rows (`trend-y`) puts nearly all of that information in one direction: power 0.946
     /// (`tests/warp_chi2.rs`, `trend_test_power_against_cos_1_01`, and docs/warps.md).
-    pub fn layouts(&self, samples: u64) -> Vec<(&'static str, Layout)> {
+    pub fn layouts(&self, samples: u64) -> Vec<(Binning, Layout)> {
         let fine =
             (1usize << ((samples as f64 / 1000.0).sqrt().log2().round().max(1.0) as u32)).min(32);
         match self {
-            Chart::Discrete { pmf } => vec![("categories", Layout::Discrete { n: pmf.len() })],
-            Chart::Interval { .. } | Chart::HalfLine { .. } => {
+            Chi2Chart::Discrete { pmf } => {
+                vec![(Binning::Categories, Layout::Discrete { n: pmf.len() })]
+            }
+            Chi2Chart::Interval { .. } | Chi2Chart::HalfLine { .. } => {
                 let (a, b) = match self {
-                    Chart::Interval { a, b } => (*a, *b),
+                    Chi2Chart::Interval { a, b } => (*a, *b),
                     _ => (0.0, 1.0),
                 };
                 let edges = uniform_edges(a, b, 4 * fine);
                 let coarse = decimate(&edges, 16);
                 vec![
-                    ("fine", Layout::OneD { edges }),
-                    ("coarse", Layout::OneD { edges: coarse }),
+                    (Binning::Fine, Layout::OneD { edges }),
+                    (Binning::Coarse, Layout::OneD { edges: coarse }),
                 ]
             }
             _ => {
@@ -174,21 +246,21 @@ impl Chart {
                 let (cx, cy) = (decimate(&x, MARGINAL_CELLS), decimate(&y, MARGINAL_CELLS));
                 vec![
                     (
-                        "grid",
+                        Binning::Grid,
                         Layout::TwoD {
                             x_edges: x,
                             y_edges: y,
                         },
                     ),
                     (
-                        "marginal-x",
+                        Binning::MarginalX,
                         Layout::TwoD {
                             x_edges: cx,
                             y_edges: vec![ly, hy],
                         },
                     ),
                     (
-                        "marginal-y",
+                        Binning::MarginalY,
                         Layout::TwoD {
                             x_edges: vec![lx, hx],
                             y_edges: cy,
@@ -202,7 +274,7 @@ impl Chart {
     /// Cell edges along both chart axes with `nx` and `ny` cells.
     fn axes(&self, nx: usize, ny: usize) -> (Vec<f64>, Vec<f64>) {
         match self {
-            Chart::Spherical { w_max, w_split, .. } => {
+            Chi2Chart::Spherical { w_max, w_split, .. } => {
                 let y = match w_split {
                     Some(split) if *split < *w_max => {
                         // At least two rows below the split: with one, a small run pools the tail row
@@ -215,11 +287,11 @@ impl Chart {
                 };
                 (uniform_edges(0.0, TWO_PI, nx), y)
             }
-            Chart::Planar { lo, hi, .. } => {
+            Chi2Chart::Planar { lo, hi, .. } => {
                 let n = nx.max(ny);
                 (uniform_edges(lo.x, hi.x, n), uniform_edges(lo.y, hi.y, n))
             }
-            Chart::SphereSurface { .. } => {
+            Chi2Chart::SphereSurface { .. } => {
                 (uniform_edges(0.0, TWO_PI, nx), uniform_edges(0.0, 2.0, ny))
             }
             _ => (uniform_edges(0.0, 1.0, nx), uniform_edges(0.0, 1.0, ny)),
@@ -242,7 +314,7 @@ fn decimate(edges: &[f64], target: usize) -> Vec<f64> {
 }
 
 /// Cell probabilities of `coarse` as sums over the cells of `fine`, whose edges include
-/// every edge of `coarse` (as [`Chart::layouts`] builds them).
+/// every edge of `coarse` (as [`Chi2Chart::layouts`] builds them).
 pub fn aggregate(fine: &Layout, p_fine: &[f64], coarse: &Layout) -> Vec<f64> {
     let locate = |edges: &[f64], lo: f64, hi: f64| {
         let mid = 0.5 * (lo + hi);
@@ -287,20 +359,6 @@ fn direction_from_phi_w(phi: f64, w: f64) -> DVec3 {
     DVec3::new(sin_theta * cp, sin_theta * sp, 1.0 - w)
 }
 
-/// `n + 1` evenly spaced edges from `a` to `b`, the last exactly `b`.
-pub fn uniform_edges(a: f64, b: f64, n: usize) -> Vec<f64> {
-    let n = n.max(1);
-    (0..=n)
-        .map(|i| {
-            if i == n {
-                b
-            } else {
-                a + (b - a) * (i as f64 / n as f64)
-            }
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -308,7 +366,7 @@ mod tests {
     #[test]
     fn spherical_chart_round_trips() {
         let frame = Frame::from_z(DVec3::new(0.3, -0.2, 0.9).normalize());
-        let c = Chart::Spherical {
+        let c = Chi2Chart::Spherical {
             frame,
             w_max: 2.0,
             w_split: None,
@@ -330,7 +388,7 @@ mod tests {
 
     #[test]
     fn coarse_layouts_aggregate_the_fine_one() {
-        let c = Chart::Spherical {
+        let c = Chi2Chart::Spherical {
             frame: Frame::IDENTITY,
             w_max: 1.0,
             w_split: Some(0.3),
@@ -343,7 +401,7 @@ mod tests {
             assert_eq!(q.len(), MARGINAL_CELLS);
             assert_eq!(q.iter().sum::<f64>(), p.iter().sum::<f64>());
         }
-        let line = Chart::Interval { a: 0.0, b: 1.0 }.layouts(1_000_000);
+        let line = Chi2Chart::Interval { a: 0.0, b: 1.0 }.layouts(1_000_000);
         let p = vec![1.0; line[0].1.cells()];
         let q = aggregate(&line[0].1, &p, &line[1].1);
         assert!(q.iter().all(|x| *x == 8.0), "{q:?}");
@@ -353,7 +411,7 @@ mod tests {
     fn half_line_chart_round_trips() {
         // x = −s·ln(1 − t): an ulp of t near 1 is a relative ε/(1 − t) of 1 − t, so the
         // round trip holds to about s·ε·e^(x/s) absolutely.
-        let c = Chart::HalfLine { a: 0.0, scale: 2.0 };
+        let c = Chi2Chart::HalfLine { a: 0.0, scale: 2.0 };
         for x in [0.0, 1e-9, 1.0, 50.0] {
             let s = c.to_chart(DVec3::new(x, 0.0, 0.0));
             let tol = 4.0 * 2.0 * f64::EPSILON * (x / 2.0).exp() + 4.0 * f64::EPSILON * x;

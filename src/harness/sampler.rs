@@ -1,0 +1,35 @@
+//! [`Sampler`]: what the chi-square runner needs of a sampler under test.
+//!
+//! mclab's own warps present it through the catalog; a user's sampler presents it by
+//! implementing these five methods (or by closures behind a small adapter). Samples are
+//! embedded in `DVec3` and uniform inputs in `DVec2` as [`Chi2Chart`] states: a plane point
+//! is `(x, y, 0)`, a point on the line or a category index `(x, 0, 0)`, a 1D input `u` is
+//! `u.x` (its `u.y` is 0 and unused).
+
+use crate::stats::chart::Chi2Chart;
+use glam::{DVec2, DVec3};
+
+/// A sampler under test: a map from uniform inputs to samples with a claimed density.
+///
+/// The runner draws the inputs (batch `k` from stream `(seed, k)`), so results depend on
+/// the seed alone; the sampler only maps them. `pdf` must be the density of the samples
+/// in the measure of [`chart`](Sampler::chart) (solid angle, area, length, or a pmf), `0`
+/// outside the support; [`sample_batch`](Sampler::sample_batch) returns, for each sample,
+/// the density it claims, which the runner checks is finite and `> 0`.
+pub trait Sampler: Send + Sync {
+    /// The name reports carry.
+    fn name(&self) -> &str;
+
+    /// How many coordinates of `u` the sampler reads: 1 (`u.x`) or 2.
+    fn u_dims(&self) -> usize;
+
+    /// Maps every `u[i]` to `points[i]` with its density `pdfs[i]` (the three slices have
+    /// one length).
+    fn sample_batch(&self, u: &[DVec2], points: &mut [DVec3], pdfs: &mut [f64]);
+
+    /// The density at `x`, `0` outside the support.
+    fn pdf(&self, x: DVec3) -> f64;
+
+    /// The domain and its measure: how samples are charted into cells of known measure.
+    fn chart(&self) -> Chi2Chart;
+}
