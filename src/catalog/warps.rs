@@ -46,6 +46,10 @@ impl Output {
     }
 }
 
+/// A builder of a warp entry: the entry itself (for the built warp's [`DynWarp::info`]) and
+/// the `--param` values.
+pub type WarpBuilder = fn(&'static WarpInfo, &Params) -> Result<Box<dyn DynWarp>, ParamError>;
+
 /// A warp's entry in the catalog: its name, what it samples, its parameters (typed
 /// defaults and ranges, [`Param`]) and its builder.
 #[derive(Debug, Clone, Copy)]
@@ -61,7 +65,7 @@ pub struct WarpInfo {
     /// Parameters, in the order `mclab list` prints them.
     pub params: &'static [&'static dyn Listed],
     /// Builds the warp from `--param` values already known to name only `params`.
-    pub build: fn(&'static WarpInfo, &Params) -> Result<Box<dyn DynWarp>, ParamError>,
+    pub build: WarpBuilder,
 }
 
 const fn num(name: &'static str, default: f64, range: Range) -> Param<f64> {
@@ -341,7 +345,8 @@ pub const WARPS: &[WarpInfo] = &[
                     fmt_vec3(c),
                 ));
             }
-            if !(d > r) {
+            // `d` is finite and `r` a finite positive number here.
+            if d <= r {
                 return Err(ParamError::new(
                     "--param radius",
                     format!(
