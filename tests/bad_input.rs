@@ -1196,12 +1196,10 @@ fn listed_ranges_are_the_enforced_ranges() {
         .output()
         .unwrap();
     let list: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let next_up = |x: f64| {
-        f64::from_bits(if x >= 0.0 {
-            x.to_bits() + 1
-        } else {
-            x.to_bits() - 1
-        })
+    let next_up = |x: f64| match x {
+        0.0 => f64::from_bits(1),
+        x if x > 0.0 => f64::from_bits(x.to_bits() + 1),
+        x => f64::from_bits(x.to_bits() - 1),
     };
     let next_down = |x: f64| -next_up(-x);
     let mut failures = Vec::new();
@@ -1212,27 +1210,23 @@ fn listed_ranges_are_the_enforced_ranges() {
             for p in item["params"].as_array().unwrap() {
                 let (key, allowed) = (p["name"].as_str().unwrap(), p["allowed"].as_str().unwrap());
                 let num = |s: &str| s.trim().parse::<f64>().ok();
-                let (inside, outside): (Vec<f64>, Vec<f64>) = if let Some(r) = allowed
-                    .strip_prefix("in [")
-                    .and_then(|r| r.strip_suffix(']'))
-                {
-                    let (a, b) = r.split_once(", ").unwrap();
-                    let (a, b) = (num(a).unwrap(), num(b).unwrap());
-                    (vec![a, b], vec![next_down(a), next_up(b)])
-                } else if let Some(r) = allowed
-                    .strip_prefix("an integer in [")
-                    .and_then(|r| r.strip_suffix(']'))
-                {
-                    let (a, b) = r.split_once(", ").unwrap();
-                    let (a, b) = (num(a).unwrap(), num(b).unwrap());
-                    (vec![a, b], vec![a - 1.0, b + 1.0, a + 0.5])
-                } else if let Some(a) = allowed.strip_prefix("finite and >= ").and_then(num) {
-                    (vec![a, a.max(1.0) * 1e300], vec![next_down(a)])
-                } else if let Some(a) = allowed.strip_prefix("finite and > ").and_then(num) {
-                    (vec![next_up(a), a + 1e-300, a + 1e300], vec![a])
-                } else {
-                    continue;
+                // `[a, b]` with both ends numbers.
+                let ends = |r: Option<&str>| {
+                    let (a, b) = r?.strip_suffix(']')?.split_once(", ")?;
+                    Some((num(a)?, num(b)?))
                 };
+                let (inside, outside): (Vec<f64>, Vec<f64>) =
+                    if let Some((a, b)) = ends(allowed.strip_prefix("in [")) {
+                        (vec![a, b], vec![next_down(a), next_up(b)])
+                    } else if let Some((a, b)) = ends(allowed.strip_prefix("an integer in [")) {
+                        (vec![a, b], vec![a - 1.0, b + 1.0, a + 0.5])
+                    } else if let Some(a) = allowed.strip_prefix("finite and >= ").and_then(num) {
+                        (vec![a, a.max(1.0) * 1e300], vec![next_down(a)])
+                    } else if let Some(a) = allowed.strip_prefix("finite and > ").and_then(num) {
+                        (vec![next_up(a), a + 1e-300, a + 1e300], vec![a])
+                    } else {
+                        continue;
+                    };
                 for (x, ok) in inside
                     .iter()
                     .map(|x| (x, true))
@@ -1389,7 +1383,7 @@ fn numbers_in_messages_are_short() {
 /// `vertices`, not a `reference` parameter that does not exist.
 #[test]
 fn polygon_through_the_origin_names_its_vertices() {
-    for estimator in ["light-solid-angle", "mis-balance"] {
+    for estimator in ["light-solid-angle", "mis-balance", "all"] {
         let (code, stderr) = run_mclab(&[
             "estimate",
             "polygon",
@@ -1398,7 +1392,7 @@ fn polygon_through_the_origin_names_its_vertices() {
             "--samples",
             "100",
             "--param",
-            "vertices=-1,0,0;1,0,1;0,1,1",
+            "vertices=0,0,0;1,0,1;0,1,1",
         ]);
         assert_eq!(code, Some(2), "{estimator}: {stderr}");
         assert!(

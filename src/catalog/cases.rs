@@ -30,7 +30,16 @@ const DISK_RADIUS: Param<f64> = Param::new("radius", 0.5, Range::POSITIVE)
     .also("the disk wholly above the horizon unless coaxial");
 const SPHERE_CENTER: Param<DVec3> =
     Param::new("center", DVec3::new(0.0, 0.0, 2.0), Range::Vector).also("|center| > radius");
-const SPHERE_RADIUS: Param<f64> = Param::new("radius", 0.5, Range::POSITIVE);
+/// A sphere's radius: positive, and small and large enough that `1/(4π r²)` is a finite,
+/// positive normal number.
+const SPHERE_RADIUS: Param<f64> = Param::new(
+    "radius",
+    0.5,
+    Range::Magnitude {
+        min: 1e-150,
+        max: 1e150,
+    },
+);
 /// Default polygon: a unit square at height 2 facing the origin.
 const POLYGON: Param<&'static [DVec3]> = Param::<&'static [DVec3]>::new(
     "vertices",
