@@ -34,7 +34,12 @@ pub struct EstimatorInfo {
     pub not: Option<Exclusion>,
     /// Its own parameters (besides the case's).
     pub params: &'static [&'static dyn Listed],
+    /// Builds it on a case it applies to.
+    pub build: EstimatorBuilder,
 }
+
+/// A builder of an estimator entry: the case and the `--param` values.
+pub type EstimatorBuilder = fn(&Case, &Params) -> Result<Box<dyn Estimator>, ParamError>;
 
 /// A condition on a case's parameters for an estimator to apply.
 #[derive(Debug, Clone, Copy)]
@@ -106,6 +111,7 @@ const fn entry(
     name: &'static str,
     summary: &'static str,
     cases: &'static [&'static str],
+    build: EstimatorBuilder,
 ) -> EstimatorInfo {
     EstimatorInfo {
         name,
@@ -114,6 +120,7 @@ const fn entry(
         condition: None,
         not: None,
         params: &[],
+        build,
     }
 }
 
@@ -123,16 +130,19 @@ pub const ESTIMATORS: &[EstimatorInfo] = &[
         "uniform-hemisphere",
         "uniform directions on the receiver's hemisphere",
         DIRECTIONAL,
+        |c, _| directional(c, Directional::UniformHemisphere),
     ),
     entry(
         "cosine-hemisphere",
         "cosine-weighted directions about the receiver normal (Malley)",
         DIRECTIONAL,
+        |c, _| directional(c, Directional::CosineHemisphere),
     ),
     entry(
         "light-area",
         "uniform by area on the light, pdf_ω = pdf_A·d²/cos θ′",
         LIGHTS,
+        |c, _| directional(c, Directional::LightArea),
     ),
     EstimatorInfo {
         not: Some(Exclusion {
@@ -144,31 +154,41 @@ pub const ESTIMATORS: &[EstimatorInfo] = &[
             "light-solid-angle",
             "uniform by solid angle: the cone (sphere), spherical rectangle or triangles (polygon)",
             &["sphere", "polygon"],
+            |c, _| directional(c, Directional::LightSolidAngle),
         )
     },
     entry(
         "mis-balance",
         "multi-sample MIS of cosine-hemisphere and light (solid angle, else area), balance heuristic",
         LIGHTS,
+        |c, _| directional(c, Directional::Mis(Heuristic::Balance)),
     ),
     entry(
         "mis-power",
         "multi-sample MIS of cosine-hemisphere and light, power heuristic (β = 2)",
         LIGHTS,
+        |c, _| directional(c, Directional::Mis(Heuristic::Power)),
     ),
     entry(
         "mis-one-sample",
         "one-sample MIS: cosine-hemisphere or light with probability 1/2, balance heuristic",
         LIGHTS,
+        |c, _| directional(c, Directional::OneSample),
     ),
     entry(
         "cosine-power-lobe",
         "pdf ∝ cosⁿθ, the ideal (zero-variance) density",
         &["cosine-power"],
+        |c, _| cosine_power_lobe(c),
     ),
     EstimatorInfo {
         not: NOT_EXP,
-        ..entry("uniform", "uniform on the finite domain", FINITE_1D)
+        ..entry(
+            "uniform",
+            "uniform on the finite domain",
+            FINITE_1D,
+            |c, p| line(c, Line::Uniform, p),
+        )
     },
     EstimatorInfo {
         condition: Some(Condition {
@@ -181,14 +201,21 @@ pub const ESTIMATORS: &[EstimatorInfo] = &[
             "linear",
             "a ramp: p ∝ x for power (a > 0) and square, 1 → 1/4 for step",
             &["power", "square", "step"],
+            |c, p| line(c, Line::Linear, p),
         )
     },
     entry(
         "tent",
         "a tent centred on the domain (p ∝ min(x, π − x) for sine)",
         &["sine"],
+        |c, p| line(c, Line::Tent, p),
     ),
-    entry("exponential", "exponential of rate 1/2 on [0, ∞)", &["exp"]),
+    entry(
+        "exponential",
+        "exponential of rate 1/2 on [0, ∞)",
+        &["exp"],
+        |c, p| line(c, Line::Exponential, p),
+    ),
     EstimatorInfo {
         not: NOT_EXP,
         params: &[&BINS],
@@ -196,12 +223,14 @@ pub const ESTIMATORS: &[EstimatorInfo] = &[
             "tabulated",
             "piecewise-constant fit of f, --param bins=K (default 16), f at bin midpoints",
             FINITE_1D,
+            |c, p| line(c, Line::Tabulated, p),
         )
     },
     entry(
         "ideal",
         "pdf ∝ f exactly (zero variance), closed-form inverse",
         &["power", "sine", "bump", "exp", "step", "square"],
+        |c, p| line(c, Line::Ideal, p),
     ),
 ];
 
@@ -272,33 +301,100 @@ pub fn applicable_names(case: &Case) -> Vec<&'static str> {
 /// Builds estimator `name` on `case` (`params` supplies `bins` for `tabulated`).
 pub fn build(case: &Case, name: &str, params: &Params) -> Result<Box<dyn Estimator>, ParamError> {
     applicable(case, name)?;
-    let pre = |e: ParamError| e.within("--param ");
-    Ok(match case {
-        Case::Disk(c) => light_estimator(c.clone(), name, || Technique::disk_area(c), || Ok(None))?,
+    (info(name)?.build)(case, params)
+}
+
+/// A directional estimator of the light cases, `sky` and `cosine-power`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Directional {
+    /// Uniform directions on the receiver's hemisphere.
+    UniformHemisphere,
+    /// Cosine-weighted directions about the receiver normal.
+    CosineHemisphere,
+    /// Uniform by area on the light.
+    LightArea,
+    /// Uniform by solid angle over the light.
+    LightSolidAngle,
+    /// Multi-sample MIS of cosine-hemisphere and the light technique.
+    Mis(Heuristic),
+    /// One-sample MIS of cosine-hemisphere and the light technique.
+    OneSample,
+}
+
+/// Estimator `kind` on a directional `case`, with the case's own techniques.
+fn directional(case: &Case, kind: Directional) -> Result<Box<dyn Estimator>, ParamError> {
+    match case {
+        Case::Disk(c) => light_estimator(c.clone(), kind, || Technique::disk_area(c), || Ok(None)),
         Case::Sphere(c) => light_estimator(
             c.clone(),
-            name,
+            kind,
             || Technique::sphere_area(c),
             || Technique::sphere_cone(c).map(Some),
-        )?,
+        ),
         Case::Polygon(c) => light_estimator(
             c.clone(),
-            name,
+            kind,
             || Technique::polygon_area(c),
             || polygon_solid_angle(c).map(Some),
-        )?,
-        Case::Sky(c) => light_estimator(c.clone(), name, unreachable_light, || Ok(None))?,
+        ),
+        Case::Sky(c) => light_estimator(c.clone(), kind, unreachable_light, || Ok(None)),
         Case::CosinePower(c) => {
-            let t = LobeTarget(*c);
-            if name == "cosine-power-lobe" {
-                let lobe = CosinePowerLobe::local(c.exponent()).map_err(pre)?;
-                Box::new(Single::new(t, Technique::Lobe(lobe)))
-            } else {
-                light_estimator(t, name, unreachable_light, || Ok(None))?
-            }
+            light_estimator(LobeTarget(*c), kind, unreachable_light, || Ok(None))
         }
-        Case::Line(l) => Box::new(LineEstimator::new(*l, line_sampler(l, name, params)?)),
-    })
+        Case::Line(_) => Err(ParamError::new(
+            "--estimator",
+            "a directional case",
+            case.name(),
+        )),
+    }
+}
+
+/// The ideal lobe of `cosine-power`.
+fn cosine_power_lobe(case: &Case) -> Result<Box<dyn Estimator>, ParamError> {
+    match case {
+        Case::CosinePower(c) => {
+            let lobe = CosinePowerLobe::local(c.exponent()).map_err(pre)?;
+            Ok(Box::new(Single::new(LobeTarget(*c), Technique::Lobe(lobe))))
+        }
+        _ => Err(ParamError::new(
+            "--estimator",
+            "case cosine-power",
+            case.name(),
+        )),
+    }
+}
+
+/// A sampler of the 1D cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Line {
+    /// Uniform on the domain.
+    Uniform,
+    /// A ramp.
+    Linear,
+    /// A tent centred on the domain.
+    Tent,
+    /// Exponential of rate 1/2.
+    Exponential,
+    /// A piecewise-constant fit with `bins` bins.
+    Tabulated,
+    /// `pdf ∝ f`.
+    Ideal,
+}
+
+/// Estimator `kind` on a 1D `case`.
+fn line(case: &Case, kind: Line, params: &Params) -> Result<Box<dyn Estimator>, ParamError> {
+    match case {
+        Case::Line(l) => Ok(Box::new(LineEstimator::new(
+            *l,
+            line_sampler(l, kind, params)?,
+        ))),
+        _ => Err(ParamError::new("--estimator", "a 1D case", case.name())),
+    }
+}
+
+/// A constructor's error with its parameter named as on the command line.
+fn pre(e: ParamError) -> ParamError {
+    e.within("--param ")
 }
 
 /// The solid-angle technique of a polygon light. Its spherical polygons are seen from the
@@ -329,11 +425,10 @@ fn unreachable_light() -> Result<Technique, ParamError> {
 /// technique where one exists (MIS uses it in preference to area sampling).
 fn light_estimator<C: LightCase + Clone + Send + Sync + 'static>(
     light: C,
-    name: &str,
+    kind: Directional,
     area: impl Fn() -> Result<Technique, ParamError>,
     solid: impl Fn() -> Result<Option<Technique>, ParamError>,
 ) -> Result<Box<dyn Estimator>, ParamError> {
-    let pre = |e: ParamError| e.within("--param ");
     let n = light.receiver_normal();
     let light_technique = || -> Result<Technique, ParamError> {
         match solid().map_err(pre)? {
@@ -341,22 +436,21 @@ fn light_estimator<C: LightCase + Clone + Send + Sync + 'static>(
             None => area().map_err(pre),
         }
     };
-    Ok(match name {
-        "uniform-hemisphere" => Box::new(Single::new(light, Technique::uniform_hemisphere(n))),
-        "cosine-hemisphere" => Box::new(Single::new(light, Technique::cosine_hemisphere(n))),
-        "light-area" => Box::new(Single::new(light, area().map_err(pre)?)),
-        "light-solid-angle" => Box::new(Single::new(
+    Ok(match kind {
+        Directional::UniformHemisphere => {
+            Box::new(Single::new(light, Technique::uniform_hemisphere(n)))
+        }
+        Directional::CosineHemisphere => {
+            Box::new(Single::new(light, Technique::cosine_hemisphere(n)))
+        }
+        Directional::LightArea => Box::new(Single::new(light, area().map_err(pre)?)),
+        Directional::LightSolidAngle => Box::new(Single::new(
             light,
-            solid()
-                .map_err(pre)?
-                .ok_or_else(|| ParamError::new("--estimator", "a sphere or polygon", name))?,
+            solid().map_err(pre)?.ok_or_else(|| {
+                ParamError::new("--estimator", "a sphere or polygon", "light-solid-angle")
+            })?,
         )),
-        "mis-balance" | "mis-power" => {
-            let h = if name == "mis-balance" {
-                Heuristic::Balance
-            } else {
-                Heuristic::Power
-            };
+        Directional::Mis(h) => {
             let b = light_technique()?;
             Box::new(MultiSample::new(
                 light,
@@ -365,31 +459,29 @@ fn light_estimator<C: LightCase + Clone + Send + Sync + 'static>(
                 h,
             ))
         }
-        "mis-one-sample" => {
+        Directional::OneSample => {
             let b = light_technique()?;
             Box::new(OneSample::new(light, Technique::cosine_hemisphere(n), b))
         }
-        _ => return Err(ParamError::new("--estimator", "a light estimator", name)),
     })
 }
 
-/// The 1D sampler of estimator `name` for `case` (documented in [`ESTIMATORS`]).
-fn line_sampler(case: &Line1D, name: &str, params: &Params) -> Result<Sampler1D, ParamError> {
-    let pre = |e: ParamError| e.within("--param ");
+/// The 1D sampler `kind` for `case` (documented in [`ESTIMATORS`]).
+fn line_sampler(case: &Line1D, kind: Line, params: &Params) -> Result<Sampler1D, ParamError> {
     let (lo, hi) = case.domain();
-    Ok(match name {
-        "uniform" => Sampler1D::Uniform { lo, width: hi - lo },
-        "linear" => match case {
+    Ok(match kind {
+        Line::Uniform => Sampler1D::Uniform { lo, width: hi - lo },
+        Line::Linear => match case {
             Line1D::Step => Sampler1D::Linear(Linear::new(1.0, 0.25)?, 1.0),
             _ => Sampler1D::Linear(Linear::new(0.0, 1.0)?, hi - lo),
         },
-        "tent" => Sampler1D::Tent(Tent::new(0.5 * PI)?, 0.5 * PI),
-        "exponential" => Sampler1D::Exponential(TruncatedExponential::new(0.5, f64::INFINITY)?),
-        "tabulated" => {
+        Line::Tent => Sampler1D::Tent(Tent::new(0.5 * PI)?, 0.5 * PI),
+        Line::Exponential => Sampler1D::Exponential(TruncatedExponential::new(0.5, f64::INFINITY)?),
+        Line::Tabulated => {
             let k = BINS.get(params)? as usize;
             Sampler1D::Tabulated(LineEstimator::tabulated_fit(case, k).map_err(pre)?)
         }
-        "ideal" => match *case {
+        Line::Ideal => match *case {
             Line1D::Power { a } => Sampler1D::PowerIdeal(a),
             Line1D::Square => Sampler1D::SquareIdeal,
             Line1D::Sine => Sampler1D::SineIdeal,
@@ -401,6 +493,28 @@ fn line_sampler(case: &Line1D, name: &str, params: &Params) -> Result<Sampler1D,
                 case.exact(),
             ),
         },
-        _ => return Err(ParamError::new("--estimator", "a 1D estimator", name)),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog::cases::{CASES, build as build_case};
+
+    #[test]
+    fn every_named_case_exists_and_every_applicable_pair_builds() {
+        for e in ESTIMATORS {
+            let named = e.cases.iter().chain(e.condition.iter().map(|k| &k.case));
+            for c in named.chain(e.not.iter().map(|n| &n.case)) {
+                assert!(CASES.iter().any(|k| k.name == *c), "{}: case {c}", e.name);
+            }
+        }
+        for c in CASES {
+            let case = build_case(c.name, &Params::default()).unwrap();
+            for name in applicable_names(&case) {
+                build(&case, name, &Params::default())
+                    .unwrap_or_else(|err| panic!("{name} on {}: {err}", c.name));
+            }
+        }
+    }
 }

@@ -795,3 +795,21 @@ fn parallelogram_corners(c: DVec3, eu: DVec3, ev: DVec3) -> [DVec3; 4] {
 
 /// The uniform input at the top corner, `(1 − 2⁻⁵³, 1 − 2⁻⁵³)`.
 pub const U_MAX: DVec2 = DVec2::splat(ONE_MINUS_EPSILON);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_entry_builds_from_its_defaults_and_lists_each_parameter_once() {
+        for w in WARPS {
+            let built =
+                build(w.name, &Params::default()).unwrap_or_else(|e| panic!("{}: {e}", w.name));
+            assert_eq!(built.info().name, w.name);
+            let mut names: Vec<&str> = w.params.iter().map(|p| p.name()).collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), w.params.len(), "{}", w.name);
+        }
+    }
+}
