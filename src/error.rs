@@ -83,8 +83,8 @@ pub fn fmt_number(x: f64) -> String {
 
 /// `text` with every number written positionally in more than 21 characters (what `f64`'s
 /// `Display` makes of magnitudes from `1e21` up and below about `1e-19`) rewritten by
-/// [`fmt_number`]. Shorter runs — every `u64`, every number a user typed that reads back
-/// as itself — are left as they are.
+/// [`fmt_number`]. Shorter runs (every `u64`) and text in single quotes (what the user
+/// typed, echoed) are left as they are.
 pub fn compact_numbers(text: &str) -> String {
     let is_num = |c: char| c.is_ascii_digit() || c == '.' || c == '-';
     let mut out = String::with_capacity(text.len());
@@ -94,8 +94,10 @@ pub fn compact_numbers(text: &str) -> String {
         let run = &rest[start..];
         let end = run.find(|c: char| !is_num(c)).unwrap_or(run.len());
         let token = &run[..end];
+        // Text in single quotes is what the user typed: echoed as it is.
+        let quoted = out.matches('\'').count() % 2 == 1;
         match token.parse::<f64>() {
-            Ok(x) if token.len() > 21 => out.push_str(&fmt_number(x)),
+            Ok(x) if token.len() > 21 && !quoted => out.push_str(&fmt_number(x)),
             _ => out.push_str(token),
         }
         rest = &run[end..];
@@ -199,5 +201,38 @@ mod tests {
         assert!(direction("normal", glam::DVec3::ZERO).is_err());
         assert!(finite("x", f64::NAN).is_err());
         assert_eq!(in_range("c", 0.5, 0.0, 1.0), Ok(0.5));
+    }
+
+    #[test]
+    fn numbers_are_shown_short() {
+        assert_eq!(fmt_number(1e300), "1e300");
+        assert_eq!(fmt_number(-2.5e-200), "-2.5e-200");
+        assert_eq!(fmt_number(0.5), "0.5");
+        assert_eq!(fmt_number(10000.0), "10000");
+        assert_eq!(fmt_number(0.0), "0");
+        let e = positive("radius", -1e300).unwrap_err();
+        assert_eq!(e.to_string(), "radius: must be finite and > 0, got -1e300");
+        let e = ParamError::new("v", "x", format!("edges {},0,0 and 1,0,0", 1e300));
+        assert_eq!(e.got, "edges 1e300,0,0 and 1,0,0");
+        let typed = "'1111111111111111111111111'";
+        assert_eq!(ParamError::new("k", "x", typed).got, typed);
+        assert_eq!(
+            ParamError::new("n", "x", u64::MAX).got,
+            "18446744073709551615"
+        );
+    }
+
+    #[test]
+    fn huge_and_tiny_vectors_have_directions() {
+        use glam::DVec3;
+        assert_eq!(direction("a", DVec3::new(1e300, 0.0, 0.0)), Ok(DVec3::X));
+        assert_eq!(
+            direction("a", DVec3::new(0.0, -1e-320, 0.0)),
+            Ok(DVec3::NEG_Y)
+        );
+        let d = direction("a", DVec3::splat(1e308)).unwrap();
+        assert!((d.length() - 1.0).abs() < 1e-15, "{d}");
+        let v = DVec3::new(0.3, -0.2, 0.9);
+        assert_eq!(direction("a", v), Ok(v / v.length()));
     }
 }

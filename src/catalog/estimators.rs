@@ -221,7 +221,7 @@ pub const ESTIMATORS: &[EstimatorInfo] = &[
         params: &[&BINS],
         ..entry(
             "tabulated",
-            "piecewise-constant fit of f, --param bins=K (default 16), f at bin midpoints",
+            "piecewise-constant fit of f on --param bins=K bins, f at bin midpoints",
             FINITE_1D,
             |c, p| line(c, Line::Tabulated, p),
         )

@@ -33,3 +33,52 @@ pub trait Sampler: Send + Sync {
     /// The domain and its measure: how samples are charted into cells of known measure.
     fn chart(&self) -> Chi2Chart;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
+    use crate::stats::sidak::sidak_alpha;
+
+    /// A sampler that is not a catalog warp: `x = √u` on `[0, 1]`, density `2x`.
+    struct Ramp;
+
+    impl Sampler for Ramp {
+        fn name(&self) -> &str {
+            "ramp"
+        }
+        fn u_dims(&self) -> usize {
+            1
+        }
+        fn sample_batch(&self, u: &[DVec2], points: &mut [DVec3], pdfs: &mut [f64]) {
+            for ((u, x), p) in u.iter().zip(points).zip(pdfs) {
+                let s = u.x.sqrt();
+                (*x, *p) = (DVec3::new(s, 0.0, 0.0), 2.0 * s);
+            }
+        }
+        fn pdf(&self, x: DVec3) -> f64 {
+            if (0.0..=1.0).contains(&x.x) {
+                2.0 * x.x
+            } else {
+                0.0
+            }
+        }
+        fn chart(&self) -> Chi2Chart {
+            Chi2Chart::Interval { a: 0.0, b: 1.0 }
+        }
+    }
+
+    #[test]
+    fn a_sampler_of_ones_own_runs_through_the_same_runner() {
+        let n = 100_000;
+        let alpha = sidak_alpha(FAMILY_ALPHA, tests_per_warp(&Ramp, n));
+        let r = warp_test(&Ramp, Default::default(), n, 7, alpha);
+        assert_eq!(r.warp, "ramp");
+        assert!(
+            r.binnings.iter().all(|b| b.failure.is_none()),
+            "{:?}",
+            r.binnings
+        );
+        assert!(r.binnings.iter().all(|b| b.passed), "{:?}", r.binnings);
+    }
+}
