@@ -42,10 +42,10 @@ pub struct BinningResult {
     pub failure: Option<Chi2Failure>,
 }
 
-/// The verdict on one warp: the contract's keys first, then the binnings behind it.
+/// The verdict on one sampler: the contract's keys first, then the binnings behind it.
 #[derive(Debug, Clone, Serialize)]
 pub struct WarpTestReport {
-    /// Warp name.
+    /// The sampler's name ([`Sampler::name`]; for a catalog warp, its command-line name).
     pub warp: String,
     /// Parameters as given.
     pub params: BTreeMap<String, String>,
@@ -325,5 +325,53 @@ pub fn warp_test<S: Sampler + ?Sized>(
         binnings,
         failure: pdf_problem,
         histogram,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::sidak::sidak_alpha;
+
+    /// A sampler that is not a catalog warp: `x = √u` on `[0, 1]`, density `2x`.
+    struct Ramp;
+
+    impl Sampler for Ramp {
+        fn name(&self) -> &str {
+            "ramp"
+        }
+        fn u_dims(&self) -> usize {
+            1
+        }
+        fn sample_batch(&self, u: &[DVec2], points: &mut [DVec3], pdfs: &mut [f64]) {
+            for ((u, x), p) in u.iter().zip(points).zip(pdfs) {
+                let s = u.x.sqrt();
+                (*x, *p) = (DVec3::new(s, 0.0, 0.0), 2.0 * s);
+            }
+        }
+        fn pdf(&self, x: DVec3) -> f64 {
+            if (0.0..=1.0).contains(&x.x) {
+                2.0 * x.x
+            } else {
+                0.0
+            }
+        }
+        fn chart(&self) -> Chi2Chart {
+            Chi2Chart::Interval { a: 0.0, b: 1.0 }
+        }
+    }
+
+    #[test]
+    fn a_sampler_of_ones_own_runs_through_the_same_runner() {
+        let n = 100_000;
+        let alpha = sidak_alpha(FAMILY_ALPHA, tests_per_warp(&Ramp, n));
+        let r = warp_test(&Ramp, Default::default(), n, 7, alpha);
+        assert_eq!(r.warp, "ramp");
+        assert!(
+            r.binnings.iter().all(|b| b.failure.is_none()),
+            "{:?}",
+            r.binnings
+        );
+        assert!(r.binnings.iter().all(|b| b.passed), "{:?}", r.binnings);
     }
 }
