@@ -19,7 +19,8 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    /// A new error for parameter `name`.
+    /// A new error for parameter `name`. Numbers in `allowed` and `got` are shown as
+    /// [`compact_numbers`] makes them: `1e300`, not the 301 digits of `f64`'s `Display`.
     pub fn new(
         name: impl Into<String>,
         allowed: impl Into<String>,
@@ -27,8 +28,8 @@ impl ParamError {
     ) -> Self {
         Self {
             name: name.into(),
-            allowed: allowed.into(),
-            got: got.to_string(),
+            allowed: compact_numbers(&allowed.into()),
+            got: compact_numbers(&got.to_string()),
         }
     }
 
@@ -70,6 +71,52 @@ impl fmt::Display for OneLine<'_> {
 }
 
 impl std::error::Error for ParamError {}
+
+/// A number as an error message shows it: the shortest text that reads back to the same
+/// `f64` — positional (`{}`) for magnitudes in `[1e-5, 1e16)` and zero, scientific (`{:e}`)
+/// otherwise, so that `1e300` is `1e300`, not 301 digits.
+pub fn fmt_number(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// `text` with every number written positionally in more than 21 characters (what `f64`'s
+/// `Display` makes of magnitudes from `1e21` up and below about `1e-19`) rewritten by
+/// [`fmt_number`]. Shorter runs (every `u64`) and text in single quotes (what the user
+/// typed, echoed) are left as they are.
+pub fn compact_numbers(text: &str) -> String {
+    let is_num = |c: char| c.is_ascii_digit() || c == '.' || c == '-';
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(is_num) {
+        out.push_str(&rest[..start]);
+        let run = &rest[start..];
+        let end = run.find(|c: char| !is_num(c)).unwrap_or(run.len());
+        let token = &run[..end];
+        // Text in single quotes is what the user typed: echoed as it is.
+        let quoted = out.matches('\'').count() % 2 == 1;
+        match token.parse::<f64>() {
+            Ok(x) if token.len() > 21 && !quoted => out.push_str(&fmt_number(x)),
+            _ => out.push_str(token),
+        }
+        rest = &run[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// A vector as `x,y,z` (the `--param` syntax), its numbers by [`fmt_number`].
+pub fn fmt_vec3(v: glam::DVec3) -> String {
+    format!(
+        "{},{},{}",
+        fmt_number(v.x),
+        fmt_number(v.y),
+        fmt_number(v.z)
+    )
+}
 
 /// Checks that `value` is finite.
 pub fn finite(name: &str, value: f64) -> Result<f64, ParamError> {
@@ -115,24 +162,31 @@ pub fn finite_vec3(name: &str, v: glam::DVec3) -> Result<glam::DVec3, ParamError
         Err(ParamError::new(
             name,
             "a vector of finite numbers",
-            format!("{},{},{}", v.x, v.y, v.z),
+            fmt_vec3(v),
         ))
     }
 }
 
 /// Normalises a finite, non-zero vector (`normal = 0,0,0` is an error, not a NaN).
+///
+/// `v/|v|` where `|v|` is a normal number; a vector whose length overflows or underflows
+/// (`1e300,0,0`, `1e-320,0,0`) is first divided by its largest component, so every finite
+/// non-zero vector has its direction.
 pub fn direction(name: &str, v: glam::DVec3) -> Result<glam::DVec3, ParamError> {
     let v = finite_vec3(name, v)?;
     let len = v.length();
     if len > 0.0 && len.is_finite() && (v / len).is_finite() {
-        Ok(v / len)
-    } else {
-        Err(ParamError::new(
-            name,
-            "a non-zero vector",
-            format!("{},{},{}", v.x, v.y, v.z),
-        ))
+        return Ok(v / len);
     }
+    let largest = v.abs().max_element();
+    if largest > 0.0 {
+        let s = v / largest;
+        let d = s / s.length();
+        if d.is_finite() {
+            return Ok(d);
+        }
+    }
+    Err(ParamError::new(name, "a non-zero vector", fmt_vec3(v)))
 }
 
 #[cfg(test)]
@@ -149,5 +203,38 @@ mod tests {
         assert!(direction("normal", glam::DVec3::ZERO).is_err());
         assert!(finite("x", f64::NAN).is_err());
         assert_eq!(in_range("c", 0.5, 0.0, 1.0), Ok(0.5));
+    }
+
+    #[test]
+    fn numbers_are_shown_short() {
+        assert_eq!(fmt_number(1e300), "1e300");
+        assert_eq!(fmt_number(-2.5e-200), "-2.5e-200");
+        assert_eq!(fmt_number(0.5), "0.5");
+        assert_eq!(fmt_number(10000.0), "10000");
+        assert_eq!(fmt_number(0.0), "0");
+        let e = positive("radius", -1e300).unwrap_err();
+        assert_eq!(e.to_string(), "radius: must be finite and > 0, got -1e300");
+        let e = ParamError::new("v", "x", format!("edges {},0,0 and 1,0,0", 1e300));
+        assert_eq!(e.got, "edges 1e300,0,0 and 1,0,0");
+        let typed = "'1111111111111111111111111'";
+        assert_eq!(ParamError::new("k", "x", typed).got, typed);
+        assert_eq!(
+            ParamError::new("n", "x", u64::MAX).got,
+            "18446744073709551615"
+        );
+    }
+
+    #[test]
+    fn huge_and_tiny_vectors_have_directions() {
+        use glam::DVec3;
+        assert_eq!(direction("a", DVec3::new(1e300, 0.0, 0.0)), Ok(DVec3::X));
+        assert_eq!(
+            direction("a", DVec3::new(0.0, -1e-320, 0.0)),
+            Ok(DVec3::NEG_Y)
+        );
+        let d = direction("a", DVec3::splat(1e308)).unwrap();
+        assert!((d.length() - 1.0).abs() < 1e-15, "{d}");
+        let v = DVec3::new(0.3, -0.2, 0.9);
+        assert_eq!(direction("a", v), Ok(v / v.length()));
     }
 }

@@ -6,7 +6,7 @@
 //! # mclab — a Monte Carlo estimator test harness and variance lab
 //!
 //! mclab answers three questions about Monte Carlo code: does a sampler draw what its pdf
-//! claims (the chi-square family of [`catalog::warp_test`]), is an estimator unbiased (the
+//! claims (the chi-square family of [`harness::warp_test`]), is an estimator unbiased (the
 //! verdict of [`estimate()`]), and what does its variance cost per second (efficiency). The
 //! modules follow the layers of the project's ARCHITECTURE.md, lowest first; each may use
 //! the lines above it, never those below (`tests/layers.rs` checks it):
@@ -16,7 +16,7 @@
 //! | base | [`error`], [`params`], [`output`], [`plot`], [`math`] |
 //! | primitives | [`warp`], [`points`], [`case`], [`stats`] |
 //! | models | [`estimator`], [`tracer`] |
-//! | harness | `harness` (the public API for users' own code) |
+//! | harness | [`harness`] (the test machinery pointed at any sampler, mclab's or a user's) |
 //! | names | [`catalog`] |
 //! | experiments, shards, report | [`experiment`], [`shard`], [`report`] |
 //! | front | [`cli`] (and the `mclab` binary) |
@@ -57,6 +57,7 @@ pub mod cli;
 pub mod error;
 pub mod estimator;
 pub mod experiment;
+pub mod harness;
 pub mod math;
 pub mod output;
 pub mod params;
