@@ -13,7 +13,7 @@ use mclab::warp::lobe::CosinePowerLobe;
 use mclab::warp::rectangle::UniformParallelogram;
 use mclab::warp::sphere::{SphereArea, SphereSolidAngle, UniformSphere};
 use mclab::warp::triangle::UniformTriangle;
-use mclab::warp::{Sampled, Warp};
+use mclab::warp::{MIN_RELATIVE_WIDTH, Sampled, Warp};
 use proptest::prelude::*;
 
 const E: f64 = ONE_MINUS_EPSILON;
@@ -197,7 +197,13 @@ proptest! {
 
     #[test]
     fn sphere_area(u in u2(), center in point(), radius in size()) {
-        let sa = SphereArea::new(center, radius).unwrap();
+        let sa = SphereArea::new(center, radius);
+        // Narrower than 5·10⁻¹⁰ of its distance: refused (points on it are not resolved).
+        if radius < MIN_RELATIVE_WIDTH * center.length() {
+            prop_assert!(sa.is_err());
+            return Ok(());
+        }
+        let sa = sa.unwrap();
         let s = sa.sample(u);
         prop_assert!(s.x.is_finite());
         check_density(s, sa.pdf(s.x))?;
@@ -216,7 +222,12 @@ proptest! {
         check_density(s, conc.pdf(s.x))?;
         let back = conc.invert(s.x).unwrap();
         prop_assert!((back - u).length() < 1e-9 || u == DVec2::splat(0.5), "{u} {back}");
-        let disk = DiskArea::new(center, normal, radius).unwrap();
+        let disk = DiskArea::new(center, normal, radius);
+        if radius < MIN_RELATIVE_WIDTH * center.length() {
+            prop_assert!(disk.is_err());
+            return Ok(());
+        }
+        let disk = disk.unwrap();
         let s = disk.sample(u);
         prop_assert!(s.x.is_finite());
         check_density(s, disk.pdf(s.x))?;

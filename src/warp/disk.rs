@@ -299,6 +299,7 @@ impl DiskArea {
         let center = finite_vec3("center", center)?;
         let normal = direction("normal", normal)?;
         let (radius, pdf) = disk_pdf(radius)?;
+        super::resolvable("radius", radius, center.length())?;
         Ok(Self {
             center,
             radius,
@@ -572,10 +573,12 @@ mod tests {
         assert!(d.invert(DVec3::new(0.0, 0.0, 1.0)).is_none());
         // A tiny disk far from the origin: the tolerance scales with the rounding of |c|, not
         // with |c| itself, so a point two radii away is off the disk.
-        let far = DiskArea::new(DVec3::new(1e3, 0.0, 0.0), DVec3::Z, 1e-7).unwrap();
-        assert_eq!(far.pdf(DVec3::new(1e3 + 2e-7, 0.0, 0.0)), 0.0);
+        // (Twice the smallest disk accepted that far out, 5·10⁻¹⁰ of its distance.)
+        let far = DiskArea::new(DVec3::new(1e3, 0.0, 0.0), DVec3::Z, 1e-6).unwrap();
+        assert_eq!(far.pdf(DVec3::new(1e3 + 2e-6, 0.0, 0.0)), 0.0);
         assert_eq!(far.pdf(DVec3::new(1e3, 0.0, 1e-8)), 0.0);
-        assert!(far.pdf(DVec3::new(1e3 + 0.9e-7, 0.0, 0.0)) > 0.0);
+        assert!(far.pdf(DVec3::new(1e3 + 0.9e-6, 0.0, 0.0)) > 0.0);
+        assert!(DiskArea::new(DVec3::new(1e3, 0.0, 0.0), DVec3::Z, 1e-7).is_err());
     }
 
     #[test]

@@ -23,6 +23,37 @@ pub mod spherical_triangle;
 pub mod tabulated;
 pub mod triangle;
 
+/// The smallest width a surface may have relative to its distance from the origin, for the
+/// area warps (triangle, parallelogram, disk, sphere) and the disk and sphere lights.
+///
+/// Coordinates of size `d` are resolved to `ε·d ≈ 1.1·10⁻¹⁶·d`, so a sample on a surface of
+/// width `w` is off by up to `ε·d/w` of that width, and its density must tolerate as much
+/// to hold at its own samples. That tolerance band is density claimed outside the surface:
+/// about `2ε·d/w` of the mass, which the chi-square's cell probabilities must keep below
+/// their `10⁻⁶` (rule 3 of [`crate::stats::chi2`]). `w ≥ 5·10⁻¹⁰·d` keeps it below
+/// `9·10⁻⁷`. Far past this a surface has no interior at all: a unit square at `10¹⁷` has
+/// one representable point per 16 units. Narrower surfaces are refused rather than sampled
+/// wrongly.
+pub const MIN_RELATIVE_WIDTH: f64 = 5e-10;
+
+/// Checks that a surface of smallest width `width` (a radius, or a triangle's or
+/// parallelogram's smallest height) at distance `far` from the origin (a round surface's
+/// centre, a polygon's farthest vertex) is at least [`MIN_RELATIVE_WIDTH`]` · far` wide.
+pub(crate) fn resolvable(name: &str, width: f64, far: f64) -> Result<(), crate::error::ParamError> {
+    // A part in 10¹² of slack, so that the limit itself (`10⁻⁶` at `10³`) passes whichever
+    // way the product rounds.
+    if width >= MIN_RELATIVE_WIDTH * far * (1.0 - 1e-12) {
+        Ok(())
+    } else {
+        Err(crate::error::ParamError::new(
+            name,
+            "a surface at least 5e-10 of its distance from the origin wide \
+             (coordinates that far out do not resolve a narrower one)",
+            format!("width {width:e} at distance {far:e}"),
+        ))
+    }
+}
+
 /// The measure a density is stated in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Measure {

@@ -69,6 +69,8 @@ impl UniformParallelogram {
         }
         let longest = edge_u.length().max(edge_v.length());
         let far = (center.abs() + 0.5 * (edge_u.abs() + edge_v.abs())).length();
+        let height = area / longest;
+        super::resolvable("edge_u, edge_v", height, far)?;
         let tolerance = 1e-9 * longest + 16.0 * f64::EPSILON * far;
         Ok(Self {
             center,
@@ -80,7 +82,7 @@ impl UniformParallelogram {
             area,
             pdf,
             tolerance,
-            param_tolerance: tolerance * longest / area,
+            param_tolerance: super::triangle::bary_tolerance(tolerance, height, far),
         })
     }
 

@@ -123,6 +123,7 @@ impl SphereArea {
                 radius,
             ));
         }
+        super::resolvable("radius", radius, center.length())?;
         Ok(Self {
             center,
             radius,
@@ -538,10 +539,12 @@ mod tests {
         let sa = SphereArea::new(DVec3::ZERO, 1.0).unwrap();
         assert_eq!(sa.pdf(DVec3::new(0.0, 0.0, 1.0 + 1e-6)), 0.0);
         assert!(sa.invert(DVec3::ZERO).is_none());
-        let far = SphereArea::new(DVec3::new(0.0, 1e3, 0.0), 1e-7).unwrap();
+        // Twice the smallest sphere accepted that far out (5·10⁻¹⁰ of its distance).
+        let far = SphereArea::new(DVec3::new(0.0, 1e3, 0.0), 1e-6).unwrap();
         assert_eq!(far.pdf(DVec3::new(0.0, 1e3, 0.0)), 0.0);
-        assert_eq!(far.pdf(DVec3::new(0.0, 1e3, 1.1e-7)), 0.0);
-        assert!(far.pdf(DVec3::new(0.0, 1e3, 1e-7)) > 0.0);
+        assert_eq!(far.pdf(DVec3::new(0.0, 1e3, 1.1e-6)), 0.0);
+        assert!(far.pdf(DVec3::new(0.0, 1e3, 1e-6)) > 0.0);
+        assert!(SphereArea::new(DVec3::new(0.0, 1e3, 0.0), 1e-7).is_err());
         let ssa = SphereSolidAngle::new(DVec3::ZERO, DVec3::new(0.0, 0.0, 2.0), 1.0).unwrap();
         assert_eq!(ssa.pdf(-DVec3::Z), 0.0);
         assert_eq!(ssa.pdf(DVec3::X), 0.0);

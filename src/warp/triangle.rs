@@ -38,13 +38,25 @@ pub(crate) fn spanning_cross(name: &str, e1: DVec3, e2: DVec3) -> Result<DVec3, 
     }
 }
 
+/// The barycentric tolerance of a triangle (or parallelogram) of smallest height `height`
+/// whose points reach `far`: the plane-distance `tolerance` over the height, but at most
+/// `10⁻⁸ + ε·far/height` (a part in 10⁸ plus the rounding of barycentric coordinates
+/// computed from points of size `far`). A tolerance that is a fixed fraction of the longest
+/// edge would be the whole width of a sliver and double its support; the cap binds only for
+/// triangles more than about ten times longer than high, and keeps the density claimed
+/// outside any surface [`super::resolvable`] accepts below `10⁻⁶` of its mass.
+pub(crate) fn bary_tolerance(tolerance: f64, height: f64, far: f64) -> f64 {
+    (tolerance / height).min(1e-8 + f64::EPSILON * far / height)
+}
+
 /// Uniform points on the triangle `(p0, p1, p2)`.
 ///
 /// # Density
 ///
 /// `pdf(p) = 1/A` in area on the triangle, `A = |(p1 − p0) × (p2 − p0)|/2`; `0` off it:
 /// farther than `δ = 1e-9·(longest edge) + 16ε·max|pᵢ|` from its plane, or outside its
-/// barycentric range by more than that distance.
+/// barycentric range by more than that distance over its smallest height (at most
+/// `10⁻⁸ + ε·max|pᵢ|/height`, [`bary_tolerance`]).
 ///
 /// # Mapping
 ///
@@ -111,6 +123,9 @@ impl UniformTriangle {
         }
         let longest = e1.length().max(e2.length()).max((p2 - p1).length());
         let far = p0.length().max(p1.length()).max(p2.length());
+        // The smallest height, 2A over the longest edge.
+        let height = len / longest;
+        super::resolvable("vertices", height, far)?;
         // Relative to the triangle's size, plus the rounding of coordinates of size `far`.
         let tolerance = 1e-9 * longest + 16.0 * f64::EPSILON * far;
         Ok(Self {
@@ -123,7 +138,7 @@ impl UniformTriangle {
             area,
             pdf,
             tolerance,
-            bary_tolerance: tolerance * longest / len,
+            bary_tolerance: bary_tolerance(tolerance, height, far),
         })
     }
 
