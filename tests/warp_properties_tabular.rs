@@ -174,13 +174,17 @@ proptest! {
         width in log_uniform(-3.0, 3.0),
         u in unit(),
     ) {
+        let all_zero = values.iter().all(|&v| v == 0.0);
+        if all_zero {
+            prop_assert!(Tabulated1D::new(&values, min, min + width).is_err());
+            return Ok(());
+        }
         let t = Tabulated1D::new(&values, min, min + width).unwrap();
         let (lo, hi) = t.support();
         check_1d(&t, u, (lo, hi))?;
         let n = values.len();
         let i = (((t.sample(u).x - lo) / (hi - lo) * n as f64) as usize).min(n - 1);
-        let all_zero = values.iter().all(|&v| v == 0.0);
-        prop_assert!(all_zero || values[i] > 0.0, "zero bin {i} sampled");
+        prop_assert!(values[i] > 0.0, "zero bin {i} sampled");
     }
 
     #[test]

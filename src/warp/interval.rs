@@ -237,12 +237,23 @@ pub struct TruncatedExponential {
     mass: f64,
 }
 
+/// The shortest support of a [`TruncatedExponential`]: below about `10⁻²⁹⁸`, a billionth of
+/// the support is a subnormal number, whose lengths lose their relative precision (at
+/// `x_max = 10⁻³⁰⁸` the support itself has 16 significant bits, and sub-intervals of it
+/// integrate to NaN); `10⁻²⁹⁰` leaves a margin.
+pub const MIN_X_MAX: f64 = 1e-290;
+
 impl TruncatedExponential {
-    /// Rate `λ > 0` (finite), truncated at `x_max > 0` (`f64::INFINITY` allowed).
+    /// Rate `λ > 0` (finite), truncated at `x_max ≥` [`MIN_X_MAX`] (`f64::INFINITY`
+    /// allowed).
     pub fn new(rate: f64, x_max: f64) -> Result<Self, ParamError> {
         let rate = positive("rate", rate)?;
-        if x_max.is_nan() || x_max <= 0.0 {
-            return Err(ParamError::new("x_max", "> 0 (infinity allowed)", x_max));
+        if x_max.is_nan() || x_max < MIN_X_MAX {
+            return Err(ParamError::new(
+                "x_max",
+                ">= 1e-290 (infinity allowed; shorter supports are subnormal)",
+                format!("{x_max:e}"),
+            ));
         }
         // The largest sample is about min(x_max, 37/λ): it must be finite.
         if x_max.is_infinite() && !(40.0 / rate).is_finite() {

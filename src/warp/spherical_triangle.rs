@@ -9,6 +9,19 @@ use glam::{DVec2, DVec3};
 /// still counts as inside: a few rounding errors, so that vertices and edges (`u = 0`) are in.
 pub(crate) const INSIDE_TOLERANCE: f64 = 8.0 * f64::EPSILON;
 
+/// The least `π − α` (the angle at the first vertex) a [`SphericalTriangle`] accepts.
+///
+/// Arvo's map[^arvo] finds the arc point `Ĉ` from a quotient with `sin α` in its denominator,
+/// so its relative error grows as `ε/sin α`. When `α → π` the triangle's sub-areas also
+/// crowd onto a tiny arc of `AC` (for a triangle around the foot of the reference point,
+/// `10⁻⁹` off its plane, nearly all of `Ω` is gained as `Ĉ` passes within `10⁻⁹` of `−B`),
+/// and the samples go wrong: at a grazing offset of `10⁻⁹` (`π − α = 3·10⁻⁹`) 58 % of them
+/// fall below `z = 0.1`, where the density puts 10 %. At offsets down to `10⁻⁸`
+/// (`π − α = 3·10⁻⁸`) the map still agrees with the density; `10⁻⁷` keeps a margin.
+///
+/// [^arvo]: Arvo 1995, "Stratified sampling of spherical triangles", SIGGRAPH '95.
+pub const MIN_PI_MINUS_ALPHA: f64 = 1e-7;
+
 /// `w` if `inside(w)`, else `w` moved towards the interior direction `centre` by the
 /// smallest fraction `10⁻¹⁵, 10⁻¹⁴, …, 1` that passes `inside`: keeps a sample that
 /// rounding put a hair outside the support as close as possible to where it belongs.
@@ -131,8 +144,9 @@ pub struct SphericalTriangle {
 
 impl SphericalTriangle {
     /// The spherical triangle that `a, b, c` subtend from `reference`; the triangle must be
-    /// non-degenerate (edges not collinear to relative `10⁻¹²`) and `reference` off its
-    /// plane (distance `> 10⁻¹²` of the distance to `a`).
+    /// non-degenerate (edges not collinear to relative `10⁻¹²`), `reference` off its
+    /// plane (distance `> 10⁻¹²` of the distance to `a`), and the spherical angle at the
+    /// first vertex at least [`MIN_PI_MINUS_ALPHA`] below `π`.
     pub fn new(reference: DVec3, a: DVec3, b: DVec3, c: DVec3) -> Result<Self, ParamError> {
         let reference = finite_vec3("reference", reference)?;
         let (a, b, c) = (
@@ -168,6 +182,15 @@ impl SphericalTriangle {
         let n_bc = pb.cross(bc).normalize();
         let n_ca = (-pc.cross(ac)).normalize();
         let alpha = angle_between(n_ab, -n_ca);
+        if PI - alpha < MIN_PI_MINUS_ALPHA {
+            return Err(ParamError::new(
+                "a, b, c",
+                "a triangle whose angle at its first vertex is at least 1e-7 rad below π \
+                 (Arvo's map divides by its sine: a triangle grazing the reference point's \
+                 plane by less than about 1e-8 of its size is not sampled correctly)",
+                format!("π − {:e}", PI - alpha),
+            ));
+        }
         let t_ac = (ac - ac.dot(ua) * ua).normalize();
         let cos_c = ua.dot(ub);
         let one_minus_cos_c = 0.5 * (ub - ua).length_squared();

@@ -9,8 +9,9 @@ use glam::DVec2;
 ///
 /// # Density
 /// `p(x) = f_i / ∫f` on bin `i = ⌊n (x − min)/(max − min)⌋` (length measure), with
-/// `∫f = Σ f_i (max − min)/n`; `0` outside `[min, max]`. An all-zero table is uniform,
-/// `p = 1/(max − min)`.
+/// `∫f = Σ f_i (max − min)/n`; `0` outside `[min, max]`. [`Tabulated1D::new`] refuses an
+/// all-zero table (as [`super::alias::AliasTable`] does); an all-zero row of a
+/// [`Tabulated2D`] (never chosen) is uniform, `p = 1/(max − min)`.
 ///
 /// # Mapping
 /// The CDF at the bin edges, `cdf_i = Σ_{k<i} f_k / Σ f` (compensated sums, `cdf_n = 1`
@@ -57,11 +58,18 @@ fn check_value(i: usize, f: f64) -> Result<(), ParamError> {
 }
 
 impl Tabulated1D {
-    /// A table of `values` (non-empty; each finite, `≥ 0`) over `[min, max]`, `min < max`
-    /// finite.
+    /// A table of `values` (non-empty; each finite, `≥ 0`; not all zero) over
+    /// `[min, max]`, `min < max` finite.
     pub fn new(values: &[f64], min: f64, max: f64) -> Result<Self, ParamError> {
         for (i, &f) in values.iter().enumerate() {
             check_value(i, f)?;
+        }
+        if !values.is_empty() && values.iter().all(|&f| f == 0.0) {
+            return Err(ParamError::new(
+                "values",
+                "not all zero (an all-zero table is no density)",
+                format!("{} zeros", values.len()),
+            ));
         }
         Self::checked(values.to_vec(), min, max)
     }
@@ -378,8 +386,11 @@ mod tests {
     }
 
     #[test]
-    fn all_zero_is_uniform_and_errors_name_the_index() {
-        let t = Tabulated1D::new(&[0.0; 4], 0.0, 2.0).unwrap();
+    fn all_zero_is_refused_and_errors_name_the_index() {
+        let e = Tabulated1D::new(&[0.0; 4], 0.0, 2.0).unwrap_err();
+        assert_eq!(e.name, "values");
+        // An all-zero row of a 2D table is never chosen; it stays a uniform conditional.
+        let t = Tabulated1D::checked(vec![0.0; 4], 0.0, 2.0).unwrap();
         assert_eq!(t.integral(), 0.0);
         assert_eq!(t.sample(0.3).x, 0.6);
         assert_eq!(t.sample(0.3).pdf, 0.5);
