@@ -126,3 +126,95 @@ fn light_sampling_stays_unbiased_at_the_extremes() {
         }
     }
 }
+
+/// The largest radiance a case accepts gives finite, right answers: the exact value is
+/// `L·πF` (not overflowed), and every light estimator is consistent with it; one past it
+/// is refused with the reason.
+#[test]
+fn the_largest_radiance_gives_finite_right_answers() {
+    let max = format!("{:e}", mclab::case::MAX_RADIANCE);
+    let mut runs = Vec::new();
+    for case in ["disk", "sphere", "polygon", "sky"] {
+        let params = Params::from_pairs(vec![("radiance", max.as_str())]);
+        let c = cases::build(case, &params).unwrap();
+        let unit = cases::build(case, &Params::from_pairs(Vec::<(&str, &str)>::new())).unwrap();
+        let want = unit.exact() * mclab::case::MAX_RADIANCE;
+        assert!(
+            c.exact().is_finite() && (c.exact() - want).abs() <= 1e-14 * want,
+            "{case}: {} vs {want}",
+            c.exact()
+        );
+        for name in applicable_names(&c) {
+            runs.push((case, name));
+        }
+        let past = Params::from_pairs(vec![("radiance", "1e31")]);
+        let e = cases::build(case, &past).unwrap_err().to_string();
+        assert!(
+            e.starts_with("--param radiance") && !e.contains('\n'),
+            "{e}"
+        );
+    }
+    // α = 0.01 over the family, fixed before the run.
+    let alpha = sidak_alpha(0.01, runs.len());
+    for (i, (case, name)) in runs.iter().enumerate() {
+        let params = Params::from_pairs(vec![("radiance", max.as_str())]);
+        let r = estimate(
+            case,
+            &params,
+            name,
+            PointSet::Independent,
+            20_000,
+            SEED + 100 + i as u64,
+        )
+        .unwrap();
+        assert!(
+            r.mean.is_finite() && r.variance.is_finite() && r.std_error.is_finite(),
+            "{case} {name}: {r:?}"
+        );
+        assert!(r.verdict != Verdict::Biased, "{case} {name}: {r:?}");
+        if r.verdict == Verdict::Consistent {
+            assert!(
+                r.p_value >= alpha || r.reasons.iter().any(|x| x.starts_with("zero")),
+                "{case} {name}: p {}",
+                r.p_value
+            );
+        }
+    }
+}
+
+/// A sphere light narrower than 5·10⁻¹⁰ of its distance is refused (points on it are not
+/// representable: the light-area estimate was "biased" at z = −54); a polygon of more
+/// vertices than the cap is refused at once, not after a quadratic check.
+#[test]
+fn unresolvable_lights_are_refused() {
+    let p = Params::from_pairs(vec![("center", "0,0,1e8"), ("radius", "1e-8")]);
+    let e = cases::build("sphere", &p).unwrap_err().to_string();
+    assert!(e.starts_with("--param radius") && !e.contains('\n'), "{e}");
+    // Twice the smallest radius accepted there: the light-area estimate is right.
+    let p = Params::from_pairs(vec![("center", "0,0,1e8"), ("radius", "0.1")]);
+    let r = estimate(
+        "sphere",
+        &p,
+        "light-area",
+        PointSet::Independent,
+        20_000,
+        SEED,
+    )
+    .unwrap();
+    assert!(r.verdict != Verdict::Biased, "{r:?}");
+
+    let n = mclab::case::polygon::MAX_POLYGON_VERTICES + 1;
+    let vertices: Vec<String> = (0..n)
+        .map(|i| {
+            let t = -(i as f64) / n as f64 * std::f64::consts::TAU;
+            format!("{},{},1", t.cos(), t.sin())
+        })
+        .collect();
+    let v = vertices.join(";");
+    let p = Params::from_pairs(vec![("vertices", v.as_str())]);
+    let e = cases::build("polygon", &p).unwrap_err().to_string();
+    assert!(
+        e.starts_with("--param vertices") && e.contains("4096"),
+        "{e}"
+    );
+}

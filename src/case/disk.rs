@@ -1,7 +1,7 @@
 //! A one-sided Lambertian disk light: irradiance at the origin in closed form.
 
 use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case, fmt_vec};
-use crate::error::{ParamError, direction, finite_vec3, in_range, non_negative, positive};
+use crate::error::{ParamError, direction, finite_vec3, in_range, positive};
 use crate::math::{Frame, PI, TWO_PI, sqr};
 use glam::DVec3;
 
@@ -69,8 +69,9 @@ const COAXIAL_TOLERANCE: f64 = 1e-12;
 
 impl DiskLight {
     /// A disk light with centre `center`, emitting-side normal `normal` (any non-zero
-    /// vector), radius `radius > 0` and radiance `radiance ≥ 0`, seen from a receiver at the
-    /// origin with normal `receiver_normal` (any non-zero vector).
+    /// vector), radius `radius > 0` (at least [`crate::warp::MIN_RELATIVE_WIDTH`] of
+    /// `|center| + radius`) and radiance `0 ≤ radiance ≤` [`super::MAX_RADIANCE`], seen from
+    /// a receiver at the origin with normal `receiver_normal` (any non-zero vector).
     ///
     /// The disk must lie wholly above the receiver's horizon (`n·c − r·|n × m| > 0`), unless
     /// it is coaxial with the origin (`|c × m| ≤ 10⁻¹²·|c|`, Howell B-13), in which case only
@@ -85,8 +86,11 @@ impl DiskLight {
         let center = finite_vec3("center", center)?;
         let normal = direction("normal", normal)?;
         let radius = positive("radius", radius)?;
-        let radiance = non_negative("radiance", radiance)?;
+        let radiance = super::checked_radiance(radiance)?;
         let n = direction("receiver_normal", receiver_normal)?;
+        // As for the sphere: a disk narrower than 5e-10 of its distance has no resolvable
+        // points for the light-area technique to sample.
+        crate::warp::resolvable("radius", radius, center.length())?;
         let lowest = n.dot(center) - radius * n.cross(normal).length();
         let coaxial = center.cross(normal).length() <= COAXIAL_TOLERANCE * center.length();
         let clipped = lowest.is_nan() || lowest <= 0.0;

@@ -24,7 +24,30 @@ pub use polygon::PolygonLight;
 pub use sky::Sky;
 pub use sphere::SphereLight;
 
+use crate::error::ParamError;
 use glam::DVec3;
+
+/// The largest radiance a light case accepts (the scenes' largest emission, too).
+///
+/// Every accepted input gives finite answers: the exact irradiance is at most `2π·L`, and an
+/// estimator's second moment is `L²` times a factor of the geometry alone, so `L ≤ 10³⁰`
+/// leaves about `10²⁴⁸` of the `f64` range to that factor (a light-area estimate of a
+/// light `10⁻⁷` of its distance away has one near `10²⁸`). Radiances near `f64::MAX` would
+/// overflow the exact value itself (`π·L`) and the sums of squares.
+pub const MAX_RADIANCE: f64 = 1e30;
+
+/// Checks a light case's radiance: finite, `≥ 0` and `≤` [`MAX_RADIANCE`].
+pub(crate) fn checked_radiance(value: f64) -> Result<f64, ParamError> {
+    if value.is_finite() && (0.0..=MAX_RADIANCE).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ParamError::new(
+            "radiance",
+            "finite, >= 0 and <= 1e30 (larger radiances overflow the estimators' sums of squares)",
+            format!("{value:e}"),
+        ))
+    }
+}
 
 /// Where a ray from the origin meets a light's surface.
 #[derive(Debug, Clone, Copy, PartialEq)]

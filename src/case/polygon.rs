@@ -1,9 +1,17 @@
 //! A planar polygonal Lambertian light: Lambert's formula after clipping to the horizon.
 
 use super::{LightHit, delegate_light_case, fmt_vec};
-use crate::error::{ParamError, direction, finite_vec3, non_negative};
+use crate::error::{ParamError, direction, finite_vec3};
 use crate::math::{Frame, NeumaierSum};
 use glam::{DVec2, DVec3};
+
+/// The most vertices a polygon light may have.
+///
+/// The simplicity check compares every pair of edges (`k(k − 1)/2` segment tests: `0.1 s`
+/// at this cap) and every sample's inside test and Lambert's formula are `O(k)`, so an
+/// estimate of `N` samples costs `O(N·k)`: `4096` keeps both within seconds, and far more
+/// vertices than a light case needs to approximate a curved outline.
+pub const MAX_POLYGON_VERTICES: usize = 4096;
 
 /// Relative planarity tolerance: `|m·(vᵢ − v₀)| ≤ 10⁻⁹·diameter`.
 const PLANARITY_TOLERANCE: f64 = 1e-9;
@@ -68,19 +76,27 @@ pub struct PolygonLight {
 }
 
 impl PolygonLight {
-    /// A polygon light from at least three vertices of a planar, simple, non-degenerate
-    /// polygon (planar to `10⁻⁹` of its diameter), with radiance `radiance ≥ 0`.
+    /// A polygon light from at least three and at most [`MAX_POLYGON_VERTICES`] vertices of a
+    /// planar, simple, non-degenerate polygon (planar to `10⁻⁹` of its diameter), with
+    /// radiance `0 ≤ radiance ≤` [`super::MAX_RADIANCE`].
     pub fn new(
         vertices: Vec<DVec3>,
         radiance: f64,
         receiver_normal: DVec3,
     ) -> Result<PolygonLight, ParamError> {
-        let radiance = non_negative("radiance", radiance)?;
+        let radiance = super::checked_radiance(radiance)?;
         let receiver_normal = direction("receiver_normal", receiver_normal)?;
         if vertices.len() < 3 {
             return Err(ParamError::new(
                 "vertices",
                 "at least 3 vertices",
+                format!("{} vertices", vertices.len()),
+            ));
+        }
+        if vertices.len() > MAX_POLYGON_VERTICES {
+            return Err(ParamError::new(
+                "vertices",
+                "at most 4096 vertices (the simplicity check is quadratic in the count)",
                 format!("{} vertices", vertices.len()),
             ));
         }

@@ -1,7 +1,7 @@
 //! A uniform sky: constant radiance over the whole sphere of directions.
 
 use super::{LightHit, delegate_light_case};
-use crate::error::{ParamError, direction, non_negative};
+use crate::error::{ParamError, direction};
 use crate::math::{FOUR_PI, PI};
 use glam::DVec3;
 
@@ -40,7 +40,7 @@ impl Sky {
     /// A sky of radiance `radiance ≥ 0` over a receiver of normal `receiver_normal`.
     pub fn new(radiance: f64, receiver_normal: DVec3) -> Result<Sky, ParamError> {
         Ok(Sky {
-            radiance: non_negative("radiance", radiance)?,
+            radiance: super::checked_radiance(radiance)?,
             receiver_normal: direction("receiver_normal", receiver_normal)?,
         })
     }

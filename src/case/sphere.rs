@@ -1,7 +1,7 @@
 //! A Lambertian sphere light: irradiance at the origin, clipped by the receiver's horizon.
 
 use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case, fmt_vec};
-use crate::error::{ParamError, direction, finite_vec3, non_negative, positive};
+use crate::error::{ParamError, direction, finite_vec3, positive};
 use crate::math::{PI, TWO_PI, safe_sqrt, sqr};
 use glam::DVec3;
 
@@ -49,8 +49,10 @@ pub struct SphereLight {
 }
 
 impl SphereLight {
-    /// A sphere light of centre `center`, radius `radius > 0` and radiance `radiance ≥ 0`;
-    /// the origin must lie outside the sphere (`|center| > radius`).
+    /// A sphere light of centre `center`, radius `radius > 0` and radiance
+    /// `0 ≤ radiance ≤` [`super::MAX_RADIANCE`]; the origin must lie outside the sphere
+    /// (`|center| > radius`), and the radius be at least
+    /// [`crate::warp::MIN_RELATIVE_WIDTH`] of `|center|`.
     pub fn new(
         center: DVec3,
         radius: f64,
@@ -59,7 +61,7 @@ impl SphereLight {
     ) -> Result<SphereLight, ParamError> {
         let center = finite_vec3("center", center)?;
         let radius = positive("radius", radius)?;
-        let radiance = non_negative("radiance", radiance)?;
+        let radiance = super::checked_radiance(radiance)?;
         let receiver_normal = direction("receiver_normal", receiver_normal)?;
         if center.length().is_nan() || center.length() <= radius {
             return Err(ParamError::new(
@@ -70,6 +72,9 @@ impl SphereLight {
                 fmt_vec(center),
             ));
         }
+        // A sphere narrower than 5e-10 of its distance: points on it (the light-area
+        // technique's samples) are not representable to a useful fraction of its radius.
+        crate::warp::resolvable("radius", radius, center.length())?;
         Ok(SphereLight {
             center,
             radius,
