@@ -9,18 +9,22 @@ use glam::{DVec2, DVec3};
 /// still counts as inside: a few rounding errors, so that vertices and edges (`u = 0`) are in.
 pub(crate) const INSIDE_TOLERANCE: f64 = 8.0 * f64::EPSILON;
 
-/// The least `π − α` (the angle at the first vertex) a [`SphericalTriangle`] accepts.
+/// The least `2π − Ω` a [`SphericalTriangle`] accepts: a triangle that covers all of a
+/// hemisphere but less than this is refused.
 ///
-/// Arvo's map[^arvo] finds the arc point `Ĉ` from a quotient with `sin α` in its denominator,
-/// so its relative error grows as `ε/sin α`. When `α → π` the triangle's sub-areas also
-/// crowd onto a tiny arc of `AC` (for a triangle around the foot of the reference point,
-/// `10⁻⁹` off its plane, nearly all of `Ω` is gained as `Ĉ` passes within `10⁻⁹` of `−B`),
-/// and the samples go wrong: at a grazing offset of `10⁻⁹` (`π − α = 3·10⁻⁹`) 58 % of them
-/// fall below `z = 0.1`, where the density puts 10 %. At offsets down to `10⁻⁸`
-/// (`π − α = 3·10⁻⁸`) the map still agrees with the density; `10⁻⁷` keeps a margin.
+/// Arvo's map[^arvo] puts the sub-triangle `A B Ĉ` of area `u.x·Ω` on arc `AC`. When the
+/// reference point lies just off the plane of a triangle that surrounds its foot, every
+/// vertex is nearly antipodal to a point of the opposite arc, and nearly all of `Ω` is
+/// gained as `Ĉ` passes within the grazing offset of `−B`: `Ĉ` must then be found to that
+/// offset, and `Ĉ`'s rounding (`ε/sin α`, with `α → π`) exceeds it. At an offset of `10⁻⁹`
+/// of the triangle's size (`2π − Ω = 10⁻⁸`) 58 % of the samples fall below `z = 0.1`,
+/// where the density puts 10 %; at offsets of `10⁻⁸` and above (`2π − Ω ≥ 10⁻⁷`) the
+/// samples follow the density. `10⁻⁶` keeps a margin. Grazing *slivers* (the foot outside
+/// the triangle, `Ω` small, an angle near `π`) are not affected: their sub-areas are spread
+/// along `AC`, and they sample correctly at offsets of `10⁻⁹`.
 ///
 /// [^arvo]: Arvo 1995, "Stratified sampling of spherical triangles", SIGGRAPH '95.
-pub const MIN_PI_MINUS_ALPHA: f64 = 1e-7;
+pub const MIN_TWO_PI_MINUS_OMEGA: f64 = 1e-6;
 
 /// `w` if `inside(w)`, else `w` moved towards the interior direction `centre` by the
 /// smallest fraction `10⁻¹⁵, 10⁻¹⁴, …, 1` that passes `inside`: keeps a sample that
@@ -145,8 +149,8 @@ pub struct SphericalTriangle {
 impl SphericalTriangle {
     /// The spherical triangle that `a, b, c` subtend from `reference`; the triangle must be
     /// non-degenerate (edges not collinear to relative `10⁻¹²`), `reference` off its
-    /// plane (distance `> 10⁻¹²` of the distance to `a`), and the spherical angle at the
-    /// first vertex at least [`MIN_PI_MINUS_ALPHA`] below `π`.
+    /// plane (distance `> 10⁻¹²` of the distance to `a`), and the triangle leave at least
+    /// [`MIN_TWO_PI_MINUS_OMEGA`] of the hemisphere uncovered.
     pub fn new(reference: DVec3, a: DVec3, b: DVec3, c: DVec3) -> Result<Self, ParamError> {
         let reference = finite_vec3("reference", reference)?;
         let (a, b, c) = (
@@ -175,6 +179,15 @@ impl SphericalTriangle {
             std::mem::swap(&mut ab, &mut ac);
         }
         let solid_angle = signed_solid_angle(pa, ab, ac);
+        if 2.0 * PI - solid_angle < MIN_TWO_PI_MINUS_OMEGA {
+            return Err(ParamError::new(
+                "a, b, c",
+                "a triangle that leaves at least 1e-6 sr of the hemisphere uncovered \
+                 (Arvo's map cannot resolve a triangle around the reference point's foot \
+                 grazed by less than about 1e-7 of its size)",
+                format!("2π − Ω = {:e}", 2.0 * PI - solid_angle),
+            ));
+        }
         let (pb, pc) = (pa + ab, pa + ac);
         let bc = ac - ab;
         let (ua, ub, uc) = (pa.normalize(), pb.normalize(), pc.normalize());
@@ -182,15 +195,6 @@ impl SphericalTriangle {
         let n_bc = pb.cross(bc).normalize();
         let n_ca = (-pc.cross(ac)).normalize();
         let alpha = angle_between(n_ab, -n_ca);
-        if PI - alpha < MIN_PI_MINUS_ALPHA {
-            return Err(ParamError::new(
-                "a, b, c",
-                "a triangle whose angle at its first vertex is at least 1e-7 rad below π \
-                 (Arvo's map divides by its sine: a triangle grazing the reference point's \
-                 plane by less than about 1e-8 of its size is not sampled correctly)",
-                format!("π − {:e}", PI - alpha),
-            ));
-        }
         let t_ac = (ac - ac.dot(ua) * ua).normalize();
         let cos_c = ua.dot(ub);
         let one_minus_cos_c = 0.5 * (ub - ua).length_squared();
@@ -567,6 +571,36 @@ mod tests {
             assert!(s.x.is_finite() && (s.x.length() - 1.0).abs() < 1e-12);
             assert!(t.pdf(s.x) > 0.0 && s.x != t.centroid, "u={u}");
             assert!(t.invert(s.x).is_some_and(|v| v.is_finite()));
+        }
+    }
+
+    /// A triangle around the foot of the reference point, grazed by `10⁻⁹`, is refused
+    /// (Arvo's map cannot resolve it); at `10⁻⁷` it is accepted. A grazing sliver (foot
+    /// outside, an angle within `10⁻⁹` of `π` at the first vertex) is accepted: it samples
+    /// correctly.
+    #[test]
+    fn hemisphere_covering_triangles_are_refused_slivers_are_not() {
+        let at = |e: f64| {
+            SphericalTriangle::new(
+                DVec3::ZERO,
+                DVec3::new(1.0, 0.0, e),
+                DVec3::new(0.0, 1.0, e),
+                DVec3::new(-1.0, -1.0, e),
+            )
+        };
+        let e = at(1e-9).unwrap_err();
+        assert!(e.to_string().contains("1e-6 sr"), "{e}");
+        assert!(at(1e-7).is_ok());
+        let sliver = SphericalTriangle::new(
+            DVec3::ZERO,
+            DVec3::new(0.5, 0.8660254, 1e-9),
+            DVec3::new(-0.5, 0.8660254, 1e-9),
+            DVec3::new(1.0, 0.0, 1e-9),
+        )
+        .unwrap();
+        for u in grid(8) {
+            let s = sliver.sample(u);
+            assert!(sliver.pdf(s.x) > 0.0, "u={u}");
         }
     }
 }
