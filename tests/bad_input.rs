@@ -994,11 +994,11 @@ const TABLE: &[Bad] = &[
     ),
     bad(
         render!("point-light.toml"),
-        "light[0].intensity: must be finite, >= 0 and <= 1e30, got -1",
+        "light[0].intensity: must be finite, >= 0 and <= 1e12, got -1",
     ),
     bad(
         render!("scene.toml", "--set", "light.emission=1e308"),
-        "light.emission: must be finite, >= 0 and <= 1e30, got 1e308",
+        "light.emission: must be finite, >= 0 and <= 1e12, got 1e308",
     ),
     bad(
         render!("environment.toml"),

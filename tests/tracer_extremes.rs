@@ -259,3 +259,42 @@ fn materials_at_the_ends_of_the_unit_square() {
         }
     }
 }
+
+/// At the largest emission and environment radiance accepted, every pixel's variance of
+/// the mean fits the float32 variance image (at the former maximum, 1e30, 61 of 64 pixels
+/// of a lit scene were `inf`), for every integrator; one past the maximum is refused.
+#[test]
+fn the_largest_emission_fits_the_float32_images() {
+    use mclab::tracer::scene::MAX_EMITTED;
+    let le = format!("{MAX_EMITTED:e}");
+    let area = format!(
+        "[[shape]]\nname = \"light\"\ntype = \"disk\"\ncenter = [0.0, 0.0, 3.0]\nnormal = [0.0, 0.0, -1.0]\nradius = 0.5\nemission = {le}"
+    );
+    let env = format!("[environment]\nradiance = {le}\nscale = 1.0");
+    for lights in [area, env] {
+        let s = scene(&lights, CAMERA);
+        for kind in IntegratorKind::ALL {
+            let r = run(&s, kind, 4);
+            let v = r.film.variance_image();
+            assert!(
+                v.iter().all(|&x| (x as f32).is_finite()),
+                "{lights} {}: {:?}",
+                kind.name(),
+                v.iter().fold(0.0f64, |a, &b| a.max(b))
+            );
+            assert!(r.film.pixels.iter().all(|p| (p.mean() as f32).is_finite()));
+        }
+    }
+    let past = "[[shape]]\nname = \"light\"\ntype = \"disk\"\ncenter = [0.0, 0.0, 3.0]\nnormal = [0.0, 0.0, -1.0]\nradius = 0.5\nemission = 1e13";
+    let text = format!("[camera]\n{CAMERA}\nfov_deg = 45.0\nwidth = 4\nheight = 4\n{past}\n");
+    let e = Scene::from_toml(&text, &[], Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("emission") && e.contains("1e12"), "{e}");
+    let env = "[environment]\nradiance = 1e12\nscale = 10.0";
+    let text = format!("[camera]\n{CAMERA}\nfov_deg = 45.0\nwidth = 4\nheight = 4\n{env}\n");
+    let e = Scene::from_toml(&text, &[], Path::new("."))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("environment.radiance·scale"), "{e}");
+}

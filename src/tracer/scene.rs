@@ -721,10 +721,15 @@ fn bounding_sphere(objects: &[Object]) -> (DVec3, f64) {
     (c, (0.5 * (hi - lo).length()).max(1e-9))
 }
 
-/// The largest emission, intensity, environment radiance or scale accepted: far above any
-/// physical source (the sun's radiance is about `2·10⁷ W/(sr·m²)`), and small enough that
-/// squared estimates (the sample variance) cannot overflow to `inf` on their account.
-pub const MAX_EMITTED: f64 = 1e30;
+/// The largest emission, intensity, environment radiance or scale accepted (and the
+/// largest environment radiance after scaling): far above any physical source (the sun's
+/// radiance is about `2·10⁷ W/(sr·m²)`), and small enough that the images hold the answer.
+/// The variance image is float32 (largest `3.4·10³⁸`) and a pixel's sample variance is at
+/// most `(L·g)²` for per-sample estimates `L·g`: `L ≤ 10¹²` leaves `g` up to `1.8·10⁷`
+/// (a cosine-weighted or uniform hemisphere estimate has `g ≤ 2`, light sampling `g` of
+/// the light's area over its squared distance). At `10³⁰` the variance of a lit pixel is
+/// `inf`.
+pub const MAX_EMITTED: f64 = 1e12;
 
 /// Checks an emitted quantity: finite, `≥ 0` and `≤` [`MAX_EMITTED`].
 fn emitted(name: &str, v: f64) -> Result<f64, ParamError> {
@@ -736,7 +741,7 @@ fn emitted(name: &str, v: f64) -> Result<f64, ParamError> {
         } else {
             v.to_string()
         };
-        Err(ParamError::new(name, "finite, >= 0 and <= 1e30", got))
+        Err(ParamError::new(name, "finite, >= 0 and <= 1e12", got))
     }
 }
 
@@ -875,9 +880,10 @@ fn material(m: &MaterialSpec) -> Result<Material, ParamError> {
 fn environment(e: &EnvironmentSpec, dir: &Path) -> Result<Environment, SceneError> {
     let scale = emitted("environment.scale", e.scale)?;
     match (&e.radiance, &e.map) {
-        (Some(r), None) => Ok(Environment::constant(
+        (Some(r), None) => Ok(Environment::constant(emitted(
+            "environment.radiance·scale",
             emitted("environment.radiance", *r)? * scale,
-        )),
+        )?)),
         (None, Some(m)) => {
             let map = if let Some(name) = m.strip_prefix("procedural:") {
                 EnvironmentMap::procedural(name).ok_or_else(|| {
@@ -894,6 +900,8 @@ fn environment(e: &EnvironmentSpec, dir: &Path) -> Result<Environment, SceneErro
                 })?;
                 EnvironmentMap::new(w, h, data).map_err(|e| e.within("environment."))?
             };
+            let peak = map.data.iter().copied().fold(0.0, f64::max);
+            emitted("environment.map·scale (its largest value)", peak * scale)?;
             Environment::map(map, scale).map_err(|e| SceneError(e.to_string()))
         }
         (Some(_), Some(_)) => Err(SceneError(
