@@ -31,6 +31,7 @@ pub mod cli;
 pub mod error;
 pub mod estimator;
 pub mod experiment;
+pub mod harness;
 pub mod math;
 pub mod output;
 pub mod params;

@@ -3,6 +3,7 @@
 //! Exit codes (contract): `0` success, `1` a statistical verdict failed, `2` bad input
 //! (one line on stderr naming the argument and what is allowed).
 
+pub mod check_values;
 pub mod estimate;
 pub mod list;
 pub mod merge;
@@ -48,6 +49,8 @@ pub enum Command {
     Estimate(estimate::EstimateArgs),
     /// Combine the parts of a sharded run or render (--shard i/n) into its unsharded output.
     Merge(merge::MergeArgs),
+    /// The verdict of `estimate` on a stream of your own estimates (a file of values).
+    CheckValues(check_values::CheckValuesArgs),
 }
 
 /// How a command ended, short of success.
@@ -164,5 +167,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Report(args) => report::run(args),
         Command::Estimate(args) => estimate::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::CheckValues(args) => check_values::run(args),
     }
 }
