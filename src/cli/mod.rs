@@ -4,6 +4,7 @@
 //! (one line on stderr naming the argument and what is allowed).
 
 pub mod check_values;
+pub mod compare;
 pub mod estimate;
 pub mod list;
 pub mod merge;
@@ -51,6 +52,8 @@ pub enum Command {
     Merge(merge::MergeArgs),
     /// The verdict of `estimate` on a stream of your own estimates (a file of values).
     CheckValues(check_values::CheckValuesArgs),
+    /// Whether two renders have the same expected value, block by block (exit 0 same, 1 not).
+    Compare(compare::CompareArgs),
 }
 
 /// How a command ended, short of success.
@@ -168,5 +171,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Estimate(args) => estimate::run(args),
         Command::Merge(args) => merge::run(args),
         Command::CheckValues(args) => check_values::run(args),
+        Command::Compare(args) => compare::run(args),
     }
 }
