@@ -163,6 +163,7 @@ fn wrong_estimators_are_biased() {
         ]);
         assert_eq!(code, 1, "{name}: {out}{err}");
         let v = json(&out);
+        println!("{name} at N = {n}: z {}", v["z"]);
         assert_eq!(v["verdict"], "biased", "{name}: {out}");
         assert!(v["p_value"].as_f64().unwrap() < 0.01, "{name}: {out}");
     }
