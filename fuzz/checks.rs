@@ -141,3 +141,45 @@ pub fn spec(data: &[u8]) {
         Err(e) => one_line("spec", &e.to_string()),
     }
 }
+
+/// `images`: the bytes as an OpenEXR or PFM file (`harness::images::decode_image`), as
+/// values and as variances, as luminance and as channel `R`: no panic, no allocation beyond
+/// what the file can hold; errors are one line; a decoded plane has `width × height` values.
+pub fn images(data: &[u8]) {
+    use mclab::harness::images::{Channel, Holds, decode_image};
+    let r = Channel::Named("R".into());
+    for (channel, holds) in [
+        (&Channel::Luminance, Holds::Values),
+        (&Channel::Luminance, Holds::Variances),
+        (&r, Holds::Values),
+    ] {
+        match decode_image(data, channel, holds) {
+            Ok(p) => assert_eq!(p.data.len(), p.width * p.height, "plane size"),
+            Err(e) => one_line("images", &e.to_string()),
+        }
+    }
+}
+
+/// `values`: the bytes as a `check-values` stream (`harness::values::read_values`): no
+/// panic; errors are one line; the report of a stream that reads is finite where the JSON
+/// contract says so, and a verdict on non-finite moments is `unreliable`.
+pub fn values(data: &[u8]) {
+    use mclab::harness::values::{check_values, read_values};
+    use mclab::stats::mean_test::Verdict;
+    match read_values(data, "fuzz") {
+        Ok(m) => {
+            assert!(m.count() >= 1, "a stream that reads has a value");
+            for exact in [None, Some(0.0), Some(1.0)] {
+                let r = check_values(&m, exact);
+                if !(r.mean.is_finite() && r.variance.is_finite()) {
+                    assert_ne!(r.verdict, Some(Verdict::Consistent), "{r:?}");
+                    assert_ne!(r.verdict, Some(Verdict::Biased), "{r:?}");
+                }
+                if let Some(p) = r.p_value {
+                    assert!((0.0..=1.0).contains(&p), "p {p}");
+                }
+            }
+        }
+        Err(e) => one_line("values", &e.to_string()),
+    }
+}

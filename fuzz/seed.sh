@@ -28,4 +28,15 @@ printf 'render\0experiments/scenes/shadow.toml\0--integrator\0mis\0--spp\0004\0-
     > corpus/cli/render
 printf 'run\0experiments/convergence.toml\0--out\0dir\0--quick\0--json' > corpus/cli/run
 printf 'list\0--json' > corpus/cli/list
-echo "seeded: $(ls corpus/params | wc -l) params, $(ls corpus/cli | wc -l) cli, $(ls corpus/scene | wc -l) scene, $(ls corpus/spec | wc -l) spec"
+# images: a grey PFM, an RGB PFM, and (when the mclab binary is built) an EXR render.
+mkdir -p corpus/images corpus/values
+printf 'Pf\n2 1\n-1\n\x00\x00\x80\x3f\x00\x00\x00\x40' > corpus/images/grey.pfm
+printf 'PF\n1 1\n1\n\x3f\x80\x00\x00\x00\x00\x00\x00\x40\x00\x00\x00' > corpus/images/rgb.pfm
+if [ -x "$root/target/release/mclab" ]; then
+    (cd "$root" && target/release/mclab render experiments/scenes/shadow.toml --integrator nee \
+        --spp 1 --set camera.width=4 --set camera.height=4 --out fuzz/corpus/images/r.exr > /dev/null)
+fi
+# values: one number a line, a CSV with a value column.
+printf '0.5\n1.5\n# comment\n\n2e-3\n' > corpus/values/plain
+printf 'i,value\n0,0.25\n1,0.75\n' > corpus/values/csv
+echo "seeded: $(ls corpus/params | wc -l) params, $(ls corpus/cli | wc -l) cli, $(ls corpus/scene | wc -l) scene, $(ls corpus/spec | wc -l) spec, $(ls corpus/images | wc -l) images, $(ls corpus/values | wc -l) values"

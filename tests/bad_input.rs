@@ -1120,11 +1120,13 @@ fn every_bad_input_is_refused_with_its_one_line_and_exit_code_2() {
 fn fuzz_regressions_replay_cleanly() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions");
     type Check = fn(&[u8]);
-    let targets: [(&str, Check); 4] = [
+    let targets: [(&str, Check); 6] = [
         ("params", checks::params),
         ("cli", checks::cli),
         ("scene", checks::scene),
         ("spec", checks::spec),
+        ("images", checks::images),
+        ("values", checks::values),
     ];
     let mut replayed = 0;
     for (target, check) in targets {
@@ -1159,6 +1161,15 @@ fn fuzz_checks_pass_on_the_shipped_files_and_defaults() {
     checks::cli(
         b"render\0experiments/scenes/shadow.toml\0--integrator\0mis\0--spp\x004\0--out\0x.pfm",
     );
+    checks::values(b"1\n2.5\n-3e-2\n");
+    checks::values(b"index,value\n0,1\n1,2\n");
+    let exr = mclab::tracer::image_io::exr_bytes(2, 2, &[0.0, 1.0, 2.0, 3.0]).unwrap();
+    checks::images(&exr);
+    checks::images(&mclab::tracer::image_io::pfm_bytes(
+        2,
+        2,
+        &[0.0, 1.0, 2.0, 3.0],
+    ));
     checks::scene(SCENE.as_bytes());
     checks::scene(format!("{SCENE}\0light.radius=1e-7\0camera.fov_deg=179.99").as_bytes());
     for entry in std::fs::read_dir(root.join("experiments/scenes")).unwrap() {

@@ -9,6 +9,7 @@
 //! A truncated or corrupt file is an error naming the file, never a panic.
 
 use crate::error::ParamError;
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
 /// The most pixels an image may have: `2²⁶` (an 8192 × 8192 render).
@@ -113,28 +114,52 @@ const FLOAT_SPACING: f64 = 1.0 / 8_388_608.0;
 /// [`Holds::Variances`]) a channel used for luminance that is negative or not finite.
 pub fn read_plane(path: &Path, channel: &Channel, holds: Holds) -> Result<Plane, ParamError> {
     let name = path.display().to_string();
-    let bad = |allowed: &str, got: String| ParamError::new(&name, allowed, got);
-    let mut magic = [0u8; 4];
-    let len = {
-        use std::io::Read;
-        let mut f = std::fs::File::open(path).map_err(|e| bad("a readable file", e.to_string()))?;
-        let len = f
-            .metadata()
-            .map_err(|e| bad("a readable file", e.to_string()))?
-            .len();
-        let n = f.read(&mut magic).unwrap_or(0);
-        if n < 4 {
-            return Err(bad(
-                "an OpenEXR or PFM image",
-                "a file of under 4 bytes".into(),
-            ));
-        }
-        len
+    let open = || -> std::io::Result<(std::fs::File, u64)> {
+        let f = std::fs::File::open(path)?;
+        let len = f.metadata()?.len();
+        Ok((f, len))
     };
+    let (file, len) = open().map_err(|e| ParamError::new(&name, "a readable file", e))?;
+    decode(std::io::BufReader::new(file), len, &name, channel, holds)
+}
+
+/// Decodes `channel` of an OpenEXR or PFM image held in memory; errors are named `image`
+/// (see [`read_plane`]).
+pub fn decode_image(bytes: &[u8], channel: &Channel, holds: Holds) -> Result<Plane, ParamError> {
+    decode(
+        std::io::Cursor::new(bytes),
+        bytes.len() as u64,
+        "image",
+        channel,
+        holds,
+    )
+}
+
+/// Decodes the `len` bytes of `reader`, named `name` in errors.
+fn decode<R: Read + Seek>(
+    mut reader: R,
+    len: u64,
+    name: &str,
+    channel: &Channel,
+    holds: Holds,
+) -> Result<Plane, ParamError> {
+    let bad = |allowed: &str, got: String| ParamError::new(name, allowed, got);
+    let mut magic = [0u8; 4];
+    if len < 4 || reader.read_exact(&mut magic).is_err() {
+        return Err(bad(
+            "an OpenEXR or PFM image",
+            "a file of under 4 bytes".into(),
+        ));
+    }
+    let rewind = |r: &mut R| r.seek(SeekFrom::Start(0)).map_err(|e| e.to_string());
     let (width, height, raws) = if magic == [0x76, 0x2f, 0x31, 0x01] {
-        read_exr(path, len).map_err(|got| bad("a valid OpenEXR image", got))?
+        rewind(&mut reader)
+            .and_then(|_| read_exr(reader, len))
+            .map_err(|got| bad("a valid OpenEXR image", got))?
     } else if magic.starts_with(b"PF") || magic.starts_with(b"Pf") {
-        read_pfm(path, len).map_err(|got| bad("a valid PFM image", got))?
+        rewind(&mut reader)
+            .and_then(|_| read_pfm(reader, len))
+            .map_err(|got| bad("a valid PFM image", got))?
     } else {
         return Err(bad(
             "an OpenEXR or PFM image",
@@ -143,7 +168,7 @@ pub fn read_plane(path: &Path, channel: &Channel, holds: Holds) -> Result<Plane,
     };
     select(width, height, raws, channel, holds).map_err(|got| {
         ParamError::new(
-            &name,
+            name,
             format!(
                 "an image with the channel {} (or the one channel it has)",
                 channel.name()
@@ -228,9 +253,13 @@ fn select(
 }
 
 /// The channels of the first layer (EXR part) of the file, largest resolution level.
-fn read_exr(path: &Path, file_len: u64) -> Result<(usize, usize, Vec<Raw>), String> {
+fn read_exr<R: Read + Seek>(
+    mut reader: R,
+    file_len: u64,
+) -> Result<(usize, usize, Vec<Raw>), String> {
     use exr::prelude::*;
-    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
+    let meta =
+        exr::meta::MetaData::read_from_buffered(&mut reader, false).map_err(|e| e.to_string())?;
     let mut decoded: u64 = 0;
     for h in meta.headers.iter() {
         if h.deep {
@@ -259,13 +288,14 @@ fn read_exr(path: &Path, file_len: u64) -> Result<(usize, usize, Vec<Raw>), Stri
             "a header claiming {decoded} bytes of pixels in a file of {file_len} bytes"
         ));
     }
+    reader.seek(SeekFrom::Start(0)).map_err(|e| e.to_string())?;
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
         .all_channels()
         .first_valid_layer()
         .all_attributes()
-        .from_file(path)
+        .from_buffered(reader)
         .map_err(|e| e.to_string())?;
     let layer = image.layer_data;
     let (w, h) = (layer.size.width(), layer.size.height());
@@ -295,7 +325,7 @@ fn read_exr(path: &Path, file_len: u64) -> Result<(usize, usize, Vec<Raw>), Stri
 
 /// A PFM: `Pf` (one channel, `Y`) or `PF` (`R, G, B`), rows stored bottom to top, the
 /// sign of the scale giving the byte order (negative: little-endian).
-fn read_pfm(path: &Path, file_len: u64) -> Result<(usize, usize, Vec<Raw>), String> {
+fn read_pfm<R: Read>(mut reader: R, file_len: u64) -> Result<(usize, usize, Vec<Raw>), String> {
     // Header plus three channels of 2²⁶ pixels: a larger file is not one PFM.
     let most = 1024 + 12 * MAX_PIXELS as u64;
     if file_len > most {
@@ -303,7 +333,8 @@ fn read_pfm(path: &Path, file_len: u64) -> Result<(usize, usize, Vec<Raw>), Stri
             "a file of {file_len} bytes (a PFM of at most {MAX_PIXELS} pixels is smaller)"
         ));
     }
-    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes).map_err(|e| e.to_string())?;
     parse_pfm(&bytes)
 }
 
