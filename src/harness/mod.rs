@@ -5,6 +5,8 @@
 //! - [`compare`]: is a render the same as a reference, block by block, at family-wise `α`?
 //! - [`compare_map`]: the picture of a comparison (per-block z beside the two images).
 
+#![deny(missing_docs)]
+
 pub mod compare;
 pub mod compare_map;
 pub mod images;
