@@ -272,3 +272,35 @@ fn bad_input_exits_2_with_one_line() {
         assert!(err.contains(want), "{refs:?}: {err}");
     }
 }
+
+/// Calibration through the library: the correct estimator over 200 seeds (1000 + i) of
+/// 2000 values each is `biased` at α = 0.01 a number of times inside the 99.9% binomial
+/// band, and never `unreliable`; the 1%-off mutant at 10⁵ values is `biased` at every one
+/// of 20 seeds (2000 + i).
+#[test]
+fn verdicts_are_calibrated_over_seeds() {
+    use mclab::harness::values::check_values;
+    use mclab::stats::mean_test::Verdict;
+    use mclab::stats::moments::Moments;
+    let mut biased = 0;
+    for i in 0..200 {
+        let m = Moments::from_slice(&values(2000, 1000 + i, |x| x / 2.0));
+        match check_values(&m, Some(EXACT)).verdict {
+            Some(Verdict::Biased) => biased += 1,
+            Some(Verdict::Consistent) => {}
+            other => panic!("seed {}: {other:?}", 1000 + i),
+        }
+    }
+    let (lo, hi) = mclab::stats::sidak::binomial_band(200, 0.01, 0.999);
+    println!("correct estimator: biased at {biased} of 200 seeds (band [{lo}, {hi}])");
+    assert!((lo..=hi).contains(&biased), "{biased} not in [{lo}, {hi}]");
+    for i in 0..20 {
+        let m = Moments::from_slice(&values(100_000, 2000 + i, |x| x / 2.02));
+        assert_eq!(
+            check_values(&m, Some(EXACT)).verdict,
+            Some(Verdict::Biased),
+            "seed {}",
+            2000 + i
+        );
+    }
+}

@@ -524,3 +524,52 @@ fn power_table() {
         );
     }
 }
+
+/// PFM renders (`mclab render --out FILE.pfm`) compare as EXRs do: two seeds (1, 2) at
+/// 16 spp are `same`; a render with the light radius 5% larger (seed 2) against the first
+/// is `different`.
+#[test]
+fn pfm_renders_compare_too() {
+    let dir = common::temp("pfm");
+    let render = |name: &str, sets: &[&str], seed: u64| {
+        let out = dir.join(format!("{name}.pfm"));
+        let seed = seed.to_string();
+        let mut args = vec![
+            "render",
+            SCENE,
+            "--integrator",
+            "nee",
+            "--spp",
+            "16",
+            "--seed",
+            &seed,
+        ];
+        args.extend(["--out", common::s(&out)]);
+        args.extend(SIZE);
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        assert_eq!(mclab(&args).0, 0);
+        (
+            common::s(&out).to_string(),
+            common::s(&out.with_extension("variance.pfm")).to_string(),
+        )
+    };
+    let (a, va) = render("a", &[], 1);
+    let (b, vb) = render("b", &[], 2);
+    let (c, vc) = render("c", &["light.radius=0.525"], 2);
+    let run = |t: &str, vt: &str, r: &str, vr: &str| {
+        mclab(&[
+            "compare",
+            t,
+            r,
+            "--test-variance",
+            vt,
+            "--reference-variance",
+            vr,
+        ])
+        .0
+    };
+    assert_eq!(run(&a, &va, &b, &vb), 0);
+    assert_eq!(run(&c, &vc, &a, &va), 1);
+}
