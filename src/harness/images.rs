@@ -145,12 +145,15 @@ fn decode<R: Read + Seek>(
 ) -> Result<Plane, ParamError> {
     let bad = |allowed: &str, got: String| ParamError::new(name, allowed, got);
     let mut magic = [0u8; 4];
-    if len < 4 || reader.read_exact(&mut magic).is_err() {
+    if len < 4 {
         return Err(bad(
             "an OpenEXR or PFM image",
             "a file of under 4 bytes".into(),
         ));
     }
+    reader
+        .read_exact(&mut magic)
+        .map_err(|e| bad("a readable file", e.to_string()))?;
     let rewind = |r: &mut R| r.seek(SeekFrom::Start(0)).map_err(|e| e.to_string());
     let (width, height, raws) = if magic == [0x76, 0x2f, 0x31, 0x01] {
         rewind(&mut reader)
