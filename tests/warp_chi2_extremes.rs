@@ -6,7 +6,7 @@
 //!
 //! The seed is fixed and named; α is fixed here, before any run.
 
-use mclab::catalog::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
+use mclab::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use mclab::catalog::warps;
 use mclab::params::Params;
 use mclab::stats::sidak::sidak_alpha;

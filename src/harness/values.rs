@@ -14,7 +14,7 @@
 //! randomisation (a replicate mean) instead.
 
 use crate::error::ParamError;
-use crate::estimator::run::{BATCH, RunResult};
+use crate::estimator::run::{ESTIMATOR_BATCH, RunResult};
 use crate::estimator::verdict::{CI_LEVEL, report_from_run};
 use crate::params::Params;
 use crate::points::PointSet;
@@ -68,7 +68,7 @@ enum Layout {
 /// ```
 pub fn read_values<R: BufRead>(mut reader: R, source: &str) -> Result<Moments, ParamError> {
     let mut moments = Moments::new();
-    let mut batch: Vec<f64> = Vec::with_capacity(BATCH as usize);
+    let mut batch: Vec<f64> = Vec::with_capacity(ESTIMATOR_BATCH as usize);
     let mut line: Vec<u8> = Vec::new();
     let mut layout: Option<Layout> = None;
     let mut number = 0u64;
@@ -144,7 +144,7 @@ pub fn read_values<R: BufRead>(mut reader: R, source: &str) -> Result<Moments, P
             .filter(|v| v.is_finite())
             .ok_or_else(|| ParamError::new(at(), "a finite number", format!("'{field}'")))?;
         batch.push(value);
-        if batch.len() == BATCH as usize {
+        if batch.len() == ESTIMATOR_BATCH as usize {
             moments.merge(&Moments::from_batch(&batch));
             batch.clear();
         }
