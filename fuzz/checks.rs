@@ -141,3 +141,34 @@ pub fn spec(data: &[u8]) {
         Err(e) => one_line("spec", &e.to_string()),
     }
 }
+
+/// Target `part`: a part file's bytes, as `mclab merge` reads them — untrusted data from
+/// another host. Parsing and checking never panics and errors are one line; a part that
+/// is a complete set on its own (shard 1/1) of a small render is assembled, every unit
+/// checked, without panicking (renders above 2¹⁶ pixels are skipped: the film is
+/// allocated once the sizes check out, and the fuzzer's memory is small).
+pub fn part(data: &[u8]) {
+    use mclab::shard::part::{checked_moments, parse_part};
+    let path = Path::new("fuzz-part.json");
+    let part = match parse_part(path, data) {
+        Ok(p) => p,
+        Err(e) => return one_line("part", &e),
+    };
+    for u in &part.units {
+        for key in ["moments", "batch_means"] {
+            let n = u.get(key).and_then(|m| m.get(0)).and_then(|n| n.as_u64());
+            if let Err(e) = checked_moments(u.get(key), n.unwrap_or(0)) {
+                one_line("part moments", &e);
+            }
+        }
+    }
+    let run = &part.header.run;
+    let dim = |k: &str| run.get(k).and_then(|v| v.as_u64()).unwrap_or(u64::MAX);
+    if part.header.kind == "render"
+        && part.header.shard.count == 1
+        && dim("width").saturating_mul(dim("height")) <= 1 << 16
+        && let Err(e) = mclab::shard::image::assemble(run, &[&part])
+    {
+        one_line("part assemble", &e);
+    }
+}

@@ -327,11 +327,11 @@ const TABLE: &[Bad] = &[
     ),
     bad(
         &["warp-test", "uniform-sphere", "--samples", "0"],
-        "--samples: must be an integer in [100, 1000000000], got 0",
+        "--samples: must be an integer in [100, 100000000], got 0",
     ),
     bad(
         &["warp-test", "uniform-sphere", "--samples", "2000000000"],
-        "--samples: must be an integer in [100, 1000000000], got 2000000000",
+        "--samples: must be an integer in [100, 100000000], got 2000000000",
     ),
     // ---- --param: syntax, NaN and Inf, signs, sizes, unknown keys ----
     bad(
@@ -1173,4 +1173,528 @@ fn fuzz_checks_pass_on_the_shipped_files_and_defaults() {
             checks::spec(&std::fs::read(&path).unwrap());
         }
     }
+}
+
+// ---- Nothing lost, nothing panics: output targets, stdout, signals, untrusted parts ----
+
+/// A scratch folder of its own for one of the tests below.
+fn own_scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mclab-bad-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs mclab; asserts exit 2 and one line on stderr containing `needle`; returns it.
+fn refused_with(args: &[&str], needle: &str) -> String {
+    let out = Command::new(MCLAB).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "mclab {}: {stderr}",
+        args.join(" ")
+    );
+    assert!(
+        stderr.starts_with("mclab: ") && stderr.lines().count() == 1,
+        "mclab {}: not one line: {stderr:?}",
+        args.join(" ")
+    );
+    assert!(
+        stderr.contains(needle),
+        "mclab {}: {stderr}",
+        args.join(" ")
+    );
+    stderr
+}
+
+/// Runs mclab and asserts exit 0.
+fn succeeds(args: &[&str]) -> std::process::Output {
+    let out = Command::new(MCLAB).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "mclab {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// A device twin `name` (major, minor) in `dir` made with `mknod`, or `None` where this
+/// process may not make devices (not root).
+fn device_twin(dir: &Path, name: &str, major: u32, minor: u32) -> Option<PathBuf> {
+    let p = dir.join(name);
+    let ok = Command::new("mknod")
+        .arg(&p)
+        .args(["c", &major.to_string(), &minor.to_string()])
+        .status()
+        .is_ok_and(|s| s.success());
+    ok.then_some(p)
+}
+
+fn is_char_device(p: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_char_device())
+}
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// A small estimate spec: two cells of the sine case, in few units.
+const SMALL_SPEC: &str = "name = \"small\"\ntitle = \"S\"\nquestion = \"?\"\nseed = 3\n\
+    [[sweep]]\ncase = \"sine\"\nestimators = [\"uniform\", \"ideal\"]\nsamples = [5000]\n";
+
+/// Data loss and half results: an `--out` of the wrong kind is refused and left as it was
+/// (a file named as a results folder, a report folder, a merge's own part or parts
+/// folder); a device twin is written into, not replaced; a symlink is written through; a
+/// render whose PNG or variance image cannot be written leaves none of its three files.
+#[test]
+fn an_existing_file_named_by_out_is_never_lost_moved_or_replaced() {
+    let dir = own_scratch("out-kinds");
+    let d = |n: &str| dir.join(n).display().to_string();
+    std::fs::write(dir.join("f"), "hi\n").unwrap();
+    let spec = d("small.toml");
+    std::fs::write(&spec, SMALL_SPEC).unwrap();
+    refused_with(&["run", &spec, "--out", &d("f")], "a file, not a folder");
+    refused_with(
+        &["report", "--quick", "--out", &d("f")],
+        "a file, not a folder",
+    );
+    assert_eq!(std::fs::read(dir.join("f")).unwrap(), b"hi\n");
+    std::fs::create_dir(dir.join("docs")).unwrap();
+    std::fs::write(dir.join("docs/thesis.tex"), "years").unwrap();
+    refused_with(&["run", &spec, "--out", &d("docs")], "not an mclab output");
+    assert!(dir.join("docs/thesis.tex").exists());
+    // A merge never touches its inputs.
+    let parts = d("parts");
+    for i in 1..=2 {
+        succeeds(&["run", &spec, "--shard", &format!("{i}/2"), "--out", &parts]);
+    }
+    let (p1, p2) = (d("parts/part-1-of-2.json"), d("parts/part-2-of-2.json"));
+    let before = std::fs::read(&p1).unwrap();
+    refused_with(&["merge", &p1, &p2, "--out", &p1], "input part");
+    refused_with(&["merge", &p1, &p2, "--out", &parts], "input part");
+    assert_eq!(std::fs::read(&p1).unwrap(), before);
+    assert_eq!(
+        names(&dir.join("parts")),
+        ["part-1-of-2.json", "part-2-of-2.json"]
+    );
+    // A symlink is written through; a device twin is written into and stays a device.
+    std::os::unix::fs::symlink("real.csv", dir.join("link.csv")).unwrap();
+    succeeds(&[
+        "sample",
+        "uniform-disk-polar",
+        "-n",
+        "3",
+        "--seed",
+        "1",
+        "--out",
+        &d("link.csv"),
+    ]);
+    assert!(
+        std::fs::symlink_metadata(dir.join("link.csv"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(dir.join("real.csv"))
+            .unwrap()
+            .starts_with("u0,u1,x,y,pdf")
+    );
+    if let Some(null) = device_twin(&dir, "null", 1, 3) {
+        let null = null.display().to_string();
+        succeeds(&[
+            "sample",
+            "uniform-disk-polar",
+            "-n",
+            "3",
+            "--seed",
+            "1",
+            "--out",
+            &null,
+        ]);
+        assert!(
+            is_char_device(Path::new(&null)),
+            "the null twin was replaced"
+        );
+        let full = device_twin(&dir, "full", 1, 7).unwrap();
+        let full_s = full.display().to_string();
+        refused_with(
+            &[
+                "sample",
+                "uniform-disk-polar",
+                "-n",
+                "3",
+                "--seed",
+                "1",
+                "--out",
+                &full_s,
+            ],
+            "No space left on device",
+        );
+        assert!(is_char_device(&full), "the full twin was replaced");
+    }
+    // A render's three files appear together or not at all.
+    let scene = d("scene.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let render = |out: &str| {
+        vec![
+            "render".to_string(),
+            scene.clone(),
+            "--integrator".into(),
+            "mis".into(),
+            "--spp".into(),
+            "1".into(),
+            "--out".into(),
+            out.to_string(),
+        ]
+    };
+    let imgs = dir.join("imgs");
+    std::fs::create_dir(&imgs).unwrap();
+    for blocker in ["h.png", "h.variance.pfm"] {
+        std::fs::create_dir(imgs.join(blocker)).unwrap();
+        let args = render(&imgs.join("h.pfm").display().to_string());
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused_with(&args, "a folder, not a file");
+        assert_eq!(names(&imgs), [blocker], "half a render was left");
+        std::fs::remove_dir(imgs.join(blocker)).unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Leftovers on signals: SIGTERM during `sample --out` and SIGINT during `report` remove
+/// their temporaries (`.NAME.partial-…`, `.NAME.tmp-…`) and end the process by the
+/// signal; a stale temporary of a dead process of this host is swept by the next run,
+/// one of a live process or of another naming is not.
+#[test]
+fn signals_leave_no_temporaries_and_stale_ones_are_swept() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = own_scratch("signals");
+    let wait_for_temp = |tag: &str| {
+        for _ in 0..600 {
+            if names(&dir).iter().any(|n| n.contains(tag)) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        panic!("no {tag} temporary appeared: {:?}", names(&dir));
+    };
+    let big = dir.join("big.csv").display().to_string();
+    let mut child = Command::new(MCLAB)
+        .args([
+            "sample",
+            "uniform-sphere",
+            "-n",
+            "100000000",
+            "--seed",
+            "1",
+            "--out",
+            &big,
+        ])
+        .spawn()
+        .unwrap();
+    wait_for_temp(".partial-");
+    let pid = child.id().to_string();
+    Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(15), "{status:?}");
+    assert!(names(&dir).is_empty(), "left behind: {:?}", names(&dir));
+    let out = dir.join("report").display().to_string();
+    let mut child = Command::new(MCLAB)
+        .args(["report", "--quick", "--out", &out])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_temp(".report.tmp-");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(2), "{status:?}");
+    assert!(names(&dir).is_empty(), "left behind: {:?}", names(&dir));
+    // The sweep: a dead pid (above the kernel's pid_max) of this host goes; others stay.
+    let host = mclab::output::temps::host();
+    let stale = format!(".a.csv.partial-4194999-{host}");
+    let stale_dir = format!(".out.tmp-4194999-{host}");
+    let live = format!(".b.csv.partial-{}-{host}", std::process::id());
+    for f in [&stale, &live, &".c.csv.partial-99".to_string()] {
+        std::fs::write(dir.join(f), "x").unwrap();
+    }
+    std::fs::create_dir(dir.join(&stale_dir)).unwrap();
+    let small = dir.join("s.csv").display().to_string();
+    succeeds(&[
+        "sample",
+        "uniform-sphere",
+        "-n",
+        "5",
+        "--seed",
+        "1",
+        "--out",
+        &small,
+    ]);
+    assert_eq!(
+        names(&dir),
+        [
+            ".b.csv.partial-".to_string() + &format!("{}-{host}", std::process::id()),
+            ".c.csv.partial-99".to_string(),
+            "s.csv".to_string()
+        ]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Panics and aborts on output: a reader that closes the pipe ends the output quietly
+/// (exit as without it, nothing on stderr); a full device (a `/dev/full` twin) as stdout is
+/// one line and exit 2 for every subcommand and for `--help`.
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_stdout_is_one_line_exit_2() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let dir = own_scratch("stdout");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let spec = dir.join("small.toml");
+    std::fs::write(&spec, SMALL_SPEC).unwrap();
+    let (scene, spec) = (scene.display().to_string(), spec.display().to_string());
+    let img = dir.join("img.pfm").display().to_string();
+    let res = dir.join("res").display().to_string();
+    let commands: Vec<Vec<&str>> = vec![
+        vec!["list", "--json"],
+        vec!["list"],
+        vec!["--help"],
+        vec![
+            "estimate",
+            "sine",
+            "--estimator",
+            "all",
+            "--samples",
+            "1000",
+            "--json",
+        ],
+        vec!["warp-test", "--all", "--samples", "1000"],
+        vec!["sample", "uniform-sphere", "-n", "200000", "--seed", "1"],
+        vec![
+            "render",
+            &scene,
+            "--integrator",
+            "mis",
+            "--spp",
+            "1",
+            "--out",
+            &img,
+            "--json",
+        ],
+        vec!["run", &spec, "--out", &res, "--json"],
+    ];
+    for args in &commands {
+        let mut child = Command::new(MCLAB)
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut head = [0u8; 10];
+        child.stdout.take().unwrap().read_exact(&mut head).unwrap();
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+    }
+    if let Some(full) = device_twin(&dir, "full", 1, 7) {
+        for args in &commands {
+            let out = Command::new(MCLAB)
+                .args(args)
+                .stdout(std::fs::OpenOptions::new().write(true).open(&full).unwrap())
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+            assert_eq!(
+                stderr, "mclab: stdout: cannot write (No space left on device (os error 28))\n",
+                "{args:?}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Allocation from untrusted sizes and maxima that fit in memory: a part claiming 2⁶⁴ − 1
+/// or 10¹⁰ units, a sharded render of 2⁶⁴ − 1 spp, a warp test of 10⁹ samples and a
+/// 16384² render are refused with one line before anything large is allocated.
+#[test]
+fn sizes_from_input_are_checked_before_allocating() {
+    let dir = own_scratch("sizes");
+    let d = |n: &str| dir.join(n).display().to_string();
+    for (name, total) in [("max.json", u64::MAX), ("ten.json", 10_000_000_000)] {
+        let text = String::from_utf8(part("aaaa", 7, 1, 1, "[{\"unit\":0}]"))
+            .unwrap()
+            .replace("\"units_total\":2", &format!("\"units_total\":{total}"));
+        std::fs::write(dir.join(name), text).unwrap();
+        refused_with(&["merge", &d(name), "--out", &d("m")], "units of");
+    }
+    let scene = d("scene.toml");
+    std::fs::write(&scene, SCENE).unwrap();
+    let render = |spp: &str, extra: &[&str]| {
+        let mut v: Vec<String> = [
+            "render",
+            &scene,
+            "--integrator",
+            "mis",
+            "--spp",
+            spp,
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.push(d("img.pfm"));
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let args = render("18446744073709551615", &["--shard", "1/2"]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    refused_with(
+        &args,
+        "--spp: must be small enough that shard 1/2's part fits in 1024 MiB",
+    );
+    let args = render(
+        "1",
+        &[
+            "--set",
+            "camera.width=16384",
+            "--set",
+            "camera.height=16384",
+        ],
+    );
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    refused_with(
+        &args,
+        "camera.width x camera.height: must be at most 16777216 pixels",
+    );
+    refused_with(
+        &["warp-test", "uniform-sphere", "--samples", "1000000000"],
+        "--samples: must be an integer in [100, 100000000], got 1000000000",
+    );
+    assert_eq!(names(&dir), ["max.json", "scene.toml", "ten.json"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Validation gaps: a part is untrusted data. Parts of a real run tampered in one field
+/// each — a unit's count (2⁶⁴ − 1, 0), its M₂ (−1), its cell, estimator, chunk, seconds
+/// or batch means, the spec text or size in one part's header — are refused with one line
+/// and nothing is written; the untampered set merges. A spec whose figure names a missing
+/// column, and a render sweep's region outside the image, are refused.
+#[test]
+fn tampered_parts_and_specs_naming_what_does_not_exist_are_refused() {
+    let dir = own_scratch("tamper");
+    let d = |n: &str| dir.join(n).display().to_string();
+    let spec = d("small.toml");
+    std::fs::write(&spec, SMALL_SPEC).unwrap();
+    for i in 1..=2 {
+        succeeds(&[
+            "run",
+            &spec,
+            "--shard",
+            &format!("{i}/2"),
+            "--out",
+            &d("parts"),
+        ]);
+    }
+    let p1 = std::fs::read_to_string(dir.join("parts/part-1-of-2.json")).unwrap();
+    let p2 = d("parts/part-2-of-2.json");
+    let v: serde_json::Value = serde_json::from_str(&p1).unwrap();
+    type Tamper = fn(&mut serde_json::Value);
+    let cases: [(&str, Tamper, &str); 10] = [
+        (
+            "n-max",
+            |v| v["units"][0]["moments"][0] = u64::MAX.into(),
+            "moments",
+        ),
+        (
+            "n-zero",
+            |v| v["units"][0]["moments"][0] = 0.into(),
+            "moments",
+        ),
+        (
+            "m2-negative",
+            |v| v["units"][0]["moments"][3] = "bff0000000000000".into(),
+            "m2",
+        ),
+        ("cell", |v| v["units"][0]["cell"] = 1.into(), "cell"),
+        (
+            "estimator",
+            |v| v["units"][0]["estimator"] = "ideal".into(),
+            "estimator",
+        ),
+        ("chunk", |v| v["units"][0]["chunk"] = 3.into(), "chunk"),
+        (
+            "seconds",
+            |v| v["units"][0]["seconds"] = (-1.0).into(),
+            "seconds",
+        ),
+        (
+            "batch-means",
+            |v| v["units"][0]["batch_means"][0] = 7.into(),
+            "batch_means",
+        ),
+        (
+            "spec-text",
+            |v| {
+                let t = v["run"]["spec"]
+                    .as_str()
+                    .unwrap()
+                    .replace("title = \"S\"", "title = \"T\"");
+                v["run"]["spec"] = t.into();
+            },
+            "run header",
+        ),
+        ("size", |v| v["run"]["size"] = "quick".into(), "run header"),
+    ];
+    for (name, tamper, needle) in cases {
+        let mut t = v.clone();
+        tamper(&mut t);
+        let path = d(&format!("{name}.json"));
+        std::fs::write(&path, serde_json::to_string(&t).unwrap()).unwrap();
+        let line = refused_with(&["merge", &path, &p2, "--out", &d("merged")], needle);
+        assert!(!dir.join("merged").exists(), "{name}: {line}");
+    }
+    succeeds(&[
+        "merge",
+        &d("parts/part-1-of-2.json"),
+        &p2,
+        "--out",
+        &d("merged"),
+    ]);
+    // Specs: a missing column, a region outside the image.
+    let bad_figure =
+        format!("{SMALL_SPEC}[[figure]]\nname = \"v\"\nx = \"samples\"\ny = \"varaince\"\n");
+    std::fs::write(dir.join("figure.toml"), bad_figure).unwrap();
+    refused_with(
+        &["run", &d("figure.toml"), "--out", &d("fig")],
+        "figure[0] (v).y: must be a column of results.csv (see docs/experiments.md), got \"varaince\"",
+    );
+    std::fs::write(dir.join("scene.toml"), SCENE).unwrap();
+    let region = format!(
+        "name = \"r\"\ntitle = \"R\"\nquestion = \"?\"\nseed = 1\n[[sweep]]\nkind = \"render\"\n\
+         scene = \"{}\"\nintegrators = \"mis\"\nspp = 1\nregions = {{ far = [0, 0, 9, 4] }}\n",
+        d("scene.toml")
+    );
+    std::fs::write(dir.join("region.toml"), region).unwrap();
+    refused_with(
+        &["run", &d("region.toml"), "--out", &d("reg")],
+        "regions.far: must be [x0, y0, x1, y1] with 0 <= x0 < x1 <= 8 and 0 <= y0 < y1 <= 8",
+    );
+    assert!(!dir.join("fig").exists() && !dir.join("reg").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -76,14 +76,18 @@ pub fn run(args: EstimateArgs) -> Result<(), CliError> {
         } else {
             serde_json::to_string(&reports[0])
         };
-        println!("{}", text.map_err(|e| CliError::Runtime(e.to_string()))?);
+        outln!("{}", text.map_err(|e| CliError::Runtime(e.to_string()))?);
     } else {
         let r0 = &reports[0];
-        println!(
+        outln!(
             "case {} (exact {:.12e}), {} {} samples, seed {}, α = {ALPHA} (two-sided z test)",
-            r0.case, r0.exact, r0.samples, r0.points, r0.seed
+            r0.case,
+            r0.exact,
+            r0.samples,
+            r0.points,
+            r0.seed
         );
-        println!(
+        outln!(
             "{:<20} {:>14} {:>10} {:>8} {:>8} {:<11} {:>11} {:>23} {:>8} {:>11}",
             "estimator",
             "mean",
@@ -97,7 +101,7 @@ pub fn run(args: EstimateArgs) -> Result<(), CliError> {
             "efficiency"
         );
         for r in &reports {
-            println!(
+            outln!(
                 "{:<20} {:>14.8e} {:>10.3e} {:>8.3} {:>8.4} {:<11} {:>11.4e} [{:>10}, {:>10}] {:>8.2} {:>11}",
                 r.estimator,
                 r.mean,
@@ -113,7 +117,7 @@ pub fn run(args: EstimateArgs) -> Result<(), CliError> {
                     .map_or("inf".to_string(), |e| format!("{e:.4e}")),
             );
             for reason in &r.reasons {
-                println!("    {reason}");
+                outln!("    {reason}");
             }
         }
     }

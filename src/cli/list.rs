@@ -49,11 +49,11 @@ pub fn catalog_json() -> Value {
 pub fn run(json: bool) -> Result<(), CliError> {
     let catalog = catalog_json();
     if json {
-        println!("{catalog}");
+        outln!("{catalog}");
         return Ok(());
     }
     for (section, items) in catalog.as_object().into_iter().flatten() {
-        println!("{}:", section.replace('_', " "));
+        outln!("{}:", section.replace('_', " "));
         for item in items.as_array().into_iter().flatten() {
             let name = item["name"].as_str().unwrap_or_default();
             let summary = item
@@ -65,14 +65,14 @@ pub fn run(json: bool) -> Result<(), CliError> {
                 .and_then(Value::as_str)
                 .map(|m| format!(" [{m}]"))
                 .unwrap_or_default();
-            println!("  {name:<28} {summary}{measure}");
+            outln!("  {name:<28} {summary}{measure}");
             for p in item
                 .get("params")
                 .and_then(Value::as_array)
                 .into_iter()
                 .flatten()
             {
-                println!(
+                outln!(
                     "  {:<30} --param {}=… (default {}; {})",
                     "",
                     p["name"].as_str().unwrap_or_default(),

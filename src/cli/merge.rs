@@ -29,6 +29,31 @@ pub struct MergeArgs {
     pub json: bool,
 }
 
+/// Refuses an output that is, holds or writes through to one of the parts: a merge
+/// never replaces or deletes its own input. `outs` are the files (or the folder) it writes,
+/// symbolic links followed.
+fn refuse_overlap(parts: &[PathBuf], outs: &[PathBuf]) -> Result<(), CliError> {
+    for out in outs {
+        let out_real = crate::output::resolve(out)
+            .ok()
+            .and_then(|p| std::fs::canonicalize(&p).ok().or(Some(p)))
+            .unwrap_or_else(|| out.clone());
+        for p in parts {
+            let Ok(real) = std::fs::canonicalize(p) else {
+                continue;
+            };
+            if real.starts_with(&out_real) {
+                return Err(CliError::Input(format!(
+                    "--out: must not be or hold an input part, got {} ({} is one of the parts)",
+                    out.display(),
+                    p.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs `mclab merge`.
 pub fn run(args: MergeArgs) -> Result<(), CliError> {
     let parts = read_set(&args.parts).map_err(CliError::Input)?;
@@ -36,6 +61,7 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
     let header = parts[0].header.clone();
     match header.kind.as_str() {
         "run" => {
+            refuse_overlap(&args.parts, std::slice::from_ref(&args.out))?;
             let plan = plan_of(&parts).map_err(CliError::Input)?;
             let units = units_in_order(&refs);
             let eval = merge_evaluator(&plan, &units);
@@ -50,11 +76,12 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
                         CliError::Input(format!("--out: {m}"))
                     }
                 })?;
-            super::run::print_outcome(&outcome, &args.out, plan.size, args.json);
-            Ok(())
+            super::run::print_outcome(&outcome, &args.out, plan.size, args.json)
         }
         "render" => {
             let format = super::render::check_out(&args.out)?;
+            let (a, b, c) = crate::tracer::image_io::output_paths(&args.out, format);
+            refuse_overlap(&args.parts, &[a, b, c])?;
             let (film, rays, seconds) =
                 crate::shard::image::assemble(&header.run, &refs).map_err(CliError::Input)?;
             let run = &header.run;

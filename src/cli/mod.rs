@@ -1,7 +1,19 @@
 //! The command line: one file per subcommand, argument validation, JSON/CSV output.
 //!
 //! Exit codes (contract): `0` success, `1` a statistical verdict failed, `2` bad input
-//! (one line on stderr naming the argument and what is allowed).
+//! (one line on stderr naming the argument and what is allowed) or output that cannot be
+//! written (one line). A reader that closes stdout early (`| head`) ends the output
+//! quietly with the command's own exit code ([`stdout`]). Help and version (`--help`,
+//! `--version`) follow the same rules: exit 0 when written, 2 when stdout cannot be
+//! written.
+
+/// `println!` for the subcommands ([`stdout::line`]): a closed pipe ends the output quietly,
+/// another write error returns [`CliError::Runtime`] from the enclosing function (exit 2).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::stdout::line(format_args!($($arg)*))?
+    };
+}
 
 pub mod estimate;
 pub mod list;
@@ -10,6 +22,7 @@ pub mod render;
 pub mod report;
 pub mod run;
 pub mod sample;
+pub mod stdout;
 pub mod warp_test;
 
 use clap::{Parser, Subcommand};
@@ -57,7 +70,8 @@ pub enum CliError {
     Input(String),
     /// A statistical verdict failed (results already printed): exit 1.
     Verdict,
-    /// Something else went wrong while running (I/O after validation): one line, exit 1.
+    /// Something else went wrong while running (output that cannot be written, I/O after
+    /// validation): one line, exit 2 (exit 1 is the verdict's alone).
     Runtime(String),
 }
 
@@ -73,6 +87,7 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    crate::output::temps::clean_up_on_signals();
     let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => return clap_exit(e),
@@ -80,27 +95,31 @@ where
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Verdict) => ExitCode::from(1),
-        Err(CliError::Runtime(msg)) => {
-            eprintln!("mclab: {msg}");
-            ExitCode::from(1)
-        }
-        Err(CliError::Input(msg)) => {
-            eprintln!("mclab: {}", one_line(&msg));
+        Err(CliError::Runtime(msg) | CliError::Input(msg)) => {
+            stdout::error_line(&format!("mclab: {}", one_line(&msg)));
             ExitCode::from(2)
         }
     }
 }
 
-/// Help and version go to stdout with exit 0; every other clap error becomes one line, exit 2.
+/// Help and version go to stdout with exit 0 (2 when stdout cannot be written, as for
+/// every subcommand's output); every other clap error becomes one line, exit 2.
 fn clap_exit(e: clap::Error) -> ExitCode {
     use clap::error::ErrorKind;
     match e.kind() {
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-            let _ = e.print();
-            ExitCode::SUCCESS
+            let text = e.render().to_string();
+            match stdout::with(|w| w.write_all(text.as_bytes())) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(CliError::Runtime(msg)) => {
+                    stdout::error_line(&format!("mclab: {msg}"));
+                    ExitCode::from(2)
+                }
+                Err(_) => ExitCode::from(2),
+            }
         }
         _ => {
-            eprintln!("mclab: {}", clap_error_line(&e));
+            stdout::error_line(&format!("mclab: {}", clap_error_line(&e)));
             ExitCode::from(2)
         }
     }

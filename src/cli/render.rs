@@ -107,6 +107,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let format = check_out(&args.out)?;
     let scene = Scene::load(&args.scene, &args.set).map_err(|e| CliError::Input(e.0))?;
     let (w, h) = (scene.camera.width, scene.camera.height);
+    crate::tracer::image_io::check_image_size(w, h)?;
     let region = args
         .region
         .as_deref()
@@ -168,11 +169,11 @@ pub fn report(
         scene_name, integrator, film, spp, seed, seconds, rays, region,
     );
     if json {
-        println!("{obj}");
+        outln!("{obj}");
     } else {
         let all = film.stats();
         let samples = film.width as f64 * film.height as f64 * spp as f64;
-        println!(
+        outln!(
             "{}: {} {}x{} spp {} seed {}: mean {:.6}, mean sample variance {:.6}, {:.2} s, {:.3} M samples/s; wrote {}, {}, {}",
             scene_name,
             integrator,
@@ -190,9 +191,14 @@ pub fn report(
         );
         if let Some(r) = region {
             let s = film.region_stats(r);
-            println!(
+            outln!(
                 "region {},{},{},{}: mean {:.6}, mean sample variance {:.6}",
-                r.x0, r.y0, r.x1, r.y1, s.mean, s.mean_sample_variance
+                r.x0,
+                r.y0,
+                r.x1,
+                r.y1,
+                s.mean,
+                s.mean_sample_variance
             );
         }
     }
@@ -216,6 +222,7 @@ fn render_shard(
         spp,
         seed,
     };
+    job.check_size(shard)?;
     let path = part_path(&args.out, shard);
     let header = job.header(shard);
     let start = std::time::Instant::now();
@@ -239,14 +246,14 @@ fn render_shard(
             "skipped": skipped,
             "seconds": seconds,
         });
-        println!("{v}");
+        outln!("{v}");
     } else if skipped {
-        println!(
+        outln!(
             "{scene_name} shard {shard}: {} exists (complete), skipped",
             path.display()
         );
     } else {
-        println!(
+        outln!(
             "{scene_name} shard {shard}: {units} of {} units in {seconds:.2} s → {}",
             header.units_total,
             path.display()

@@ -52,17 +52,17 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
                 "name": r.name, "status": status(&r.status), "seconds": r.seconds,
             })).collect::<Vec<_>>(),
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
         for r in &summary.runs.runs {
-            println!(
+            outln!(
                 "{:<24} {:<18} {:>7.2} s",
                 r.name,
                 status(&r.status),
                 r.seconds
             );
         }
-        println!("report: {}", summary.index.display());
+        outln!("report: {}", summary.index.display());
     }
     Ok(())
 }

@@ -74,12 +74,16 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         crate::experiment::ExperimentError::Cell(c) => CliError::Input(c.to_string()),
         crate::experiment::ExperimentError::Io(m) => CliError::Input(format!("--out: {m}")),
     })?;
-    print_outcome(&outcome, &out, size, args.json);
-    Ok(())
+    print_outcome(&outcome, &out, size, args.json)
 }
 
 /// Prints what `mclab run` and `mclab merge` print for a finished experiment.
-pub fn print_outcome(outcome: &Outcome, out: &Path, size: Size, json: bool) {
+pub fn print_outcome(
+    outcome: &Outcome,
+    out: &Path,
+    size: Size,
+    json: bool,
+) -> Result<(), CliError> {
     if json {
         let v = serde_json::json!({
             "name": outcome.spec.name,
@@ -90,9 +94,9 @@ pub fn print_outcome(outcome: &Outcome, out: &Path, size: Size, json: bool) {
             "seconds": outcome.seconds,
             "figures": outcome.figures.iter().map(|f| f.file.clone()).collect::<Vec<_>>(),
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
+        outln!(
             "{}: {} cells in {:.2} s → {}",
             outcome.spec.name,
             outcome.cells,
@@ -100,9 +104,15 @@ pub fn print_outcome(outcome: &Outcome, out: &Path, size: Size, json: bool) {
             out.join("results.csv").display()
         );
     }
+    Ok(())
 }
 
 fn run_shard(args: &RunArgs, plan: &Plan, shard: Shard) -> Result<(), CliError> {
+    crate::shard::check_part_size(
+        &args.spec.display().to_string(),
+        shard,
+        plan.part_bytes(shard),
+    )?;
     let dir = args
         .out
         .clone()
@@ -136,15 +146,15 @@ fn run_shard(args: &RunArgs, plan: &Plan, shard: Shard) -> Result<(), CliError> 
             "skipped": skipped,
             "seconds": seconds,
         });
-        println!("{v}");
+        outln!("{v}");
     } else if skipped {
-        println!(
+        outln!(
             "{} shard {shard}: {} exists (complete), skipped",
             plan.spec.name,
             path.display()
         );
     } else {
-        println!(
+        outln!(
             "{} shard {shard}: {units} of {} units in {seconds:.2} s → {}",
             plan.spec.name,
             header.units_total,

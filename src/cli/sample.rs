@@ -75,14 +75,6 @@ pub fn run(args: SampleArgs) -> Result<(), CliError> {
     match &args.out {
         Some(path) => crate::output::write_atomic_with(path, |w| write(w))
             .map_err(|e| CliError::Input(format!("--out {}: cannot write ({e})", path.display()))),
-        None => {
-            let stdout = io::stdout();
-            let mut lock = io::BufWriter::new(stdout.lock());
-            match write(&mut lock).and_then(|_| lock.flush()) {
-                Ok(()) => Ok(()),
-                Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
-                Err(e) => Err(CliError::Runtime(format!("writing samples: {e}"))),
-            }
-        }
+        None => super::stdout::with(|w| write(w)),
     }
 }

@@ -9,8 +9,10 @@ use crate::params::Params;
 use crate::stats::sidak::sidak_alpha;
 use std::path::PathBuf;
 
-/// The largest `--samples` accepted.
-pub const MAX_SAMPLES: u64 = 1_000_000_000;
+/// The largest `--samples` accepted: `10⁸`. The test keeps every sample's point in memory
+/// for its several binnings (about 16 bytes a sample with the bins: 1.6 GB at `10⁸`,
+/// 16 GB at `10⁹`), so the limit is what fits in a few GB of memory.
+pub const MAX_SAMPLES: u64 = 100_000_000;
 
 /// Arguments of `mclab warp-test`.
 #[derive(Debug, clap::Args)]
@@ -24,7 +26,8 @@ pub struct WarpTestArgs {
     /// A warp parameter `key=value` (repeatable).
     #[arg(long = "param", value_name = "KEY=VALUE", conflicts_with = "all")]
     pub params: Vec<String>,
-    /// Number of samples.
+    /// Number of samples, in [100, 10^8] (every sample is kept for the binnings: about
+    /// 1.6 GB at 10^8).
     #[arg(long, default_value_t = 1_000_000)]
     pub samples: u64,
     /// Seed of the run.
@@ -83,15 +86,20 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
         } else {
             serde_json::to_string(&reports[0])
         };
-        println!("{}", text.map_err(|e| CliError::Runtime(e.to_string()))?);
+        outln!("{}", text.map_err(|e| CliError::Runtime(e.to_string()))?);
     } else {
-        println!(
+        outln!(
             "chi-square goodness of fit: {} samples, seed {}, α = {FAMILY_ALPHA} over {tests} tests (Šidák: {alpha:.3e} each)",
-            args.samples, args.seed
+            args.samples,
+            args.seed
         );
-        println!(
+        outln!(
             "{:<28} {:>12} {:>6} {:>10}  {:<10} verdict",
-            "warp", "statistic", "dof", "p-value", "decided by"
+            "warp",
+            "statistic",
+            "dof",
+            "p-value",
+            "decided by"
         );
         for r in &reports {
             let decider = r
@@ -101,15 +109,19 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
                 .map(|b| b.binning.as_str())
                 .unwrap_or("-");
             let verdict = if r.passed { "pass" } else { "FAIL" };
-            println!(
+            outln!(
                 "{:<28} {:>12.2} {:>6} {:>10.4}  {:<10} {verdict}",
-                r.warp, r.statistic, r.dof, r.p_value, decider
+                r.warp,
+                r.statistic,
+                r.dof,
+                r.p_value,
+                decider
             );
             if let Some(f) = &r.failure {
-                println!("    {f}");
+                outln!("    {f}");
             }
             for b in r.binnings.iter().filter(|b| b.failure.is_some()) {
-                println!(
+                outln!(
                     "    {}: {}",
                     b.binning,
                     b.failure.as_deref().unwrap_or_default()

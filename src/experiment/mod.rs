@@ -5,7 +5,8 @@
 //! - [`spec`]: the TOML format, typed and validated (documented in `docs/experiments.md`);
 //! - [`runner`]: the grid, per-cell seeds, parallel evaluation in cell order, progress;
 //! - [`results`]: rows, CSV, derived columns, aggregation, power-law fits;
-//! - [`figure`]: a spec's figure from the results; [`theory`]: exact curves;
+//! - [`figure`]: a spec's figure from the results; [`theory`]: exact curves; [`columns`]:
+//!   the columns a spec's results can have (what its figures may name);
 //! - [`evaluate`]: cells evaluated through `mclab estimate` / `mclab render` (the report),
 //!   and the render-row code `mclab run` and `mclab merge` share (in-process evaluation and
 //!   sharding are in [`crate::shard::study`]);
@@ -45,6 +46,7 @@
 //! std::fs::remove_dir_all(&out).unwrap();
 //! ```
 
+pub mod columns;
 pub mod evaluate;
 pub mod figure;
 pub mod results;

@@ -376,6 +376,7 @@ impl Spec {
             sweeps,
             figures,
         };
+        check_figure_columns(&spec)?;
         let n = spec.cell_count();
         if n > MAX_CELLS {
             return Err(ParamError::new(
@@ -386,6 +387,55 @@ impl Spec {
         }
         Ok(spec)
     }
+}
+
+/// Refuses a figure naming a column the spec's results cannot have
+/// ([`super::columns::Shape`]): its `x`, its `y` (`sq_error` for `rmse`/`rel_rmse`), its
+/// `group` and `filter` columns. `figure[2].y: must be a column of results.csv (see
+/// docs/experiments.md), got "varaince"`.
+fn check_figure_columns(spec: &Spec) -> Result<(), ParamError> {
+    let shape = super::columns::Shape {
+        params: spec
+            .sweeps
+            .iter()
+            .flat_map(|s| s.params.iter().map(|p| p.name.as_str()))
+            .collect(),
+        regions: spec
+            .sweeps
+            .iter()
+            .flat_map(|s| s.regions.iter().map(|r| r.name.as_str()))
+            .collect(),
+        estimates: spec.sweeps.iter().any(|s| s.kind == CellKind::Estimate),
+        renders: spec.sweeps.iter().any(|s| s.kind == CellKind::Render),
+    };
+    for (i, g) in spec.figures.iter().enumerate() {
+        let y = match g.y.as_str() {
+            "rmse" | "rel_rmse" => "sq_error",
+            y => y,
+        };
+        let mut named = vec![("x".to_string(), g.x.as_str()), ("y".to_string(), y)];
+        named.extend(
+            g.group
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (format!("group[{k}]"), c.as_str())),
+        );
+        named.extend(
+            g.filter
+                .iter()
+                .map(|(c, _)| (format!("filter.{c}"), c.as_str())),
+        );
+        for (key, column) in named {
+            if !shape.has(column) {
+                return Err(ParamError::new(
+                    format!("figure[{i}] ({}).{key}", g.name),
+                    "a column of results.csv (see docs/experiments.md)",
+                    format!("{column:?}"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn sweep_cells(s: &Sweep) -> u64 {

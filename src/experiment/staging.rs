@@ -1,11 +1,21 @@
 //! Whole-or-nothing output folders: build in a sibling temporary folder, then swap it into
 //! place by rename, so an interrupted or failed run never leaves output that looks
-//! complete.
+//! complete, and never loses what was there unless it is a previous output.
 //!
-//! The temporary folder is `DIR`'s sibling `.NAME.tmp-PID`; on success the previous `DIR`
-//! (if any) is renamed to `.NAME.old-PID`, the new one renamed to `DIR`, and the old one
-//! removed. Between the two renames there is no `DIR` at all — never a half one. A
-//! [`Staging`] dropped without [`Staging::commit`] (an error, a panic) removes its folder.
+//! The temporary folder is `DIR`'s sibling `.NAME.tmp-PID-HOST`
+//! ([`crate::output::temps`]: removed on SIGINT/SIGTERM, swept when stale); on success the
+//! previous `DIR` (if any) is renamed to `.NAME.old-PID`, the new one renamed to `DIR`, and
+//! the old one removed. Between the two renames there is no `DIR` at all — never a half
+//! one. A [`Staging`] dropped without [`Staging::commit`] (an error, a panic) removes its
+//! folder.
+//!
+//! What `DIR` may be: nothing (it is created), an empty folder, or a previous output of
+//! mclab — a folder holding `results.csv` (`mclab run`, `mclab merge`) or `index.html`
+//! (`mclab report`). Anything else is refused before any work and again at the swap: a
+//! file, a device or another kind of file (`--out f` where `f` is a file), and a folder of
+//! other things (`--out ~/Documents`, or the folder holding a merge's own parts), which
+//! the swap would otherwise delete. A symbolic link is followed: the folder it points to
+//! is replaced and the link stays.
 //!
 //! # Example
 //!
@@ -20,60 +30,86 @@
 //! std::fs::remove_dir_all(&base).unwrap();
 //! ```
 
+use crate::output::Temp;
+use crate::output::temps;
 use std::io;
 use std::path::{Path, PathBuf};
+
+/// The files whose presence marks a folder as a previous mclab output, which a new output
+/// may replace.
+pub const OUTPUT_MARKERS: [&str; 2] = ["results.csv", "index.html"];
 
 /// A folder being built for `dest`.
 #[derive(Debug)]
 pub struct Staging {
-    tmp: PathBuf,
+    tmp: Temp,
     dest: PathBuf,
-    done: bool,
 }
 
-fn sibling(dest: &Path, tag: &str) -> io::Result<PathBuf> {
-    let name = dest.file_name().ok_or_else(|| {
-        io::Error::new(
+fn name_of(dest: &Path) -> io::Result<()> {
+    match dest.file_name() {
+        Some(_) => Ok(()),
+        None => Err(io::Error::new(
             io::ErrorKind::InvalidInput,
             format!("{}: not a folder name", dest.display()),
-        )
-    })?;
-    let parent = dest.parent().unwrap_or(Path::new("."));
-    Ok(parent.join(format!(
-        ".{}.{tag}-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    )))
+        )),
+    }
+}
+
+/// Checks that `dest` (links followed) may be replaced by an output folder (see the module
+/// doc); the error says what it is.
+pub fn check_replaceable(dest: &Path) -> io::Result<()> {
+    let refuse = |what: &str| {
+        Err(io::Error::other(format!(
+            "{what}: remove it or choose another --out"
+        )))
+    };
+    match crate::output::Existing::of(dest)? {
+        crate::output::Existing::Missing => Ok(()),
+        crate::output::Existing::Folder => {
+            let mut entries = std::fs::read_dir(dest)?;
+            if entries.next().is_none() || OUTPUT_MARKERS.iter().any(|m| dest.join(m).is_file()) {
+                Ok(())
+            } else {
+                refuse("a folder that is not an mclab output (no results.csv or index.html)")
+            }
+        }
+        crate::output::Existing::File => refuse("a file, not a folder"),
+        _ => refuse("a device or special file, not a folder"),
+    }
 }
 
 impl Staging {
-    /// Creates the empty temporary sibling of `dest` (and `dest`'s parent if missing).
+    /// Creates the empty temporary sibling of `dest` (and `dest`'s parent if missing), after
+    /// checking that `dest` may be replaced ([`check_replaceable`]).
     pub fn new(dest: &Path) -> io::Result<Staging> {
-        let tmp = sibling(dest, "tmp")?;
-        if let Some(parent) = tmp.parent()
+        name_of(dest)?;
+        let dest = crate::output::resolve(dest)?;
+        name_of(&dest)?;
+        if let Some(parent) = dest.parent()
             && !parent.as_os_str().is_empty()
         {
             std::fs::create_dir_all(parent)?;
+            temps::sweep_stale(parent);
         }
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp)?;
-        }
-        std::fs::create_dir(&tmp)?;
-        Ok(Staging {
-            tmp,
-            dest: dest.to_path_buf(),
-            done: false,
-        })
+        check_replaceable(&dest)?;
+        let tmp = Temp::register(temps::sibling(&dest, "tmp"));
+        std::fs::create_dir(tmp.path())?;
+        Ok(Staging { tmp, dest })
     }
 
     /// The folder to write into.
     pub fn path(&self) -> &Path {
-        &self.tmp
+        self.tmp.path()
     }
 
-    /// Swaps the built folder into place.
-    pub fn commit(mut self) -> io::Result<()> {
-        let old = sibling(&self.dest, "old")?;
+    /// Swaps the built folder into place (checking again that `dest` may be replaced).
+    pub fn commit(self) -> io::Result<()> {
+        check_replaceable(&self.dest)?;
+        let name = self.dest.file_name().unwrap_or_default().to_string_lossy();
+        let old = self
+            .dest
+            .with_file_name(format!(".{name}.old-{}", std::process::id()));
         if old.exists() {
             std::fs::remove_dir_all(&old)?;
         }
@@ -81,13 +117,13 @@ impl Staging {
         if had_old {
             std::fs::rename(&self.dest, &old)?;
         }
-        if let Err(e) = std::fs::rename(&self.tmp, &self.dest) {
+        if let Err(e) = std::fs::rename(self.tmp.path(), &self.dest) {
             if had_old {
                 let _ = std::fs::rename(&old, &self.dest);
             }
             return Err(e);
         }
-        self.done = true;
+        self.tmp.keep();
         if had_old {
             std::fs::remove_dir_all(&old)?;
         }
@@ -95,21 +131,9 @@ impl Staging {
     }
 }
 
-impl Drop for Staging {
-    fn drop(&mut self) {
-        if !self.done {
-            let _ = std::fs::remove_dir_all(&self.tmp);
-        }
-    }
-}
-
-/// Writes `contents` to `path` atomically: a sibling temporary file, then a rename.
+/// Writes `contents` to `path` atomically ([`crate::output::write_atomic`]).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> io::Result<()> {
-    let tmp = sibling(path, "tmp")?;
-    std::fs::write(&tmp, contents)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    crate::output::write_atomic(path, contents)
 }
 
 #[cfg(test)]
@@ -128,13 +152,13 @@ mod tests {
         let b = base("drop");
         let dest = b.join("out");
         std::fs::create_dir(&dest).unwrap();
-        std::fs::write(dest.join("old.txt"), "complete").unwrap();
+        std::fs::write(dest.join("results.csv"), "complete").unwrap();
         {
             let s = Staging::new(&dest).unwrap();
             std::fs::write(s.path().join("half.txt"), "half").unwrap();
             // dropped: a failure mid-run
         }
-        assert!(dest.join("old.txt").exists());
+        assert!(dest.join("results.csv").exists());
         assert!(!dest.join("half.txt").exists());
         let leftovers: Vec<_> = std::fs::read_dir(&b).unwrap().collect();
         assert_eq!(leftovers.len(), 1, "only the old output remains");
@@ -146,12 +170,52 @@ mod tests {
         let b = base("commit");
         let dest = b.join("out");
         std::fs::create_dir(&dest).unwrap();
-        std::fs::write(dest.join("old.txt"), "x").unwrap();
+        std::fs::write(dest.join("results.csv"), "x").unwrap();
         let s = Staging::new(&dest).unwrap();
         std::fs::write(s.path().join("new.txt"), "y").unwrap();
         s.commit().unwrap();
-        assert!(dest.join("new.txt").exists() && !dest.join("old.txt").exists());
+        assert!(dest.join("new.txt").exists() && !dest.join("results.csv").exists());
         assert_eq!(std::fs::read_dir(&b).unwrap().count(), 1);
+        std::fs::remove_dir_all(&b).unwrap();
+    }
+
+    /// A file, a device twin and a folder of other things named as the output folder are
+    /// refused before anything is built, and stay as they were; a link to a previous output
+    /// is followed.
+    #[test]
+    fn what_is_not_a_previous_output_is_never_replaced() {
+        let b = base("refuse");
+        let file = b.join("f");
+        std::fs::write(&file, "hi\n").unwrap();
+        let e = Staging::new(&file).unwrap_err().to_string();
+        assert!(e.contains("a file, not a folder"), "{e}");
+        assert_eq!(std::fs::read(&file).unwrap(), b"hi\n");
+        let docs = b.join("docs");
+        std::fs::create_dir(&docs).unwrap();
+        std::fs::write(docs.join("thesis.tex"), "years").unwrap();
+        let e = Staging::new(&docs).unwrap_err().to_string();
+        assert!(e.contains("not an mclab output"), "{e}");
+        assert!(docs.join("thesis.tex").exists());
+        let real = b.join("real");
+        std::fs::create_dir(&real).unwrap();
+        std::fs::write(real.join("results.csv"), "old").unwrap();
+        let link = b.join("link");
+        std::os::unix::fs::symlink("real", &link).unwrap();
+        let s = Staging::new(&link).unwrap();
+        std::fs::write(s.path().join("results.csv"), "new").unwrap();
+        s.commit().unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(real.join("results.csv")).unwrap(), b"new");
+        assert_eq!(
+            std::fs::read_dir(&b).unwrap().count(),
+            4,
+            "no temporaries left"
+        );
         std::fs::remove_dir_all(&b).unwrap();
     }
 }

@@ -26,10 +26,13 @@
 //! ```
 
 use super::Shard;
-use super::part::{Header, VERSION, debug_hash, moments_from_json, moments_to_json};
+use super::part::{
+    Header, VERSION, checked_moments, debug_hash, expect_field, moments_to_json, unit_count_field,
+    unit_error, unit_seconds,
+};
 use crate::tracer::film::Film;
 use crate::tracer::integrator::Integrator;
-use crate::tracer::render::{SPP_BATCH, batch_count, tile_batch, tiles};
+use crate::tracer::render::{SPP_BATCH, TILE, batch_count, tile_batch, tiles};
 use crate::tracer::scene::Scene;
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -55,10 +58,22 @@ pub struct RenderJob<'a> {
 pub type Units = Vec<Value>;
 
 impl RenderJob<'_> {
-    /// How many units the render has: tiles × batches.
+    /// How many units the render has: tiles × batches (saturating at `u64::MAX`, which
+    /// [`RenderJob::check_size`] refuses).
     pub fn units_total(&self) -> u64 {
         let (w, h) = (self.scene.camera.width, self.scene.camera.height);
-        tiles(w, h).len() as u64 * batch_count(self.spp)
+        (tiles(w, h).len() as u64).saturating_mul(batch_count(self.spp))
+    }
+
+    /// Refuses a shard whose part would not fit ([`super::check_part_size`]): its units
+    /// times the pixels of a tile times [`super::MOMENTS_BYTES`], before anything is
+    /// computed or allocated.
+    pub fn check_size(&self, shard: Shard) -> Result<(), crate::ParamError> {
+        let (w, h) = (self.scene.camera.width, self.scene.camera.height);
+        let total = (tiles(w, h).len() as u64).checked_mul(batch_count(self.spp));
+        let per_unit = u64::from(w.min(TILE)) * u64::from(h.min(TILE)) * super::MOMENTS_BYTES;
+        let bytes = total.and_then(|t| shard.unit_count(t).checked_mul(per_unit));
+        super::check_part_size("--spp", shard, bytes)
     }
 
     /// The hash of what the render is: the loaded scene (its `Debug` form, overrides
@@ -136,6 +151,46 @@ impl RenderJob<'_> {
     }
 }
 
+/// Checks every field of a render unit (tile `t`, batch `b` of a render at `spp`; `cell`
+/// when it is a spec's): the tile and batch it claims, one moments array of the batch's
+/// sample count per pixel of the tile, the rays and seconds. Returns the pixels, rays and
+/// seconds.
+pub fn render_unit(
+    u: &Value,
+    cell: Option<u64>,
+    tile: (u64, (u32, u32, u32, u32)),
+    b: u64,
+    spp: u64,
+) -> Result<(Vec<crate::stats::moments::Moments>, u64, f64), String> {
+    if let Some(c) = cell {
+        expect_field(u, "cell", &json!(c))?;
+    }
+    let (t, (x0, y0, x1, y1)) = tile;
+    expect_field(u, "tile", &json!(t))?;
+    expect_field(u, "batch", &json!(b))?;
+    let per_pixel = (spp - b * SPP_BATCH).min(SPP_BATCH);
+    let count = ((x1 - x0) * (y1 - y0)) as usize;
+    let pixels = u
+        .get("pixels")
+        .and_then(Value::as_array)
+        .filter(|a| a.len() == count)
+        .ok_or_else(|| {
+            unit_error(
+                u,
+                "pixels",
+                &format!("an array of {count} moments"),
+                Some(&json!("another")),
+            )
+        })?
+        .iter()
+        .map(|p| checked_moments(Some(p), per_pixel))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| unit_error(u, "pixels", &e, Some(&json!("other moments"))))?;
+    let rays = unit_count_field(u, "rays")?;
+    let seconds = unit_seconds(u)?;
+    Ok((pixels, rays, seconds))
+}
+
 /// The part file of shard `shard` of a render whose image is `out`: `FILE.part-I-of-N.json`
 /// beside `FILE.EXT`.
 pub fn part_path(out: &Path, shard: Shard) -> PathBuf {
@@ -153,9 +208,32 @@ pub fn assemble(run: &Value, parts: &[&super::part::Part]) -> Result<(Film, u64,
             .ok_or_else(|| format!("render part: no \"{k}\" in its run header"))
     };
     let (w, h) = (dim("width")?, dim("height")?);
+    let max = crate::tracer::camera::MAX_RESOLUTION;
+    if !(1..=max).contains(&w) || !(1..=max).contains(&h) {
+        return Err(format!(
+            "render part: width and height must be in [1, {max}], got {w}x{h}"
+        ));
+    }
+    crate::tracer::image_io::check_image_size(w, h).map_err(|e| format!("render part: {e}"))?;
     if run.get("spp_batch").and_then(Value::as_u64) != Some(SPP_BATCH) {
         return Err(format!(
             "render part: made with another spp_batch than this mclab's {SPP_BATCH}"
+        ));
+    }
+    let spp = run
+        .get("spp")
+        .and_then(Value::as_u64)
+        .filter(|&s| s >= 1)
+        .ok_or("render part: no \"spp\" >= 1 in its run header")?;
+    // The header's sizes against the units the parts hold (every one of them is there:
+    // `read_set` checked), before the film is allocated from them.
+    let nb = batch_count(spp);
+    let total = parts.first().map_or(0, |p| p.header.units_total);
+    let tile_count = u64::from(w.div_ceil(TILE)) * u64::from(h.div_ceil(TILE));
+    if tile_count.checked_mul(nb) != Some(total) {
+        return Err(format!(
+            "render part: {w}x{h} pixels at {spp} spp are {tile_count} tiles x {nb} batches, \
+             but its parts hold {total} units"
         ));
     }
     let ts = tiles(w, h);
@@ -163,25 +241,13 @@ pub fn assemble(run: &Value, parts: &[&super::part::Part]) -> Result<(Film, u64,
     sorted.sort_by_key(|p| p.header.shard.index);
     let mut film = Film::new(w, h);
     let (mut rays, mut seconds) = (0u64, 0.0f64);
-    for unit in super::part::units_in_order(&sorted) {
-        let uid = unit.get("unit").and_then(Value::as_u64).unwrap_or(u64::MAX);
-        let bad = || format!("render part: unit {uid} is malformed");
-        let t = unit.get("tile").and_then(Value::as_u64).ok_or_else(bad)? as usize;
-        let tile = *ts.get(t).ok_or_else(bad)?;
-        let pixels: Vec<_> = unit
-            .get("pixels")
-            .and_then(Value::as_array)
-            .ok_or_else(bad)?
-            .iter()
-            .map(moments_from_json)
-            .collect::<Option<_>>()
-            .ok_or_else(bad)?;
-        if pixels.len() != ((tile.2 - tile.0) * (tile.3 - tile.1)) as usize {
-            return Err(bad());
-        }
+    for (u, unit) in super::part::units_in_order(&sorted).into_iter().enumerate() {
+        let (t, b) = (u as u64 / nb, u as u64 % nb);
+        let tile = ts[t as usize];
+        let (pixels, r, s) = render_unit(unit, None, (t, tile), b, spp)?;
         film.merge_tile(tile, &pixels);
-        rays += unit.get("rays").and_then(Value::as_u64).ok_or_else(bad)?;
-        seconds += unit.get("seconds").and_then(Value::as_f64).unwrap_or(0.0);
+        rays = rays.saturating_add(r);
+        seconds += s;
     }
     Ok((film, rays, seconds))
 }

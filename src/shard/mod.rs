@@ -90,6 +90,44 @@ impl Shard {
     }
 }
 
+/// The largest part file a shard writes: 1 GiB of JSON. A part is built, and read back by
+/// a merge, as JSON values in memory, several times its size; past this a shard would need
+/// more memory than a cluster node can be assumed to have, so the shard is refused with
+/// the shard count that fits (`--shard i/M` with a larger `M`).
+pub const MAX_PART_BYTES: u64 = 1 << 30;
+
+/// Bytes of part JSON per moments array (eight fields, most as 16 hex digits): an upper
+/// bound of [`part::moments_to_json`]'s text.
+pub const MOMENTS_BYTES: u64 = 200;
+
+/// Refuses a shard whose part would exceed [`MAX_PART_BYTES`] (`bytes`; `None`: beyond
+/// `u64`); `what` names the argument that makes it large (`--spp`, the spec).
+pub fn check_part_size(what: &str, shard: Shard, bytes: Option<u64>) -> Result<(), ParamError> {
+    match bytes {
+        Some(b) if b <= MAX_PART_BYTES => Ok(()),
+        _ => {
+            let need = bytes.map_or(u64::MAX, |b| {
+                b.div_ceil(MAX_PART_BYTES).saturating_mul(shard.count)
+            });
+            let more = if need <= Shard::MAX_COUNT {
+                format!("--shard i/M with M >= {need}")
+            } else {
+                "a smaller run".to_string()
+            };
+            Err(ParamError::new(
+                what,
+                format!(
+                    "small enough that shard {shard}'s part fits in {} MiB (use {more})",
+                    MAX_PART_BYTES >> 20
+                ),
+                bytes.map_or("more than 2^64 bytes".to_string(), |b| {
+                    format!("{} MiB", b.div_ceil(1 << 20))
+                }),
+            ))
+        }
+    }
+}
+
 impl fmt::Display for Shard {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}/{}", self.index, self.count)

@@ -122,6 +122,96 @@ pub fn moments_from_json(v: &Value) -> Option<Moments> {
     serde_json::from_value(Value::Object(obj)).ok()
 }
 
+/// The moments at `v` (a part's [`moments_to_json`] array), checked to be what moments of
+/// exactly `n` finite values can be — a part is untrusted data (a file from another host):
+/// the count is `n`; `nonzero ≤ n`; `max_abs ≥ 0`, `0` when no value is non-zero; `|x̄| ≤
+/// max_abs`; `0 ≤ M₂ ≤ n·(2·max_abs)²`, `|M₃| ≤ n·(2·max_abs)³`, `0 ≤ M₄ ≤ n·(2·max_abs)⁴`
+/// (every deviation from the mean is at most `2·max_abs`; a relative slack of `10⁻⁹`
+/// covers rounding); an empty summary is all zeros. The error says which rule failed
+/// (one line, for `what: must be …, got …`).
+pub fn checked_moments(v: Option<&Value>, n: u64) -> Result<Moments, String> {
+    let m = v
+        .and_then(moments_from_json)
+        .ok_or("an array of finite moments in moments_fields order")?;
+    let fail = |rule: &str| Err(format!("the moments of {n} values ({rule})"));
+    if m.count() != n {
+        return fail(&format!("n = {n}, got n = {}", m.count()));
+    }
+    let max = m.max_abs();
+    let slack = 1.0 + 1e-9;
+    let spread = 2.0 * max;
+    let nf = n as f64;
+    if m.nonzero() > n {
+        return fail(&format!("nonzero <= n, got nonzero = {}", m.nonzero()));
+    }
+    if max < 0.0 || (m.nonzero() == 0 && max != 0.0) {
+        return fail(&format!(
+            "max_abs >= 0 and 0 when nothing is non-zero, got {max:e}"
+        ));
+    }
+    if m.mean().abs() > max * slack {
+        return fail(&format!("|mean| <= max_abs, got mean = {:e}", m.mean()));
+    }
+    if m.m2() < 0.0 || m.m2() > nf * spread * spread * slack {
+        return fail(&format!(
+            "0 <= m2 <= n (2 max_abs)^2, got m2 = {:e}",
+            m.m2()
+        ));
+    }
+    if m.m3().abs() > nf * spread.powi(3) * slack {
+        return fail(&format!("|m3| <= n (2 max_abs)^3, got m3 = {:e}", m.m3()));
+    }
+    if m.m4() < 0.0 || m.m4() > nf * spread.powi(4) * slack {
+        return fail(&format!(
+            "0 <= m4 <= n (2 max_abs)^4, got m4 = {:e}",
+            m.m4()
+        ));
+    }
+    Ok(m)
+}
+
+/// Unit `u`'s field `key` as a count; the error is `part unit U: key: must be …, got …`.
+pub fn unit_count_field(u: &Value, key: &str) -> Result<u64, String> {
+    u.get(key)
+        .and_then(Value::as_u64)
+        .ok_or_else(|| unit_error(u, key, "an integer >= 0", u.get(key)))
+}
+
+/// Checks that unit `u`'s field `key` is `expected` (the value the run's identity fixes).
+pub fn expect_field(u: &Value, key: &str, expected: &Value) -> Result<(), String> {
+    if u.get(key) == Some(expected) {
+        Ok(())
+    } else {
+        Err(unit_error(u, key, &expected.to_string(), u.get(key)))
+    }
+}
+
+/// Unit `u`'s `seconds`: a finite number `>= 0`.
+pub fn unit_seconds(u: &Value) -> Result<f64, String> {
+    match u.get("seconds").and_then(Value::as_f64) {
+        Some(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        _ => Err(unit_error(
+            u,
+            "seconds",
+            "a finite number >= 0",
+            u.get("seconds"),
+        )),
+    }
+}
+
+/// The one-line refusal of a unit's field: `part unit U: KEY: must be ALLOWED, got GOT`.
+pub fn unit_error(u: &Value, key: &str, allowed: &str, got: Option<&Value>) -> String {
+    let id = u
+        .get("unit")
+        .and_then(Value::as_u64)
+        .map_or("?".to_string(), |x| x.to_string());
+    let mut got = got.map_or("nothing".to_string(), Value::to_string);
+    if got.len() > 80 {
+        got = format!("{}…", &got[..got.floor_char_boundary(80)]);
+    }
+    format!("part unit {id}: {key}: must be {allowed}, got {got}")
+}
+
 /// What a run is, for its parts: kind, identity, and the keys a merge needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Header {
@@ -176,9 +266,15 @@ pub fn write_part(path: &Path, header: &Header, units: Vec<Value>) -> Result<(),
 /// moments, and that it holds exactly shard `i/n`'s units in order. The error is one
 /// line naming the file.
 pub fn read_part(path: &Path) -> Result<Part, String> {
+    let bytes =
+        std::fs::read(path).map_err(|e| format!("{}: cannot read part: {e}", path.display()))?;
+    parse_part(path, &bytes)
+}
+
+/// [`read_part`] of bytes already read (`path` names them in messages and in the part).
+pub fn parse_part(path: &Path, bytes: &[u8]) -> Result<Part, String> {
     let p = path.display();
-    let bytes = std::fs::read(path).map_err(|e| format!("{p}: cannot read part: {e}"))?;
-    let v: Value = serde_json::from_slice(&bytes)
+    let v: Value = serde_json::from_slice(bytes)
         .map_err(|e| format!("{p}: not a complete mclab part (unreadable or truncated: {e})"))?;
     let bad = |why: &str| format!("{p}: not an mclab part ({why})");
     if v.get("format").and_then(Value::as_str) != Some(FORMAT) {
@@ -236,16 +332,18 @@ pub fn read_part(path: &Path) -> Result<Part, String> {
     let Some(Value::Array(units)) = v.get("units").cloned() else {
         return Err(bad("no \"units\" array"));
     };
-    let expected: Vec<u64> = shard.units(header.units_total).collect();
-    let got: Vec<Option<u64>> = units
-        .iter()
-        .map(|u| u.get("unit").and_then(Value::as_u64))
-        .collect();
-    if got.len() != expected.len() || got.iter().zip(&expected).any(|(g, e)| *g != Some(*e)) {
+    // Compared lazily: `units_total` is untrusted, and a part claiming 2⁶⁴ units must be
+    // refused, not allocated.
+    let expected = shard.unit_count(header.units_total);
+    let in_order = units.len() as u64 == expected
+        && units
+            .iter()
+            .zip(shard.units(header.units_total))
+            .all(|(u, e)| u.get("unit").and_then(Value::as_u64) == Some(e));
+    if !in_order {
         return Err(format!(
-            "{p}: holds {} units that are not shard {shard}'s {} units of {} in order",
-            got.len(),
-            expected.len(),
+            "{p}: holds {} units that are not shard {shard}'s {expected} units of {} in order",
+            units.len(),
             header.units_total
         ));
     }
@@ -290,6 +388,12 @@ pub fn read_set(paths: &[PathBuf]) -> Result<Vec<Part>, String> {
             return Err(format!(
                 "{p}: another {what} than {p0} ({} {} vs {} {}): parts of different runs",
                 h.name, h.identity, first.name, first.identity
+            ));
+        }
+        if h.run != first.run {
+            return Err(format!(
+                "{p}: its run header (spec text, size, scene outputs) differs from {p0}'s: \
+                 parts of different runs, or a part edited by hand"
             ));
         }
         if h.shard.count != first.shard.count {

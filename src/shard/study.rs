@@ -18,7 +18,10 @@
 //! timing: an `estimators = "all"` cell's rows are in catalogue order.
 
 use super::Shard;
-use super::part::{Header, Part, VERSION, debug_hash, moments_from_json, moments_to_json};
+use super::part::{
+    Header, Part, VERSION, checked_moments, debug_hash, expect_field, moments_to_json, unit_error,
+    unit_seconds,
+};
 use crate::ParamError;
 use crate::catalog;
 use crate::catalog::{cases, estimators};
@@ -32,7 +35,9 @@ use crate::params::Params;
 use crate::tracer::film::Film;
 use crate::tracer::image_io::FloatFormat;
 use crate::tracer::integrator::{Integrator, IntegratorKind, Mutant};
-use crate::tracer::render::{batch_count, render, summary_json, tile_batch, tiles, write_outputs};
+use crate::tracer::render::{
+    TILE, batch_count, render, summary_json, tile_batch, tiles, write_outputs,
+};
 use crate::tracer::scene::Scene;
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -71,10 +76,9 @@ impl Job {
     fn units(&self, cell: &Cell) -> u64 {
         match self {
             Job::Estimate { names, chunks, .. } => names.len() as u64 * chunks,
-            Job::Render { scene, .. } => {
-                tiles(scene.camera.width, scene.camera.height).len() as u64
-                    * batch_count(cell.samples)
-            }
+            Job::Render { scene, .. } => (tiles(scene.camera.width, scene.camera.height).len()
+                as u64)
+                .saturating_mul(batch_count(cell.samples)),
         }
     }
 }
@@ -155,6 +159,21 @@ fn build_job(cell: &Cell) -> Result<Job, ParamError> {
             let sets = pairs_of(cell);
             let scene = Scene::load(&path, &sets)
                 .map_err(|e| ParamError::new("scene", "a loadable scene", e))?;
+            // As `render --region`: a region must lie inside the image it is measured on.
+            let (w, h) = (scene.camera.width, scene.camera.height);
+            crate::tracer::image_io::check_image_size(w, h)?;
+            for r in &cell.regions {
+                let [x0, y0, x1, y1] = r.rect;
+                if !(x0 < x1 && x1 <= w && y0 < y1 && y1 <= h) {
+                    return Err(ParamError::new(
+                        format!("regions.{}", r.name),
+                        format!(
+                            "[x0, y0, x1, y1] with 0 <= x0 < x1 <= {w} and 0 <= y0 < y1 <= {h} (inside the {w}x{h} image)"
+                        ),
+                        format!("{:?}", r.rect),
+                    ));
+                }
+            }
             let integrator = Integrator {
                 kind,
                 settings: scene.settings,
@@ -181,7 +200,13 @@ impl Plan {
             .collect::<Result<_, _>>()?;
         let mut first = vec![0u64];
         for (c, j) in cells.iter().zip(&jobs) {
-            first.push(first.last().copied().unwrap_or(0) + j.units(c));
+            first.push(
+                first
+                    .last()
+                    .copied()
+                    .unwrap_or(0)
+                    .saturating_add(j.units(c)),
+            );
         }
         let mut scenes = Vec::new();
         for j in &jobs {
@@ -202,6 +227,28 @@ impl Plan {
             first,
             identity,
         })
+    }
+
+    /// The bytes of shard `shard`'s part, bounded above (`None` beyond `u64`): per cell,
+    /// the shard's units in it times a unit's size (an estimate unit: two moments arrays
+    /// and its keys; a render unit: a tile's pixels' moments).
+    pub fn part_bytes(&self, shard: Shard) -> Option<u64> {
+        if self.first.last() == Some(&u64::MAX) {
+            return None;
+        }
+        let mut bytes = 0u64;
+        for (c, job) in self.jobs.iter().enumerate() {
+            let mine = shard.unit_count(self.first[c + 1]) - shard.unit_count(self.first[c]);
+            let per_unit = match job {
+                Job::Estimate { .. } => 4 * super::MOMENTS_BYTES,
+                Job::Render { scene, .. } => {
+                    let (w, h) = (scene.camera.width, scene.camera.height);
+                    u64::from(w.min(TILE)) * u64::from(h.min(TILE)) * super::MOMENTS_BYTES
+                }
+            };
+            bytes = bytes.checked_add(mine.checked_mul(per_unit)?)?;
+        }
+        Some(bytes)
     }
 
     /// All units of the spec.
@@ -416,12 +463,59 @@ pub fn plan_of(parts: &[Part]) -> Result<Plan, String> {
     Ok(plan)
 }
 
-fn bad_unit(u: &Value) -> ParamError {
-    ParamError::new(
-        "part unit",
-        "a well-formed unit",
-        u.get("unit").and_then(Value::as_u64).unwrap_or(u64::MAX),
-    )
+/// A unit's refusal as the cell's error (one line, from [`super::part::unit_error`]).
+fn bad_unit(msg: String) -> ParamError {
+    ParamError::new("part", "units consistent with the run's identity", msg)
+}
+
+/// The counts of chunk `c` of an estimate of `samples` samples: its values, and its full
+/// batches (the values of its `batch_means`).
+fn chunk_counts(samples: u64, c: u64) -> (u64, u64) {
+    use crate::estimator::run::{BATCH, GROUP};
+    let values = (samples - c * CHUNK).min(CHUNK);
+    let first = c * GROUP;
+    let last = (first + GROUP).min(samples.div_ceil(BATCH));
+    let full = last.min(samples / BATCH).saturating_sub(first);
+    (values, full)
+}
+
+/// Checks every field of an estimate unit against what the plan fixes (cell, estimator,
+/// chunk, the counts of its moments, its hits and seconds) and returns its tally and
+/// seconds.
+fn estimate_unit(u: &Value, cell: &Cell, name: &str, chunk: u64) -> Result<(Tally, f64), String> {
+    expect_field(u, "cell", &json!(cell.index))?;
+    expect_field(u, "estimator", &json!(name))?;
+    expect_field(u, "chunk", &json!(chunk))?;
+    let (values, full) = chunk_counts(cell.samples, chunk);
+    let within = |key: &str, n: u64| {
+        checked_moments(u.get(key), n)
+            .map_err(|e| unit_error(u, key, &e, Some(&json!("other moments"))))
+    };
+    let moments = within("moments", values)?;
+    let batch_means = within("batch_means", full)?;
+    let hits = u
+        .get("branch_hits")
+        .and_then(|h| Some([h.get(0)?.as_u64()?, h.get(1)?.as_u64()?]))
+        .filter(|h| {
+            h.iter().all(|&k| k <= values) && u["branch_hits"].as_array().map(Vec::len) == Some(2)
+        })
+        .ok_or_else(|| {
+            unit_error(
+                u,
+                "branch_hits",
+                &format!("two counts <= {values}"),
+                u.get("branch_hits"),
+            )
+        })?;
+    let seconds = unit_seconds(u)?;
+    Ok((
+        Tally {
+            moments,
+            branch_hits: hits,
+            batch_means,
+        },
+        seconds,
+    ))
 }
 
 /// The merging evaluator: each cell's rows from its units in `units` (all units of the run,
@@ -445,22 +539,12 @@ pub fn merge_evaluator<'a>(
                 for (e, est) in built.iter().enumerate() {
                     let mut total = Tally::default();
                     let mut seconds = 0.0;
-                    for u in &mine[e * *chunks as usize..(e + 1) * *chunks as usize] {
-                        let m = u.get("moments").and_then(moments_from_json);
-                        let hits = u
-                            .get("branch_hits")
-                            .and_then(|h| Some([h.get(0)?.as_u64()?, h.get(1)?.as_u64()?]));
-                        let bm = u.get("batch_means").and_then(moments_from_json);
-                        let (Some(moments), Some(branch_hits), Some(batch_means)) = (m, hits, bm)
-                        else {
-                            return Err(bad_unit(u));
-                        };
-                        total.merge(&Tally {
-                            moments,
-                            branch_hits,
-                            batch_means,
-                        });
-                        seconds += u.get("seconds").and_then(Value::as_f64).unwrap_or(0.0);
+                    let units = &mine[e * *chunks as usize..(e + 1) * *chunks as usize];
+                    for (chunk, u) in units.iter().enumerate() {
+                        let (tally, s) =
+                            estimate_unit(u, cell, &names[e], chunk as u64).map_err(bad_unit)?;
+                        total.merge(&tally);
+                        seconds += s;
                     }
                     results.push(RunResult {
                         moments: total.moments,
@@ -476,23 +560,20 @@ pub fn merge_evaluator<'a>(
                 let ts = tiles(scene.camera.width, scene.camera.height);
                 let mut film = Film::new(scene.camera.width, scene.camera.height);
                 let (mut rays, mut seconds) = (0u64, 0.0);
-                for u in mine {
-                    let tile = u
-                        .get("tile")
-                        .and_then(Value::as_u64)
-                        .and_then(|t| ts.get(t as usize))
-                        .ok_or_else(|| bad_unit(u))?;
-                    let pixels: Vec<_> = u
-                        .get("pixels")
-                        .and_then(Value::as_array)
-                        .and_then(|a| a.iter().map(moments_from_json).collect::<Option<_>>())
-                        .ok_or_else(|| bad_unit(u))?;
-                    if pixels.len() != ((tile.2 - tile.0) * (tile.3 - tile.1)) as usize {
-                        return Err(bad_unit(u));
-                    }
-                    film.merge_tile(*tile, &pixels);
-                    rays += u.get("rays").and_then(Value::as_u64).unwrap_or(0);
-                    seconds += u.get("seconds").and_then(Value::as_f64).unwrap_or(0.0);
+                let nb = batch_count(cell.samples);
+                for (j, u) in mine.iter().enumerate() {
+                    let (t, b) = (j as u64 / nb, j as u64 % nb);
+                    let (pixels, r, s) = super::image::render_unit(
+                        u,
+                        Some(cell.index),
+                        (t, ts[t as usize]),
+                        b,
+                        cell.samples,
+                    )
+                    .map_err(bad_unit)?;
+                    film.merge_tile(ts[t as usize], &pixels);
+                    rays += r;
+                    seconds += s;
                 }
                 render_rows(cell, job, &film, rays, seconds, dir)
             }

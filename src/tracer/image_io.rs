@@ -5,6 +5,30 @@ use std::io::Cursor;
 
 use std::path::{Path, PathBuf};
 
+/// The most pixels an image mclab renders or merges may have: `2²⁴` (4096 × 4096, or
+/// 16384 × 1024). A render holds about 126 bytes per pixel at its peak (the film's
+/// moments, the mean and variance images, their encodings), so `2²⁴` pixels need about
+/// 2.1 GB; each side may still be up to the camera's `MAX_RESOLUTION`, as long as the
+/// product fits. A 16384 × 16384 image would need about 34 GB.
+pub const MAX_PIXELS: u64 = 1 << 24;
+
+/// Refuses a `width × height` image of more than [`MAX_PIXELS`] pixels, naming
+/// `camera.width` and `camera.height`.
+pub fn check_image_size(width: u32, height: u32) -> Result<(), crate::ParamError> {
+    let pixels = u64::from(width) * u64::from(height);
+    if pixels <= MAX_PIXELS {
+        Ok(())
+    } else {
+        Err(crate::ParamError::new(
+            "camera.width x camera.height",
+            format!(
+                "at most {MAX_PIXELS} pixels (4096 x 4096; a render needs about 126 bytes per pixel)"
+            ),
+            format!("{width}x{height} = {pixels}"),
+        ))
+    }
+}
+
 /// A single-channel PFM (`Pf`, little-endian, scale `−1`): rows bottom to top as the format
 /// requires; `data` is row-major, top row first.
 pub fn pfm_bytes(width: u32, height: u32, data: &[f64]) -> Vec<u8> {

@@ -6,7 +6,7 @@ use super::image_io::{FloatFormat, output_paths, png_bytes};
 use super::integrator::{Integrator, RayCount, Sampler};
 use super::scene::Scene;
 use super::wavefront::Wavefront;
-use crate::output::write_atomic;
+use crate::output::write_group;
 use crate::points::stream::{batch_rng, stream_seed};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -259,7 +259,7 @@ pub fn summary_json(
 }
 
 /// Writes the files of a render to `out` (`FILE.exr` or `FILE.pfm`): the mean image, the
-/// tonemapped `FILE.png` and `FILE.variance.EXT` (sample variance / spp), each atomically.
+/// tonemapped `FILE.png` and `FILE.variance.EXT` (sample variance / spp), all three or none.
 /// Returns the three paths; the error is one line naming the file.
 pub fn write_outputs(
     out: &Path,
@@ -269,14 +269,19 @@ pub fn write_outputs(
     let (w, h) = (film.width, film.height);
     let (mean_path, png, var_path) = output_paths(out, format);
     let mean = film.mean_image();
-    let write = |path: &Path, bytes: Result<Vec<u8>, String>| {
-        let bytes = bytes.map_err(|e| format!("--out: cannot encode {}: {e}", path.display()))?;
-        write_atomic(path, &bytes)
-            .map_err(|e| format!("--out: must be writable, got {} ({e})", path.display()))
+    let encoded = |path: &Path, bytes: Result<Vec<u8>, String>| {
+        bytes.map_err(|e| format!("--out: cannot encode {}: {e}", path.display()))
     };
-    write(&mean_path, format.encode(w, h, &mean))?;
-    write(&png, png_bytes(w, h, &mean))?;
-    write(&var_path, format.encode(w, h, &film.variance_image()))?;
+    let mean_bytes = encoded(&mean_path, format.encode(w, h, &mean))?;
+    let png_data = encoded(&png, png_bytes(w, h, &mean))?;
+    let var_bytes = encoded(&var_path, format.encode(w, h, &film.variance_image()))?;
+    // All three or none (`write_group`): a failed write leaves no half result.
+    write_group(&[
+        (&mean_path, &mean_bytes),
+        (&png, &png_data),
+        (&var_path, &var_bytes),
+    ])
+    .map_err(|e| format!("--out: must be writable, got {} ({e})", mean_path.display()))?;
     Ok((mean_path, png, var_path))
 }
 

@@ -1,0 +1,7 @@
+//! Fuzz target `part`: see `fuzz/checks.rs` for what is checked, and docs/fuzzing.md.
+#![no_main]
+
+#[path = "../checks.rs"]
+mod checks;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| checks::part(data));
