@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
-mkdir -p corpus/params corpus/cli corpus/scene corpus/spec
+mkdir -p corpus/params corpus/cli corpus/scene corpus/spec corpus/part
 for f in "$root"/experiments/scenes/*.toml; do cp "$f" corpus/scene/; done
 printf '%s\0light.radius=0.05\0camera.width=16' "$(cat "$root/experiments/scenes/shadow.toml")" \
     > corpus/scene/shadow-with-sets
@@ -28,4 +28,12 @@ printf 'render\0experiments/scenes/shadow.toml\0--integrator\0mis\0--spp\0004\0-
     > corpus/cli/render
 printf 'run\0experiments/convergence.toml\0--out\0dir\0--quick\0--json' > corpus/cli/run
 printf 'list\0--json' > corpus/cli/list
-echo "seeded: $(ls corpus/params | wc -l) params, $(ls corpus/cli | wc -l) cli, $(ls corpus/scene | wc -l) scene, $(ls corpus/spec | wc -l) spec"
+# The adversarial probe's command lines (output targets, sizes): they parse; what they do
+# is checked by tests/bad_input.rs.
+printf 'merge\0parts/part-1-of-2.json\0parts/part-2-of-2.json\0--out\0parts/part-1-of-2.json' > corpus/cli/merge-onto-input
+printf 'render\0s.toml\0--integrator\0mis\0--spp\00018446744073709551615\0--shard\0001/2\0--out\0x.pfm' > corpus/cli/render-spp-max
+printf 'warp-test\0uniform-sphere\0--samples\0001000000000' > corpus/cli/warp-test-1e9
+# part: the crafted parts (sizes beyond memory, tampered moments, a small valid render).
+for f in regressions/part/*.json; do cp "$f" corpus/part/; done
+for f in regressions/spec/*.toml; do cp "$f" corpus/spec/; done
+echo "seeded: $(ls corpus/params | wc -l) params, $(ls corpus/cli | wc -l) cli, $(ls corpus/scene | wc -l) scene, $(ls corpus/spec | wc -l) spec, $(ls corpus/part | wc -l) part"

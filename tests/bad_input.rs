@@ -1698,3 +1698,22 @@ fn tampered_parts_and_specs_naming_what_does_not_exist_are_refused() {
     assert!(!dir.join("fig").exists() && !dir.join("reg").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The `part` fuzz target's kept inputs (`fuzz/regressions/part/`: the adversarial probe's
+/// crafted parts), replayed through its check as the other targets' are above.
+#[test]
+fn fuzz_part_regressions_replay_cleanly() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/part");
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 6, "{paths:?}");
+    for path in paths {
+        let data = std::fs::read(&path).unwrap();
+        let result = std::panic::catch_unwind(|| checks::part(&data));
+        assert!(result.is_ok(), "part: {} panics", path.display());
+    }
+}
