@@ -148,7 +148,7 @@ pub fn spec(data: &[u8]) {
 /// checked, without panicking (renders above 2¹⁶ pixels are skipped: the film is
 /// allocated once the sizes check out, and the fuzzer's memory is small).
 pub fn part(data: &[u8]) {
-    use mclab::shard::part::{checked_moments, parse_part};
+    use mclab::shard::part::{parse_part, unit_moments};
     let path = Path::new("fuzz-part.json");
     let part = match parse_part(path, data) {
         Ok(p) => p,
@@ -157,8 +157,8 @@ pub fn part(data: &[u8]) {
     for u in &part.units {
         for key in ["moments", "batch_means"] {
             let n = u.get(key).and_then(|m| m.get(0)).and_then(|n| n.as_u64());
-            if let Err(e) = checked_moments(u.get(key), n.unwrap_or(0)) {
-                one_line("part moments", &e);
+            if let Err(e) = unit_moments(u, key, n.unwrap_or(0)) {
+                one_line("part moments", &e.to_string());
             }
         }
     }

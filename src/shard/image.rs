@@ -28,7 +28,7 @@
 use super::Shard;
 use super::part::{
     Header, VERSION, checked_moments, debug_hash, expect_field, moments_to_json, unit_count_field,
-    unit_error, unit_seconds,
+    unit_error, unit_field, unit_seconds,
 };
 use crate::tracer::film::Film;
 use crate::tracer::integrator::Integrator;
@@ -161,7 +161,7 @@ pub fn render_unit(
     tile: (u64, (u32, u32, u32, u32)),
     b: u64,
     spp: u64,
-) -> Result<(Vec<crate::stats::moments::Moments>, u64, f64), String> {
+) -> Result<(Vec<crate::stats::moments::Moments>, u64, f64), crate::ParamError> {
     if let Some(c) = cell {
         expect_field(u, "cell", &json!(c))?;
     }
@@ -179,13 +179,13 @@ pub fn render_unit(
                 u,
                 "pixels",
                 &format!("an array of {count} moments"),
-                Some(&json!("another")),
+                Some(&json!("another value")),
             )
         })?
         .iter()
-        .map(|p| checked_moments(Some(p), per_pixel))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| unit_error(u, "pixels", &e, Some(&json!("other moments"))))?;
+        .enumerate()
+        .map(|(i, p)| checked_moments(&unit_field(u, &format!("pixels[{i}]")), Some(p), per_pixel))
+        .collect::<Result<Vec<_>, _>>()?;
     let rays = unit_count_field(u, "rays")?;
     let seconds = unit_seconds(u)?;
     Ok((pixels, rays, seconds))
@@ -244,7 +244,8 @@ pub fn assemble(run: &Value, parts: &[&super::part::Part]) -> Result<(Film, u64,
     for (u, unit) in super::part::units_in_order(&sorted).into_iter().enumerate() {
         let (t, b) = (u as u64 / nb, u as u64 % nb);
         let tile = ts[t as usize];
-        let (pixels, r, s) = render_unit(unit, None, (t, tile), b, spp)?;
+        let (pixels, r, s) =
+            render_unit(unit, None, (t, tile), b, spp).map_err(|e| e.to_string())?;
         film.merge_tile(tile, &pixels);
         rays = rays.saturating_add(r);
         seconds += s;

@@ -20,6 +20,7 @@
 //! ([`crate::output::write_atomic`]): a part file that exists is complete.
 
 use super::Shard;
+use crate::ParamError;
 use crate::stats::moments::Moments;
 use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
@@ -127,58 +128,77 @@ pub fn moments_from_json(v: &Value) -> Option<Moments> {
 /// the count is `n`; `nonzero ≤ n`; `max_abs ≥ 0`, `0` when no value is non-zero; `|x̄| ≤
 /// max_abs`; `0 ≤ M₂ ≤ n·(2·max_abs)²`, `|M₃| ≤ n·(2·max_abs)³`, `0 ≤ M₄ ≤ n·(2·max_abs)⁴`
 /// (every deviation from the mean is at most `2·max_abs`; a relative slack of `10⁻⁹`
-/// covers rounding); an empty summary is all zeros. The error says which rule failed
-/// (one line, for `what: must be …, got …`).
-pub fn checked_moments(v: Option<&Value>, n: u64) -> Result<Moments, String> {
-    let m = v
-        .and_then(moments_from_json)
-        .ok_or("an array of finite moments in moments_fields order")?;
-    let fail = |rule: &str| Err(format!("the moments of {n} values ({rule})"));
+/// covers rounding); an empty summary is all zeros. The error names `name` (the unit's
+/// field) and the rule that failed: `part unit 3: moments: must be the moments of 5000
+/// values (n = 5000), got n = 0`.
+pub fn checked_moments(name: &str, v: Option<&Value>, n: u64) -> Result<Moments, ParamError> {
+    let fail = |rule: &str, got: String| {
+        Err(ParamError::new(
+            name,
+            format!("the moments of {n} values ({rule})"),
+            got,
+        ))
+    };
+    let Some(m) = v.and_then(moments_from_json) else {
+        return fail(
+            "an array of finite moments in moments_fields order",
+            "another value".to_string(),
+        );
+    };
     if m.count() != n {
-        return fail(&format!("n = {n}, got n = {}", m.count()));
+        return fail(&format!("n = {n}"), format!("n = {}", m.count()));
     }
     let max = m.max_abs();
     let slack = 1.0 + 1e-9;
     let spread = 2.0 * max;
     let nf = n as f64;
     if m.nonzero() > n {
-        return fail(&format!("nonzero <= n, got nonzero = {}", m.nonzero()));
+        return fail("nonzero <= n", format!("nonzero = {}", m.nonzero()));
     }
     if max < 0.0 || (m.nonzero() == 0 && max != 0.0) {
-        return fail(&format!(
-            "max_abs >= 0 and 0 when nothing is non-zero, got {max:e}"
-        ));
+        return fail(
+            "max_abs >= 0, and 0 when nothing is non-zero",
+            format!("max_abs = {max:e}"),
+        );
     }
     if m.mean().abs() > max * slack {
-        return fail(&format!("|mean| <= max_abs, got mean = {:e}", m.mean()));
+        return fail("|mean| <= max_abs", format!("mean = {:e}", m.mean()));
     }
     if m.m2() < 0.0 || m.m2() > nf * spread * spread * slack {
-        return fail(&format!(
-            "0 <= m2 <= n (2 max_abs)^2, got m2 = {:e}",
-            m.m2()
-        ));
+        return fail("0 <= m2 <= n (2 max_abs)^2", format!("m2 = {:e}", m.m2()));
     }
     if m.m3().abs() > nf * spread.powi(3) * slack {
-        return fail(&format!("|m3| <= n (2 max_abs)^3, got m3 = {:e}", m.m3()));
+        return fail("|m3| <= n (2 max_abs)^3", format!("m3 = {:e}", m.m3()));
     }
     if m.m4() < 0.0 || m.m4() > nf * spread.powi(4) * slack {
-        return fail(&format!(
-            "0 <= m4 <= n (2 max_abs)^4, got m4 = {:e}",
-            m.m4()
-        ));
+        return fail("0 <= m4 <= n (2 max_abs)^4", format!("m4 = {:e}", m.m4()));
     }
     Ok(m)
 }
 
-/// Unit `u`'s field `key` as a count; the error is `part unit U: key: must be …, got …`.
-pub fn unit_count_field(u: &Value, key: &str) -> Result<u64, String> {
+/// The name of unit `u`'s field `key` in refusals: `part unit U: KEY`.
+pub fn unit_field(u: &Value, key: &str) -> String {
+    let id = u
+        .get("unit")
+        .and_then(Value::as_u64)
+        .map_or("?".to_string(), |x| x.to_string());
+    format!("part unit {id}: {key}")
+}
+
+/// Unit `u`'s moments field `key`, checked by [`checked_moments`] for `n` values.
+pub fn unit_moments(u: &Value, key: &str, n: u64) -> Result<Moments, ParamError> {
+    checked_moments(&unit_field(u, key), u.get(key), n)
+}
+
+/// Unit `u`'s field `key` as a count.
+pub fn unit_count_field(u: &Value, key: &str) -> Result<u64, ParamError> {
     u.get(key)
         .and_then(Value::as_u64)
         .ok_or_else(|| unit_error(u, key, "an integer >= 0", u.get(key)))
 }
 
 /// Checks that unit `u`'s field `key` is `expected` (the value the run's identity fixes).
-pub fn expect_field(u: &Value, key: &str, expected: &Value) -> Result<(), String> {
+pub fn expect_field(u: &Value, key: &str, expected: &Value) -> Result<(), ParamError> {
     if u.get(key) == Some(expected) {
         Ok(())
     } else {
@@ -187,7 +207,7 @@ pub fn expect_field(u: &Value, key: &str, expected: &Value) -> Result<(), String
 }
 
 /// Unit `u`'s `seconds`: a finite number `>= 0`.
-pub fn unit_seconds(u: &Value) -> Result<f64, String> {
+pub fn unit_seconds(u: &Value) -> Result<f64, ParamError> {
     match u.get("seconds").and_then(Value::as_f64) {
         Some(s) if s.is_finite() && s >= 0.0 => Ok(s),
         _ => Err(unit_error(
@@ -199,17 +219,14 @@ pub fn unit_seconds(u: &Value) -> Result<f64, String> {
     }
 }
 
-/// The one-line refusal of a unit's field: `part unit U: KEY: must be ALLOWED, got GOT`.
-pub fn unit_error(u: &Value, key: &str, allowed: &str, got: Option<&Value>) -> String {
-    let id = u
-        .get("unit")
-        .and_then(Value::as_u64)
-        .map_or("?".to_string(), |x| x.to_string());
+/// The one-line refusal of a unit's field: `part unit U: KEY: must be ALLOWED, got GOT`
+/// (`GOT` cut to 80 characters).
+pub fn unit_error(u: &Value, key: &str, allowed: &str, got: Option<&Value>) -> ParamError {
     let mut got = got.map_or("nothing".to_string(), Value::to_string);
     if got.len() > 80 {
         got = format!("{}…", &got[..got.floor_char_boundary(80)]);
     }
-    format!("part unit {id}: {key}: must be {allowed}, got {got}")
+    ParamError::new(unit_field(u, key), allowed, got)
 }
 
 /// What a run is, for its parts: kind, identity, and the keys a merge needs.

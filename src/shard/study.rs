@@ -19,7 +19,7 @@
 
 use super::Shard;
 use super::part::{
-    Header, Part, VERSION, checked_moments, debug_hash, expect_field, moments_to_json, unit_error,
+    Header, Part, VERSION, debug_hash, expect_field, moments_to_json, unit_error, unit_moments,
     unit_seconds,
 };
 use crate::ParamError;
@@ -463,11 +463,6 @@ pub fn plan_of(parts: &[Part]) -> Result<Plan, String> {
     Ok(plan)
 }
 
-/// A unit's refusal as the cell's error (one line, from [`super::part::unit_error`]).
-fn bad_unit(msg: String) -> ParamError {
-    ParamError::new("part", "units consistent with the run's identity", msg)
-}
-
 /// The counts of chunk `c` of an estimate of `samples` samples: its values, and its full
 /// batches (the values of its `batch_means`).
 fn chunk_counts(samples: u64, c: u64) -> (u64, u64) {
@@ -482,17 +477,18 @@ fn chunk_counts(samples: u64, c: u64) -> (u64, u64) {
 /// Checks every field of an estimate unit against what the plan fixes (cell, estimator,
 /// chunk, the counts of its moments, its hits and seconds) and returns its tally and
 /// seconds.
-fn estimate_unit(u: &Value, cell: &Cell, name: &str, chunk: u64) -> Result<(Tally, f64), String> {
+fn estimate_unit(
+    u: &Value,
+    cell: &Cell,
+    name: &str,
+    chunk: u64,
+) -> Result<(Tally, f64), ParamError> {
     expect_field(u, "cell", &json!(cell.index))?;
     expect_field(u, "estimator", &json!(name))?;
     expect_field(u, "chunk", &json!(chunk))?;
     let (values, full) = chunk_counts(cell.samples, chunk);
-    let within = |key: &str, n: u64| {
-        checked_moments(u.get(key), n)
-            .map_err(|e| unit_error(u, key, &e, Some(&json!("other moments"))))
-    };
-    let moments = within("moments", values)?;
-    let batch_means = within("batch_means", full)?;
+    let moments = unit_moments(u, "moments", values)?;
+    let batch_means = unit_moments(u, "batch_means", full)?;
     let hits = u
         .get("branch_hits")
         .and_then(|h| Some([h.get(0)?.as_u64()?, h.get(1)?.as_u64()?]))
@@ -541,8 +537,7 @@ pub fn merge_evaluator<'a>(
                     let mut seconds = 0.0;
                     let units = &mine[e * *chunks as usize..(e + 1) * *chunks as usize];
                     for (chunk, u) in units.iter().enumerate() {
-                        let (tally, s) =
-                            estimate_unit(u, cell, &names[e], chunk as u64).map_err(bad_unit)?;
+                        let (tally, s) = estimate_unit(u, cell, &names[e], chunk as u64)?;
                         total.merge(&tally);
                         seconds += s;
                     }
@@ -569,8 +564,7 @@ pub fn merge_evaluator<'a>(
                         (t, ts[t as usize]),
                         b,
                         cell.samples,
-                    )
-                    .map_err(bad_unit)?;
+                    )?;
                     film.merge_tile(ts[t as usize], &pixels);
                     rays += r;
                     seconds += s;
