@@ -1459,7 +1459,6 @@ fn signals_leave_no_temporaries_and_stale_ones_are_swept() {
 /// one line and exit 2 for every subcommand and for `--help`.
 #[test]
 fn a_closed_pipe_ends_quietly_and_a_full_stdout_is_one_line_exit_2() {
-    use std::io::Read;
     use std::process::Stdio;
     let dir = own_scratch("stdout");
     let scene = dir.join("scene.toml");
@@ -1504,8 +1503,8 @@ fn a_closed_pipe_ends_quietly_and_a_full_stdout_is_one_line_exit_2() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        let mut head = [0u8; 10];
-        child.stdout.take().unwrap().read_exact(&mut head).unwrap();
+        // The reader goes before the child has written anything (it is still starting).
+        drop(child.stdout.take());
         let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
