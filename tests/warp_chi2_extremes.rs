@@ -6,8 +6,8 @@
 //!
 //! The seed is fixed and named; α is fixed here, before any run.
 
-use mclab::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use mclab::catalog::warps;
+use mclab::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
 use mclab::params::Params;
 use mclab::stats::sidak::sidak_alpha;
 
