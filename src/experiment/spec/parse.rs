@@ -369,6 +369,55 @@ fn toml_error(text: &str, e: &toml::de::Error) -> ParamError {
     ParamError::new(format!("{path} (line {})", place.line), allowed, got)
 }
 
+/// Refuses a figure naming a column the spec's results cannot have
+/// ([`crate::experiment::columns::Shape`]): its `x`, its `y` (`sq_error` for `rmse`/`rel_rmse`), its
+/// `group` and `filter` columns. `figure[2].y: must be a column of results.csv (see
+/// docs/experiments.md), got "varaince"`.
+fn check_figure_columns(spec: &Spec) -> Result<(), ParamError> {
+    let shape = crate::experiment::columns::Shape {
+        params: spec
+            .sweeps
+            .iter()
+            .flat_map(|s| s.params.iter().map(|p| p.name.as_str()))
+            .collect(),
+        regions: spec
+            .sweeps
+            .iter()
+            .flat_map(|s| s.regions.iter().map(|r| r.name.as_str()))
+            .collect(),
+        estimates: spec.sweeps.iter().any(|s| s.kind == CellKind::Estimate),
+        renders: spec.sweeps.iter().any(|s| s.kind == CellKind::Render),
+    };
+    for (i, g) in spec.figures.iter().enumerate() {
+        let y = match g.y.as_str() {
+            "rmse" | "rel_rmse" => "sq_error",
+            y => y,
+        };
+        let mut named = vec![("x".to_string(), g.x.as_str()), ("y".to_string(), y)];
+        named.extend(
+            g.group
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (format!("group[{k}]"), c.as_str())),
+        );
+        named.extend(
+            g.filter
+                .iter()
+                .map(|(c, _)| (format!("filter.{c}"), c.as_str())),
+        );
+        for (key, column) in named {
+            if !shape.has(column) {
+                return Err(ParamError::new(
+                    format!("figure[{i}] ({}).{key}", g.name),
+                    "a column of results.csv (see docs/experiments.md)",
+                    format!("{column:?}"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -425,53 +474,4 @@ mod tests {
             "sweep[0].params.a.log_from: must be finite and > 0, got -1"
         );
     }
-}
-
-/// Refuses a figure naming a column the spec's results cannot have
-/// ([`crate::experiment::columns::Shape`]): its `x`, its `y` (`sq_error` for `rmse`/`rel_rmse`), its
-/// `group` and `filter` columns. `figure[2].y: must be a column of results.csv (see
-/// docs/experiments.md), got "varaince"`.
-fn check_figure_columns(spec: &Spec) -> Result<(), ParamError> {
-    let shape = crate::experiment::columns::Shape {
-        params: spec
-            .sweeps
-            .iter()
-            .flat_map(|s| s.params.iter().map(|p| p.name.as_str()))
-            .collect(),
-        regions: spec
-            .sweeps
-            .iter()
-            .flat_map(|s| s.regions.iter().map(|r| r.name.as_str()))
-            .collect(),
-        estimates: spec.sweeps.iter().any(|s| s.kind == CellKind::Estimate),
-        renders: spec.sweeps.iter().any(|s| s.kind == CellKind::Render),
-    };
-    for (i, g) in spec.figures.iter().enumerate() {
-        let y = match g.y.as_str() {
-            "rmse" | "rel_rmse" => "sq_error",
-            y => y,
-        };
-        let mut named = vec![("x".to_string(), g.x.as_str()), ("y".to_string(), y)];
-        named.extend(
-            g.group
-                .iter()
-                .enumerate()
-                .map(|(k, c)| (format!("group[{k}]"), c.as_str())),
-        );
-        named.extend(
-            g.filter
-                .iter()
-                .map(|(c, _)| (format!("filter.{c}"), c.as_str())),
-        );
-        for (key, column) in named {
-            if !shape.has(column) {
-                return Err(ParamError::new(
-                    format!("figure[{i}] ({}).{key}", g.name),
-                    "a column of results.csv (see docs/experiments.md)",
-                    format!("{column:?}"),
-                ));
-            }
-        }
-    }
-    Ok(())
 }
