@@ -27,7 +27,7 @@ pub use sphere::SphereLight;
 use crate::error::ParamError;
 use glam::DVec3;
 
-/// The largest radiance a light case accepts (the scenes' largest emission, too).
+/// The largest radiance a light case accepts.
 ///
 /// Every accepted input gives finite answers: the exact irradiance is at most `2π·L`, and an
 /// estimator's second moment is `L²` times a factor of the geometry alone, so `L ≤ 10³⁰`

@@ -21,13 +21,17 @@ pub struct CaseInfo {
     pub build: fn(&Params) -> Result<Case, ParamError>,
 }
 
-const RADIANCE: Param<f64> = Param::new("radiance", 1.0, Range::NON_NEGATIVE);
+const RADIANCE: Param<f64> = Param::new(
+    "radiance",
+    1.0,
+    Range::closed(0.0, crate::case::MAX_RADIANCE),
+);
 const RECEIVER: Param<DVec3> = Param::new("receiver_normal", DVec3::Z, Range::Direction);
 const LIGHT_CENTER: Param<DVec3> = Param::new("center", DVec3::new(0.0, 0.0, 2.0), Range::Vector);
 const DISK_NORMAL: Param<DVec3> =
     Param::new("normal", DVec3::NEG_Z, Range::Direction).also("the emitting side");
 const DISK_RADIUS: Param<f64> = Param::new("radius", 0.5, Range::POSITIVE)
-    .also("the disk wholly above the horizon unless coaxial");
+    .also("at least 5e-10 of |center| (warp::MIN_RELATIVE_WIDTH), the disk wholly above the horizon unless coaxial");
 const SPHERE_CENTER: Param<DVec3> =
     Param::new("center", DVec3::new(0.0, 0.0, 2.0), Range::Vector).also("|center| > radius");
 /// A sphere's radius: positive, and small and large enough that `1/(4π r²)` is a finite,
@@ -39,7 +43,8 @@ const SPHERE_RADIUS: Param<f64> = Param::new(
         min: 1e-150,
         max: 1e150,
     },
-);
+)
+.also("and at least 5e-10 of |center| (warp::MIN_RELATIVE_WIDTH)");
 /// Default polygon: a unit square at height 2 facing the origin.
 const POLYGON: Param<&'static [DVec3]> = Param::<&'static [DVec3]>::new(
     "vertices",
