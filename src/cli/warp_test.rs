@@ -1,6 +1,8 @@
 //! `mclab warp-test (WARP | --all) [--param k=v]... [--samples N] [--seed S] [--json]
 //! [--plot FILE.svg]`: the chi-square verdict of a warp (or of every warp, Šidák-corrected
-//! over the whole suite).
+//! over the whole suite); `mclab warp-test --external CMD --domain DOMAIN [--param k=v]...
+//! [--timeout SECONDS] [--precision f32]`: the same verdict on a sampler in another program
+//! ([`crate::harness::external`]).
 
 use super::CliError;
 use crate::catalog::warps::{self, DynWarp, WARPS};
@@ -15,12 +17,32 @@ pub const MAX_SAMPLES: u64 = 1_000_000_000;
 /// Arguments of `mclab warp-test`.
 #[derive(Debug, clap::Args)]
 pub struct WarpTestArgs {
-    /// The warp (see `mclab list`); omit with `--all`.
-    #[arg(required_unless_present = "all", conflicts_with = "all")]
+    /// The warp (see `mclab list`); omit with `--all` or `--external`.
+    #[arg(required_unless_present_any = ["all", "external"], conflicts_with_all = ["all", "external"])]
     pub warp: Option<String>,
     /// Test every warp at its default parameters.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "external")]
     pub all: bool,
+    /// Test the sampler behind a pipe: `sh -c CMD`, spoken to by the external sampler
+    /// protocol (docs/testing-your-code.md).
+    #[arg(long, value_name = "CMD", requires = "domain")]
+    pub external: Option<String>,
+    /// The external sampler's domain: sphere, hemisphere, cone, disk, square, triangle,
+    /// interval, half-line, discrete (its parameters by --param).
+    #[arg(long, value_name = "DOMAIN", requires = "external")]
+    pub domain: Option<String>,
+    /// Seconds the external child may take to answer one request.
+    #[arg(long, value_name = "SECONDS", default_value_t = crate::harness::external::DEFAULT_TIMEOUT, requires = "external")]
+    pub timeout: f64,
+    /// The external sampler's precision: f64, or f32 to widen the support test to float32
+    /// rounding.
+    #[arg(
+        long,
+        value_name = "f64|f32",
+        default_value = "f64",
+        requires = "external"
+    )]
+    pub precision: String,
     /// A warp parameter `key=value` (repeatable).
     #[arg(long = "param", value_name = "KEY=VALUE", conflicts_with = "all")]
     pub params: Vec<String>,
@@ -47,6 +69,11 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
         )));
     }
     let params = Params::parse(&args.params)?;
+    if let Some(cmd) = &args.external {
+        let report = external(&args, cmd, &params)?;
+        let tests = report.binnings.len();
+        return finish(&args, vec![report], tests);
+    }
     let mut targets: Vec<Box<dyn DynWarp>> = Vec::new();
     if args.all {
         for info in WARPS {
@@ -72,6 +99,36 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
             warp_test(w.as_ref(), p, args.samples, args.seed, alpha)
         })
         .collect();
+    finish(&args, reports, tests)
+}
+
+/// The `--external` run: validates its arguments and runs
+/// [`crate::harness::external::external_warp_test`].
+fn external(args: &WarpTestArgs, cmd: &str, params: &Params) -> Result<WarpTestReport, CliError> {
+    use crate::harness::external::{ExternalOptions, external_warp_test};
+    use crate::harness::{Domain, Precision};
+    let domain = Domain::parse(args.domain.as_deref().unwrap_or_default(), params)?;
+    if !(args.timeout > 0.0 && args.timeout <= 86_400.0) {
+        return Err(CliError::Input(format!(
+            "--timeout: must be a number of seconds in (0, 86400], got {}",
+            args.timeout
+        )));
+    }
+    let precision = Precision::parse(&args.precision)?;
+    let options = ExternalOptions {
+        samples: args.samples,
+        seed: args.seed,
+        timeout: std::time::Duration::from_secs_f64(args.timeout),
+        precision,
+    };
+    let check = external_warp_test(cmd, domain, params.pairs().clone(), options)
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    Ok(check.report)
+}
+
+/// Plots, prints and maps the verdict to the exit code.
+fn finish(args: &WarpTestArgs, reports: Vec<WarpTestReport>, tests: usize) -> Result<(), CliError> {
+    let alpha = reports.first().map_or(FAMILY_ALPHA, |r| r.alpha);
     if let Some(path) = &args.plot {
         crate::report::figures::warp_histograms(&reports[0], path).map_err(|e| {
             CliError::Input(format!("--plot {}: cannot write ({e})", path.display()))

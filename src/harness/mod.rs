@@ -4,9 +4,25 @@
 //!   uniform inputs in, samples and their densities out; the density of a point; its
 //!   domain as a chi-square chart;
 //! - [`warp_test`]: the chi-square family run on a [`Sampler`] (sample, chart, integrate the
-//!   density over every cell independently of the sampler, test each binning).
+//!   density over every cell independently of the sampler, test each binning);
+//! - [`domain`]: the supports a user's sampler may have ([`Domain`]) and the precision of the
+//!   support test ([`Precision`]);
+//! - [`user_sampler`]: a user's sampler as closures ([`UserSampler`]) and its verdict
+//!   ([`SamplerCheck`], [`assert_sampler!`](crate::assert_sampler));
+//! - [`properties`]: pointwise and integral properties for a user's own proptest;
+//! - [`child`] and [`external`]: a sampler in another program, behind a pipe
+//!   (`mclab warp-test --external`);
+//! - [`plot`]: the chi-square histograms as SVG.
 
+pub mod child;
+pub mod domain;
+pub mod external;
+pub mod plot;
+pub mod properties;
 pub mod sampler;
+pub mod user_sampler;
 pub mod warp_test;
 
+pub use domain::{Domain, Precision};
 pub use sampler::Sampler;
+pub use user_sampler::{SamplerCheck, UserSampler, check_sampler};

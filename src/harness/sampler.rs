@@ -32,4 +32,13 @@ pub trait Sampler: Send + Sync {
 
     /// The domain and its measure: how samples are charted into cells of known measure.
     fn chart(&self) -> Chi2Chart;
+
+    /// Whether sample `x` (as [`sample_batch`](Sampler::sample_batch) returned it) lies
+    /// outside the sampler's support. The chart's binning rejects samples outside the
+    /// chart's rectangle; a sampler whose support is smaller than that (a disk in its
+    /// bounding square, unit directions among all vectors) says so here. `false` by default.
+    fn outside_support(&self, x: DVec3) -> bool {
+        let _ = x;
+        false
+    }
 }

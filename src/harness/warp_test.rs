@@ -65,7 +65,8 @@ pub struct WarpTestReport {
     pub passed: bool,
     /// Every binning.
     pub binnings: Vec<BinningResult>,
-    /// A failure outside the binnings: the first non-finite or non-positive returned pdf
+    /// A failure outside the binnings: the first sample outside the sampler's support
+    /// ([`Sampler::outside_support`]) or with a non-finite or non-positive returned pdf
     /// (serialised as its one-line message).
     #[serde(serialize_with = "as_message")]
     pub failure: Option<PdfFailure>,
@@ -74,7 +75,8 @@ pub struct WarpTestReport {
     pub histogram: Option<Histogram>,
 }
 
-/// A sample whose returned density is not finite and `> 0`.
+/// A sample whose returned density is not finite and `> 0`, or that lies outside the
+/// sampler's support.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PdfFailure {
     /// Index of the sample in the run.
@@ -83,15 +85,24 @@ pub struct PdfFailure {
     pub u: DVec2,
     /// The density returned with it.
     pub pdf: f64,
+    /// The sample, when the failure is that it lies outside the support.
+    pub outside: Option<DVec3>,
 }
 
 impl fmt::Display for PdfFailure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "sample {} at u = ({}, {}) returned pdf {}",
-            self.sample, self.u.x, self.u.y, self.pdf
-        )
+        match self.outside {
+            Some(x) => write!(
+                f,
+                "sample {} at u = ({}, {}) is ({}, {}, {}), outside the support",
+                self.sample, self.u.x, self.u.y, x.x, x.y, x.z
+            ),
+            None => write!(
+                f,
+                "sample {} at u = ({}, {}) returned pdf {}",
+                self.sample, self.u.x, self.u.y, self.pdf
+            ),
+        }
     }
 }
 
@@ -176,13 +187,16 @@ pub fn chart_samples<S: Sampler + ?Sized>(
             let mut x = vec![DVec3::ZERO; n];
             let mut pdf = vec![0.0; n];
             sampler.sample_batch(&u, &mut x, &mut pdf);
-            let problem = pdf
-                .iter()
-                .position(|p| !(p.is_finite() && *p > 0.0))
+            let problem = (0..n)
+                .find(|&i| {
+                    !(pdf[i].is_finite() && pdf[i] > 0.0)
+                        || (x[i].is_finite() && sampler.outside_support(x[i]))
+                })
                 .map(|i| PdfFailure {
                     sample: k * SAMPLER_BATCH + i as u64,
                     u: u[i],
                     pdf: pdf[i],
+                    outside: (pdf[i].is_finite() && pdf[i] > 0.0).then_some(x[i]),
                 });
             (x.iter().map(|&x| chart.to_chart(x)).collect(), problem)
         })
