@@ -47,6 +47,7 @@ pub use error::ParamError;
 
 // The stable surface for testing users' own code (the harness): samplers as closures on a
 // domain, their verdict, the property checks, and samplers behind a pipe.
+pub use harness::check_samples::{CheckSamplesReport, check_samples, parse_dump};
 pub use harness::external::{ExternalError, ExternalOptions, external_warp_test};
 pub use harness::properties::PropertyFailure;
 pub use harness::{Domain, Precision, Sampler, SamplerCheck, UserSampler, check_sampler};

@@ -3,6 +3,7 @@
 //! Exit codes (contract): `0` success, `1` a statistical verdict failed, `2` bad input
 //! (one line on stderr naming the argument and what is allowed).
 
+pub mod check_samples;
 pub mod estimate;
 pub mod list;
 pub mod merge;
@@ -46,6 +47,8 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run an estimator (or every applicable one) on an analytic case: verdict, variance, cost.
     Estimate(estimate::EstimateArgs),
+    /// Test a CSV dump of samples and their pdf values on a domain (Horvitz–Thompson).
+    CheckSamples(check_samples::CheckSamplesArgs),
     /// Combine the parts of a sharded run or render (--shard i/n) into its unsharded output.
     Merge(merge::MergeArgs),
 }
@@ -164,5 +167,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Report(args) => report::run(args),
         Command::Estimate(args) => estimate::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::CheckSamples(args) => check_samples::run(args),
     }
 }

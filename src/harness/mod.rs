@@ -12,8 +12,11 @@
 //! - [`properties`]: pointwise and integral properties for a user's own proptest;
 //! - [`child`] and [`external`]: a sampler in another program, behind a pipe
 //!   (`mclab warp-test --external`);
+//! - [`check_samples`]: a dump of samples and their pdf values tested by Horvitz–Thompson
+//!   (`mclab check-samples`);
 //! - [`plot`]: the chi-square histograms as SVG.
 
+pub mod check_samples;
 pub mod child;
 pub mod domain;
 pub mod external;
