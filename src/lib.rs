@@ -50,4 +50,7 @@ pub use error::ParamError;
 pub use harness::check_samples::{CheckSamplesReport, check_samples, parse_dump};
 pub use harness::external::{ExternalError, ExternalOptions, external_warp_test};
 pub use harness::properties::PropertyFailure;
-pub use harness::{Domain, Precision, Sampler, SamplerCheck, UserSampler, check_sampler};
+pub use harness::{
+    Domain, EstimatorCheck, Precision, Sampler, SamplerCheck, UserEstimator, UserSampler,
+    check_sampler,
+};

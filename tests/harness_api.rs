@@ -216,3 +216,54 @@ fn float32_cone_rim() {
     let f32 = cone(Precision::F32).check_with(100_000, SEED);
     assert!(f32.passed, "{f32}");
 }
+
+#[path = "../examples/mis_estimator.rs"]
+mod mis_estimator;
+
+/// The MIS example: the mixed-heuristics estimator (weights summing to less than 1 where
+/// p₂ > p₁) is `biased` at 10⁶ samples on Sobol and on independent points; the balance
+/// heuristic is `consistent` on both and agrees with uniform sampling run without an exact
+/// value (two-sample z test, p ≥ 0.01).
+#[test]
+fn mis_example_catches_mixed_heuristics() {
+    let out = mis_estimator::run();
+    // Reasons are indented lines under their report.
+    let lines: Vec<&str> = out.lines().filter(|l| !l.starts_with("  ")).collect();
+    assert!(
+        lines[0].starts_with("mis-mixed-heuristics on sobol") && lines[0].contains(": biased"),
+        "{out}"
+    );
+    assert!(
+        lines[1].starts_with("mis-mixed-heuristics on independent")
+            && lines[1].contains(": biased"),
+        "{out}"
+    );
+    assert!(
+        lines[2].starts_with("mis-balance on sobol") && lines[2].contains(": consistent"),
+        "{out}"
+    );
+    assert!(
+        lines[3].starts_with("mis-balance on independent") && lines[3].contains(": consistent"),
+        "{out}"
+    );
+    assert!(out.contains("(no exact value)"), "{out}");
+    let p: f64 = lines[5].rsplit("p = ").next().unwrap().parse().unwrap();
+    assert!(p >= 0.01, "{out}");
+}
+
+/// A closure estimator's verdict matches the built-in machinery: without an exact value it
+/// neither passes nor fails a test.
+#[test]
+fn estimator_without_exact_is_not_a_verdict() {
+    use mclab::harness::UserEstimator;
+    use mclab::points::PointSet;
+    let c = UserEstimator::new("half", 1, |u: &[f64]| u[0]).check(
+        None,
+        PointSet::Stratified,
+        10_000,
+        SEED,
+    );
+    assert!(!c.passed());
+    assert_eq!(c.p_value(), 1.0);
+    assert!((c.report.mean - 0.5).abs() < 0.01);
+}

@@ -9,6 +9,8 @@
 //!   support test ([`Precision`]);
 //! - [`user_sampler`]: a user's sampler as closures ([`UserSampler`]) and its verdict
 //!   ([`SamplerCheck`], [`assert_sampler!`](crate::assert_sampler));
+//! - [`user_estimator`]: a user's estimator as a closure ([`UserEstimator`]), judged by
+//!   `mclab estimate`'s verdict ([`EstimatorCheck`]);
 //! - [`properties`]: pointwise and integral properties for a user's own proptest;
 //! - [`child`] and [`external`]: a sampler in another program, behind a pipe
 //!   (`mclab warp-test --external`);
@@ -23,9 +25,11 @@ pub mod external;
 pub mod plot;
 pub mod properties;
 pub mod sampler;
+pub mod user_estimator;
 pub mod user_sampler;
 pub mod warp_test;
 
 pub use domain::{Domain, Precision};
 pub use sampler::Sampler;
+pub use user_estimator::{EstimatorCheck, UserEstimator};
 pub use user_sampler::{SamplerCheck, UserSampler, check_sampler};
