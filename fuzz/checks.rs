@@ -141,3 +141,66 @@ pub fn spec(data: &[u8]) {
         Err(e) => one_line("spec", &e.to_string()),
     }
 }
+
+/// The domains the `harness` target picks from by its first byte.
+fn harness_domain(b: u8) -> mclab::harness::Domain {
+    use mclab::harness::Domain;
+    match b % 9 {
+        0 => Domain::Sphere,
+        1 => Domain::Hemisphere,
+        2 => Domain::Cone {
+            cos_theta_max: 0.5,
+            axis: glam::DVec3::Z,
+        },
+        3 => Domain::Disk { radius: 1.0 },
+        4 => Domain::Square,
+        5 => Domain::Triangle {
+            vertices: [DVec2::ZERO, DVec2::X, DVec2::Y],
+        },
+        6 => Domain::Interval { min: 0.0, max: 1.0 },
+        7 => Domain::HalfLine {
+            min: 0.0,
+            scale: 1.0,
+        },
+        _ => Domain::Discrete { n: 4 },
+    }
+}
+
+/// Target `harness`: first byte a domain (and a field count), the rest a sample dump for
+/// `check-samples` and, split at newlines, a child's answer for `warp-test --external`.
+/// `parse_dump` and `parse_answer`: no panic, errors are one line; a dump that parses gives
+/// a report whose p-value is in `[0, 1]`.
+pub fn harness(data: &[u8]) {
+    use mclab::harness::Precision;
+    use mclab::harness::check_samples::{check_samples, parse_dump};
+    use mclab::harness::external::parse_answer;
+    let Some((&first, rest)) = data.split_first() else {
+        return;
+    };
+    let domain = harness_domain(first);
+    match parse_dump(rest, &domain) {
+        Ok(samples) => {
+            let r = check_samples(&samples, &domain, Default::default(), Precision::F32);
+            assert!((0.0..=1.0).contains(&r.p_value), "p = {}", r.p_value);
+            if let Some(f) = &r.failure {
+                one_line("check-samples failure", &f.to_string());
+            }
+        }
+        Err(e) => one_line("parse_dump", &e.to_string()),
+    }
+    let lines: Vec<String> = String::from_utf8_lossy(rest)
+        .lines()
+        .map(str::to_string)
+        .collect();
+    let fields = 1 + (first as usize / 9) % 4;
+    match parse_answer(&lines, fields, "sample") {
+        Ok(v) => assert_eq!(v.len(), lines.len() * fields),
+        Err(p) => {
+            let e = mclab::harness::external::ExternalError {
+                problem: p,
+                stderr: String::new(),
+            };
+            one_line("parse_answer", &e.to_string());
+        }
+    }
+}

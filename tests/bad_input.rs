@@ -1407,3 +1407,106 @@ fn polygon_through_the_origin_names_its_vertices() {
         );
     }
 }
+
+// ---- The harness's inputs: sample dumps (`check-samples`), external children
+// (`warp-test --external`; the misbehaving children themselves are in tests/external.rs).
+
+/// The `harness` fuzz target's kept inputs and a few handmade ones, through its check.
+#[test]
+fn harness_parsers_reject_bad_input_in_one_line() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions/harness");
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    paths.sort();
+    assert!(!paths.is_empty());
+    for p in paths {
+        checks::harness(&std::fs::read(&p).unwrap());
+    }
+    for d in 0..36u8 {
+        checks::harness(&[d]);
+        checks::harness(&[d, b'\n', b'\n']);
+        let mut rows = vec![d];
+        rows.extend_from_slice(b"x,y,z,k,pdf\n");
+        for i in 0..150 {
+            rows.extend_from_slice(format!("0.{i},0.5,0.5,{},0.25\n", i % 4).as_bytes());
+        }
+        checks::harness(&rows);
+    }
+}
+
+/// `check-samples` and `warp-test --external` on bad arguments: exit 2, one line naming
+/// the argument.
+#[test]
+fn harness_commands_name_their_bad_arguments() {
+    for (args, needle) in [
+        (
+            vec!["check-samples", "/nonexistent.csv", "--domain", "disk"],
+            "/nonexistent.csv",
+        ),
+        (vec!["check-samples", "-", "--domain", "cube"], "--domain"),
+        (
+            vec![
+                "check-samples",
+                "-",
+                "--domain",
+                "disk",
+                "--param",
+                "radius=-1",
+            ],
+            "radius",
+        ),
+        (
+            vec![
+                "check-samples",
+                "-",
+                "--domain",
+                "triangle",
+                "--param",
+                "vertices=0,0;1,1;2,2",
+            ],
+            "vertices",
+        ),
+        (
+            vec![
+                "check-samples",
+                "-",
+                "--domain",
+                "interval",
+                "--param",
+                "min=2",
+            ],
+            "max",
+        ),
+        (
+            vec![
+                "warp-test",
+                "--external",
+                "true",
+                "--domain",
+                "half-line",
+                "--param",
+                "scale=0",
+            ],
+            "scale",
+        ),
+        (
+            vec![
+                "warp-test",
+                "--external",
+                "true",
+                "--domain",
+                "disk",
+                "--samples",
+                "5",
+            ],
+            "--samples",
+        ),
+    ] {
+        let (code, stderr) = run_mclab(&args);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}
