@@ -266,7 +266,7 @@ const TABLE: &[Bad] = &[
     // ---- the command line: names, numbers, counts ----
     bad(
         &[],
-        "a subcommand is required: one of list, sample, warp-test, render, run, report, estimate, merge (see mclab --help)",
+        "a subcommand is required: one of list, sample, warp-test, render, run, report, estimate, merge, check-samples (see mclab --help)",
     ),
     bad(&["frobnicate"], "unrecognized subcommand 'frobnicate'"),
     bad(&["list", "--bogus"], "unexpected argument '--bogus' found"),

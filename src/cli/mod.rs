@@ -47,10 +47,10 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run an estimator (or every applicable one) on an analytic case: verdict, variance, cost.
     Estimate(estimate::EstimateArgs),
-    /// Test a CSV dump of samples and their pdf values on a domain (Horvitz–Thompson).
-    CheckSamples(check_samples::CheckSamplesArgs),
     /// Combine the parts of a sharded run or render (--shard i/n) into its unsharded output.
     Merge(merge::MergeArgs),
+    /// Test a CSV dump of samples and their pdf values on a domain (Horvitz–Thompson).
+    CheckSamples(check_samples::CheckSamplesArgs),
 }
 
 /// How a command ended, short of success.
