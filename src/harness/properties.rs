@@ -15,7 +15,8 @@
 //! let s = UserSampler::new("linear", Domain::Interval { min: 0.0, max: 1.0 },
 //!     |u: f64| (u.sqrt(), 2.0 * u.sqrt()), |x: f64| 2.0 * x).unwrap()
 //!     .with_invert(|x: f64| x * x);
-//! for u in [0.0, 0.25, 0.999] {
+//! // At u = 0 the pdf 2√u is 0: check_point reports it (BadPdf).
+//! for u in [0.01, 0.25, 0.999] {
 //!     check_point(&s, u).unwrap();
 //! }
 //! ```
