@@ -84,8 +84,16 @@ fn assert_bad_input(o: &Output, needle: &str) {
 
 #[test]
 fn a_correct_awk_child_passes_and_a_wrong_pdf_fails() {
-    let o = run_awk("ok", &["--json"]);
+    let svg = std::env::temp_dir().join(format!("mclab-external-{}.svg", std::process::id()));
+    let o = run_awk("ok", &["--json", "--plot", svg.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let drawn = std::fs::read_to_string(&svg).expect("--plot writes the SVG");
+    assert!(
+        drawn.starts_with("<svg"),
+        "{}",
+        &drawn[..drawn.len().min(80)]
+    );
+    let _ = std::fs::remove_file(&svg);
     let v = json(&o);
     assert_eq!(v["passed"], true);
     assert_eq!(v["params"]["domain"], "hemisphere");
