@@ -7,7 +7,7 @@
 # on (cargo-fuzz's default).
 set -euo pipefail
 cd "$(dirname "$0")"
-target=${1:?usage: fuzz/run.sh TARGET [SECONDS]   (targets: params cli scene spec)}
+target=${1:?usage: fuzz/run.sh TARGET [SECONDS]   (targets: params cli scene spec harness)}
 seconds=${2:-600}
 ./seed.sh > /dev/null
 mkdir -p "artifacts/$target"

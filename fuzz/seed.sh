@@ -28,4 +28,10 @@ printf 'render\0experiments/scenes/shadow.toml\0--integrator\0mis\0--spp\0004\0-
     > corpus/cli/render
 printf 'run\0experiments/convergence.toml\0--out\0dir\0--quick\0--json' > corpus/cli/run
 printf 'list\0--json' > corpus/cli/list
-echo "seeded: $(ls corpus/params | wc -l) params, $(ls corpus/cli | wc -l) cli, $(ls corpus/scene | wc -l) scene, $(ls corpus/spec | wc -l) spec"
+# harness: a domain byte, then a sample dump (its lines double as a child's answer).
+mkdir -p corpus/harness
+printf '\x03x,y,pdf\n0.1,0.2,0.3183\n-0.5,0.5,0.3183\n' > corpus/harness/disk-dump
+printf '\x01x,y,z,pdf\n0,0,1,0.3183\n0.6,0,0.8,0.2546\n' > corpus/harness/hemisphere-dump
+printf '\x08k,pdf\n0,0.25\n3,0.25\n' > corpus/harness/discrete-dump
+printf '\x1b0.1 0.2 0.9 0.28\n0.3 nan 0.1 inf\n' > corpus/harness/answer-4-fields
+echo "seeded: $(ls corpus/params | wc -l) params, $(ls corpus/cli | wc -l) cli, $(ls corpus/scene | wc -l) scene, $(ls corpus/spec | wc -l) spec, $(ls corpus/harness | wc -l) harness"
