@@ -90,3 +90,13 @@ pub use warp::spherical_triangle::SphericalTriangle;
 pub use warp::tabulated::{Tabulated1D, Tabulated2D};
 pub use warp::triangle::UniformTriangle;
 pub use warp::{Measure, Sampled, Warp};
+
+// The stable surface for testing users' own code (the harness): samplers as closures on a
+// domain, their verdict, the property checks, and samplers behind a pipe.
+pub use harness::check_samples::{CheckSamplesReport, check_samples, parse_dump};
+pub use harness::external::{ExternalError, ExternalOptions, external_warp_test};
+pub use harness::properties::PropertyFailure;
+pub use harness::{
+    Domain, EstimatorCheck, Precision, Sampler, SamplerCheck, UserEstimator, UserSampler,
+    check_sampler,
+};

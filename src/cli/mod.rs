@@ -15,6 +15,7 @@ macro_rules! outln {
     };
 }
 
+pub mod check_samples;
 pub mod check_values;
 pub mod compare;
 pub mod estimate;
@@ -67,6 +68,8 @@ pub enum Command {
     CheckValues(check_values::CheckValuesArgs),
     /// Whether two renders have the same expected value, block by block (exit 0 same, 1 not).
     Compare(compare::CompareArgs),
+    /// Test a CSV dump of samples and their pdf values on a domain (Horvitz–Thompson).
+    CheckSamples(check_samples::CheckSamplesArgs),
 }
 
 /// How a command ended, short of success.
@@ -191,5 +194,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Merge(args) => merge::run(args),
         Command::CheckValues(args) => check_values::run(args),
         Command::Compare(args) => compare::run(args),
+        Command::CheckSamples(args) => check_samples::run(args),
     }
 }
