@@ -232,7 +232,7 @@ impl Drop for ChildProcess {
             // runs CMD as a grandchild). The shell is the one `sh -c CMD` needs anyway.
             let group = format!("-{}", self.child.id());
             let _ = std::process::Command::new("sh")
-                .args(["-c", "kill -KILL -- \"$0\" 2>/dev/null", &group])
+                .args(["-c", "kill -9 \"$0\" 2>/dev/null", &group])
                 .stdin(std::process::Stdio::null())
                 .stdout(std::process::Stdio::null())
                 .stderr(std::process::Stdio::null())
