@@ -16,15 +16,7 @@ use std::process::Stdio;
 
 const EXACT: f64 = 1.0 / 3.0;
 
-/// `mclab ARGS...` as (exit code, stdout, stderr).
-fn mclab(args: &[&str]) -> (i32, String, String) {
-    let out = common::mclab(args);
-    (
-        out.status.code().unwrap_or(-1),
-        common::stdout(&out),
-        common::stderr(&out),
-    )
-}
+use common::mclab_text as mclab;
 
 /// `n` values of `estimate(x)` with `x = √u`, `u` from stream `(seed, 0)`.
 fn values(n: usize, seed: u64, estimate: impl Fn(f64) -> f64) -> Vec<f64> {
@@ -265,11 +257,7 @@ fn bad_input_exits_2_with_one_line() {
         let mut full = vec!["check-values".to_string()];
         full.extend(args);
         let refs: Vec<&str> = full.iter().map(String::as_str).collect();
-        let (code, out, err) = mclab(&refs);
-        assert_eq!(code, 2, "{refs:?}: {out}{err}");
-        assert!(out.is_empty(), "{refs:?}: {out}");
-        assert_eq!(err.lines().count(), 1, "{refs:?}: {err}");
-        assert!(err.contains(want), "{refs:?}: {err}");
+        common::assert_one_line_error(&refs, want);
     }
 }
 

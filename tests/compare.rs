@@ -21,15 +21,7 @@ use std::path::{Path, PathBuf};
 const SCENE: &str = "experiments/scenes/shadow.toml";
 const SIZE: [&str; 4] = ["--set", "camera.width=32", "--set", "camera.height=32"];
 
-/// `mclab ARGS...` as (exit code, stdout, stderr).
-fn mclab(args: &[&str]) -> (i32, String, String) {
-    let out = common::mclab(args);
-    (
-        out.status.code().unwrap_or(-1),
-        common::stdout(&out),
-        common::stderr(&out),
-    )
-}
+use common::mclab_text as mclab;
 
 /// Renders the 32 × 32 shadow scene through the library: (mean, variance of the mean).
 fn render_planes(sets: &[&str], spp: u64, seed: u64) -> (Plane, Plane) {
@@ -460,11 +452,7 @@ fn bad_input_exits_2_with_one_line() {
         let mut full = vec!["compare".to_string()];
         full.extend(args);
         let refs: Vec<&str> = full.iter().map(String::as_str).collect();
-        let (code, out, err) = mclab(&refs);
-        assert_eq!(code, 2, "{refs:?}: {out}{err}");
-        assert!(out.is_empty(), "{refs:?}: {out}");
-        assert_eq!(err.lines().count(), 1, "{refs:?}: {err}");
-        assert!(err.contains(want), "{refs:?}: {err}");
+        common::assert_one_line_error(&refs, want);
     }
 }
 

@@ -2,15 +2,7 @@
 
 mod common;
 
-/// `mclab ARGS...` as (exit code, stdout, stderr).
-fn mclab(args: &[&str]) -> (i32, String, String) {
-    let out = common::mclab(args);
-    (
-        out.status.code().unwrap_or(-1),
-        common::stdout(&out),
-        common::stderr(&out),
-    )
-}
+use common::mclab_text as mclab;
 
 const KEYS: &[&str] = &[
     "case",

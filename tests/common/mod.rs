@@ -25,6 +25,22 @@ pub fn mclab(args: &[&str]) -> Output {
         .expect("the mclab binary runs")
 }
 
+/// `mclab ARGS...` as (exit code, stdout, stderr); a death by signal is exit code `-1`.
+pub fn mclab_text(args: &[&str]) -> (i32, String, String) {
+    let out = mclab(args);
+    (out.status.code().unwrap_or(-1), stdout(&out), stderr(&out))
+}
+
+/// Asserts that `mclab ARGS...` is bad input as the contract has it: exit 2, nothing on
+/// stdout, exactly one line on stderr, and that line contains `want`.
+pub fn assert_one_line_error(args: &[&str], want: &str) {
+    let (code, out, err) = mclab_text(args);
+    assert_eq!(code, 2, "{args:?}: {out}{err}");
+    assert!(out.is_empty(), "{args:?}: {out}");
+    assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(want), "{args:?}: {err}");
+}
+
 /// The process's standard output as text.
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
