@@ -2,9 +2,9 @@
 # Runs one fuzz target for SECONDS (default 600) on one core, from a seeded corpus.
 #   fuzz/run.sh params [SECONDS]
 # Needs cargo-fuzz (`cargo install cargo-fuzz`). On a stable toolchain the nightly flags
-# cargo-fuzz passes are allowed by RUSTC_BOOTSTRAP=1. `-s none`: mclab has no unsafe code,
-# so AddressSanitizer would only slow the search; debug assertions and overflow checks stay
-# on (cargo-fuzz's default).
+# cargo-fuzz passes are allowed by RUSTC_BOOTSTRAP=1. `-s none`: mclab's only unsafe code is
+# the guarded calls into its vector copies, so AddressSanitizer would only slow the search;
+# debug assertions and overflow checks stay on (cargo-fuzz's default).
 set -euo pipefail
 cd "$(dirname "$0")"
 target=${1:?usage: fuzz/run.sh TARGET [SECONDS]   (targets: params cli scene spec part images values harness)}
