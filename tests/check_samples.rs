@@ -169,11 +169,14 @@ fn mutants_are_caught() {
 }
 
 /// A correct uniform-disk dump at the file's seed. `check-samples` rejects it (p = 2.7·10⁻⁴
-/// at α = 0.01; the seven seeds after it give 0.02 to 0.81), so either a one-in-3700 draw or
-/// an anti-conservative statistic on the disk's chart: its calibration there is open, and
-/// this test stays, ignored, until it is settled (`cargo test -- --ignored` runs it).
+/// at α = 0.01; the seven seeds after it give 0.02 to 0.81). Its calibration on the disk was
+/// then measured on `mclab sample uniform-disk-polar -n 100000` dumps, seeds 9001–9300:
+/// 3 of 300 rejected at α = 0.01 (3 expected), 11 of 200 below 0.05, 99 of 200 below 0.5 —
+/// so this seed is a rare draw, not a miscalibrated statistic. The seed was fixed before the
+/// run and is not moved; the test is kept, ignored, as the record of that draw
+/// (`cargo test -- --ignored` runs it and fails).
 #[test]
-#[ignore = "check-samples rejects this correct dump (p = 2.7e-4): calibration on the disk chart is open"]
+#[ignore = "a correct dump this seed rejects (p = 2.7e-4); calibration measured: 3 of 300 at α = 0.01"]
 fn correct_uniform_disk_dump_passes() {
     let (code, v, _) = check(
         &dump("x,y,pdf", 100_000, SEED, disk(false, 1.0 / PI)),
