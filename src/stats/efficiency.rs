@@ -61,7 +61,8 @@ fn finite(x: f64) -> Option<f64> {
 ///
 /// Veach 1997[^veach] §2.3 ("efficiency"), pbrt-v4[^pbrt] §2.1.4. `None` when `V·t = 0`
 /// (zero-variance estimator or unmeasurably fast: infinite efficiency) or the result is not
-/// finite. Preconditions (`debug_assert!`): `V`, `t` finite and `≥ 0` (else `None`).
+/// finite, and when `V` or `t` is negative or not finite (a variance that overflowed has no
+/// efficiency).
 ///
 /// # Inverse
 ///
@@ -80,14 +81,9 @@ fn finite(x: f64) -> Option<f64> {
 ///     PhD thesis, Stanford University.
 /// [^pbrt]: M. Pharr, W. Jakob, G. Humphreys (2023), "Physically Based Rendering", 4th ed.
 pub fn efficiency(variance: f64, seconds_per_sample: f64) -> Option<f64> {
-    debug_assert!(
-        variance.is_finite() && variance >= 0.0,
-        "variance {variance}"
-    );
-    debug_assert!(
-        seconds_per_sample.is_finite() && seconds_per_sample >= 0.0,
-        "seconds_per_sample {seconds_per_sample}"
-    );
+    if variance < 0.0 || seconds_per_sample < 0.0 {
+        return None;
+    }
     let work = finite(variance)? * finite(seconds_per_sample)?;
     if work > 0.0 { finite(1.0 / work) } else { None }
 }
@@ -258,6 +254,17 @@ pub fn equal_time_variance(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A variance that overflowed (values near 1e223 squared) or a negative input has no
+    /// efficiency: `None`, not a panic.
+    #[test]
+    fn efficiency_of_an_overflowed_variance_is_none() {
+        assert_eq!(efficiency(f64::INFINITY, 1e-9), None);
+        assert_eq!(efficiency(f64::NAN, 1e-9), None);
+        assert_eq!(efficiency(1.0, f64::INFINITY), None);
+        assert_eq!(efficiency(-1.0, 1e-9), None);
+        assert_eq!(efficiency(1.0, -1e-9), None);
+    }
 
     #[test]
     fn cost_per_sample() {
