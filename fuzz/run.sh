@@ -12,5 +12,5 @@ seconds=${2:-600}
 ./seed.sh > /dev/null
 mkdir -p "artifacts/$target"
 RUSTC_BOOTSTRAP=1 cargo fuzz run -s none "$target" "corpus/$target" -- \
-    -max_total_time="$seconds" -jobs=1 -workers=1 -max_len=4096 -timeout=10 \
+    -max_total_time="$seconds" -max_len=4096 -timeout=10 \
     -artifact_prefix="artifacts/$target/"
