@@ -1645,22 +1645,45 @@ fn signals_leave_no_temporaries_and_stale_ones_are_swept() {
     let status = child.wait().unwrap();
     assert_eq!(status.signal(), Some(15), "{status:?}");
     assert!(names(&dir).is_empty(), "left behind: {:?}", names(&dir));
+    // The report is interrupted at several points of its run (its experiments run `mclab`
+    // children that write into the report's temporary folder): the signal reaches the
+    // report alone, which ends its children before it removes the folder.
     let out = dir.join("report").display().to_string();
-    let mut child = Command::new(MCLAB)
-        .args(["report", "--quick", "--out", &out])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    wait_for_temp(".report.tmp-");
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let status = child.wait().unwrap();
-    assert_eq!(status.signal(), Some(2), "{status:?}");
-    assert!(names(&dir).is_empty(), "left behind: {:?}", names(&dir));
+    let mentions_dir = || -> Vec<String> {
+        let needle = dir.display().to_string();
+        let mut found = Vec::new();
+        for e in std::fs::read_dir("/proc").unwrap().flatten() {
+            if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
+                let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+                if cmd.contains(&needle) {
+                    found.push(cmd);
+                }
+            }
+        }
+        found
+    };
+    for wait_ms in [300, 1500, 4000] {
+        let mut child = Command::new(MCLAB)
+            .args(["report", "--quick", "--out", &out])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        wait_for_temp(".report.tmp-");
+        std::thread::sleep(std::time::Duration::from_millis(wait_ms));
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(2), "after {wait_ms} ms: {status:?}");
+        assert!(
+            names(&dir).is_empty(),
+            "after {wait_ms} ms, left behind: {:?}",
+            names(&dir)
+        );
+        assert_eq!(mentions_dir(), Vec::<String>::new(), "after {wait_ms} ms");
+    }
     // The sweep: a dead pid (above the kernel's pid_max) of this host goes; others stay.
     let host = mclab::output::temps::host();
     let stale = format!(".a.csv.partial-4194999-{host}");

@@ -101,7 +101,11 @@ where
         Ok(cli) => cli,
         Err(e) => return clap_exit(e),
     };
-    match run(cli) {
+    let result = run(cli);
+    if crate::output::interrupt::interrupted() {
+        crate::output::interrupt::wait_for_signal_end();
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Verdict) => ExitCode::from(1),
         Err(CliError::Runtime(msg) | CliError::Input(msg)) => {

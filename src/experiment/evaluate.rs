@@ -55,9 +55,7 @@ impl CliEvaluator {
 
     /// Whether `mclab SUBCOMMAND --help` succeeds, i.e. the subcommand exists.
     pub fn available(&self, kind: CellKind) -> bool {
-        Command::new(&self.exe)
-            .args([kind.name(), "--help"])
-            .output()
+        crate::output::children::output(Command::new(&self.exe).args([kind.name(), "--help"]))
             .map(|o| o.status.success())
             .unwrap_or(false)
     }
@@ -93,7 +91,7 @@ impl CliEvaluator {
 
     fn render(&self, cell: &Cell, dir: &Path) -> Result<Vec<Row>, ParamError> {
         let renders = dir.join("renders");
-        std::fs::create_dir_all(&renders)
+        crate::output::interrupt::create_dir_all(&renders)
             .map_err(|e| ParamError::new("--out", "a writable folder", e))?;
         let stem = render_stem(cell);
         let out = renders.join(format!("{stem}.pfm"));
@@ -169,8 +167,7 @@ pub fn resolve_scene(scene: &str) -> PathBuf {
 /// Runs `cmd`, accepting exit 0 and 1 (a failed verdict still reports), and parses stdout
 /// as JSON; exit 2 is the subcommand's one-line input error.
 fn run_json(mut cmd: Command, what: &str) -> Result<serde_json::Value, ParamError> {
-    let out = cmd
-        .output()
+    let out = crate::output::children::output(&mut cmd)
         .map_err(|e| ParamError::new(format!("mclab {what}"), "runnable", e))?;
     let code = out.status.code();
     if !matches!(code, Some(0) | Some(1)) {

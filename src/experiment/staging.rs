@@ -31,7 +31,7 @@
 //! ```
 
 use crate::output::Temp;
-use crate::output::temps;
+use crate::output::{interrupt, temps};
 use std::io;
 use std::path::{Path, PathBuf};
 
@@ -89,12 +89,12 @@ impl Staging {
         if let Some(parent) = dest.parent()
             && !parent.as_os_str().is_empty()
         {
-            std::fs::create_dir_all(parent)?;
+            interrupt::create_dir_all(parent)?;
             temps::sweep_stale(parent);
         }
         check_replaceable(&dest)?;
         let tmp = Temp::register(temps::sibling(&dest, "tmp"));
-        std::fs::create_dir(tmp.path())?;
+        interrupt::while_running(|| std::fs::create_dir(tmp.path()))?;
         Ok(Staging { tmp, dest })
     }
 
@@ -103,8 +103,14 @@ impl Staging {
         self.tmp.path()
     }
 
-    /// Swaps the built folder into place (checking again that `dest` may be replaced).
+    /// Swaps the built folder into place (checking again that `dest` may be replaced). The
+    /// swap runs whole inside [`interrupt::while_running`]: a signal arriving during it waits,
+    /// so `dest` is never left missing with the previous version set aside.
     pub fn commit(self) -> io::Result<()> {
+        interrupt::while_running(|| self.swap())
+    }
+
+    fn swap(self) -> io::Result<()> {
         check_replaceable(&self.dest)?;
         let name = self.dest.file_name().unwrap_or_default().to_string_lossy();
         let old = self

@@ -89,6 +89,8 @@ pub struct ChildProcess {
     lines: Receiver<Line>,
     last_stderr: Arc<Mutex<String>>,
     timeout: Duration,
+    /// The child's entry in mclab's registry of children (ended on SIGINT/SIGTERM).
+    registered: Option<crate::output::children::Guard>,
 }
 
 impl ChildProcess {
@@ -106,8 +108,7 @@ impl ChildProcess {
             use std::os::unix::process::CommandExt;
             command.process_group(0);
         }
-        let mut child = command
-            .spawn()
+        let (mut child, guard) = crate::output::children::spawn(&mut command, true)
             .map_err(|e| ChildError::Spawn(e.to_string()))?;
         let mut stdin = child.stdin.take().expect("piped stdin");
         let stdout = child.stdout.take().expect("piped stdout");
@@ -147,6 +148,7 @@ impl ChildProcess {
             lines,
             last_stderr,
             timeout,
+            registered: Some(guard),
         })
     }
 
@@ -225,20 +227,14 @@ impl ChildProcess {
 impl Drop for ChildProcess {
     fn drop(&mut self) {
         self.to_stdin = None;
-        #[cfg(unix)]
-        {
-            // The child leads its own process group (`process_group(0)`: pgid = its pid), so
-            // the shell's `kill` of `-pid` ends it and every process it started (`sh -c CMD`
-            // runs CMD as a grandchild). The shell is the one `sh -c CMD` needs anyway.
-            let group = format!("-{}", self.child.id());
-            let _ = std::process::Command::new("sh")
-                .args(["-c", "kill -9 \"$0\" 2>/dev/null", &group])
-                .stdin(std::process::Stdio::null())
-                .stdout(std::process::Stdio::null())
-                .stderr(std::process::Stdio::null())
-                .status();
-        }
+        // The child leads its own process group (`process_group(0)`: pgid = its pid), so
+        // killing the group ends it and every process it started (`sh -c CMD` runs CMD as
+        // a grandchild). The child is not yet reaped, so the group id is still its own.
+        let pid = rustix::process::Pid::from_child(&self.child);
+        let _ = rustix::process::kill_process_group(pid, rustix::process::Signal::KILL);
         let _ = self.child.kill();
+        crate::output::children::wait_unreaped(&self.child);
+        self.registered = None;
         let _ = self.child.wait();
     }
 }

@@ -19,6 +19,8 @@
 //! Temporaries are registered in [`temps`], so an interrupted process removes them and the
 //! next writer in the folder sweeps what a killed one left.
 
+pub mod children;
+pub mod interrupt;
 pub mod temps;
 
 use std::fs;

@@ -16,6 +16,13 @@
 //! action, so the process still ends by that signal (exit status `128 + signal` in a
 //! shell). SIGKILL cannot be caught; its leftovers are swept.
 //!
+//! **No writes after the signal.** Other threads keep running while the signal thread
+//! cleans up, and a folder they create would bring a removed temporary back. So the
+//! signal thread first marks the process as interrupted ([`interrupt`]: the steps that
+//! create folders, start child processes or swap a result into place refuse from then
+//! on), then ends the child processes ([`super::children`]) and only then removes the
+//! temporaries, retrying a removal that a file created at that moment made fail.
+//!
 //! **Sweep.** [`sweep_stale`] removes, in one folder, the temporaries of this naming whose
 //! host is this host and whose process no longer exists (`kill(pid, 0)` fails with
 //! `ESRCH`). A temporary of a live process, of another host or of another naming is never
@@ -23,6 +30,7 @@
 //! swap it is the only copy of the previous output). Writers sweep the folder they write
 //! into before they create their own temporary.
 
+use super::interrupt;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, Once};
 
@@ -177,13 +185,23 @@ impl Drop for Temp {
 }
 
 /// Removes every registered temporary (what the signal thread does before the process
-/// ends).
+/// ends). A folder whose removal fails because a running thread created a file in it at
+/// that moment is removed again, up to [`REMOVE_TRIES`] times 10 ms apart.
 pub fn remove_all() {
     let list = std::mem::take(&mut *registered());
     for p in &list {
-        remove(p);
+        for _ in 0..REMOVE_TRIES {
+            remove(p);
+            if std::fs::symlink_metadata(p).is_err() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
     }
 }
+
+/// How many times [`remove_all`] tries to remove one temporary.
+const REMOVE_TRIES: usize = 200;
 
 /// Starts, once per process, the thread that removes the registered temporaries on
 /// SIGINT, SIGTERM or SIGHUP and then ends the process by that signal. Without it (a
@@ -200,6 +218,8 @@ pub fn clean_up_on_signals() {
             .name("mclab-signals".to_string())
             .spawn(move || {
                 if let Some(sig) = signals.forever().next() {
+                    interrupt::close();
+                    super::children::end_all();
                     remove_all();
                     let _ = signal_hook::low_level::emulate_default_handler(sig);
                     std::process::exit(128 + sig);

@@ -200,7 +200,8 @@ pub fn measure(
     seed: u64,
 ) -> Result<SamplerHealth, String> {
     let figs = dir.join("sampler-health");
-    std::fs::create_dir_all(&figs).map_err(|e| format!("{}: {e}", figs.display()))?;
+    crate::output::interrupt::create_dir_all(&figs)
+        .map_err(|e| format!("{}: {e}", figs.display()))?;
     let targets: Vec<Box<dyn DynWarp>> = WARPS
         .iter()
         .map(|i| warps::build(i.name, &Params::default()))

@@ -392,7 +392,7 @@ pub fn render_rows(
         return Ok(Vec::new());
     };
     let renders = dir.join("renders");
-    std::fs::create_dir_all(&renders)
+    crate::output::interrupt::create_dir_all(&renders)
         .map_err(|e| ParamError::new("--out", "a writable folder", e))?;
     let stem = render_stem(cell);
     write_outputs(&renders.join(format!("{stem}.pfm")), FloatFormat::Pfm, film)
