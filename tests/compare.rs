@@ -561,3 +561,46 @@ fn pfm_renders_compare_too() {
     assert_eq!(run(&a, &va, &b, &vb), 0);
     assert_eq!(run(&c, &vc, &a, &va), 1);
 }
+
+/// A header whose tiles are far larger than its image (the kept fuzz input: a 4 × 4 image
+/// in tiles of 64 × 16 515 136 pixels) is refused from the header, before the reader
+/// allocates a block of the size a chunk claims: under a 400 MB address-space cap the
+/// command ends with one line and exit 2, not an allocation abort. A small image in tiles
+/// larger than itself (8 × 8 in 64 × 64) is a valid file and reads.
+#[test]
+fn tiles_larger_than_the_layer_allows_are_refused_before_allocating() {
+    let kept = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/regressions/images/tiles-larger-than-the-image.exr");
+    let script = "ulimit -v 400000; exec \"$0\" compare \"$1\" \"$1\"";
+    let out = std::process::Command::new("sh")
+        .args(["-c", script, common::MCLAB, &kept.display().to_string()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("blocks of 64 x 16515136 pixels"),
+        "{stderr}"
+    );
+
+    use exr::prelude::*;
+    let dir = common::temp("tiles");
+    let path = dir.join("tiled.exr");
+    let values: Vec<f32> = (0..64).map(|i| i as f32 / 64.0).collect();
+    let channel = AnyChannel::new("Y", FlatSamples::F32(values));
+    let encoding = Encoding {
+        blocks: Blocks::Tiles(Vec2(64, 64)),
+        ..Encoding::UNCOMPRESSED
+    };
+    let layer = Layer::new(
+        (8, 8),
+        LayerAttributes::default(),
+        encoding,
+        AnyChannels::sort(SmallVec::from_elem(channel, 1)),
+    );
+    Image::from_layer(layer).write().to_file(&path).unwrap();
+    let plane = read_plane(&path, &Channel::Luminance, Holds::Values).unwrap();
+    assert_eq!((plane.width, plane.height), (8, 8));
+    assert_eq!(plane.data[9], 9.0 / 64.0);
+}

@@ -5,7 +5,9 @@
 //! Every file is untrusted. The size a header claims is checked before anything is
 //! allocated: at most [`MAX_PIXELS`] pixels, and (EXR) no more decoded bytes than the file
 //! could hold at the largest ratio any EXR compression reaches ([`MAX_COMPRESSION_RATIO`],
-//! beyond a floor of [`DECODE_FLOOR_BYTES`]); a PFM must hold every byte its header claims.
+//! beyond a floor of [`DECODE_FLOOR_BYTES`]), and no block (tile or group of scan lines,
+//! which the exr crate allocates as a chunk claims it, up to the block's size) larger than
+//! the layer's pixels or that floor; a PFM must hold every byte its header claims.
 //! A truncated or corrupt file is an error naming the file, never a panic.
 
 use crate::error::ParamError;
@@ -284,6 +286,19 @@ fn read_exr<R: Read + Seek>(
                 SampleType::F32 | SampleType::U32 => 4,
             };
             decoded = decoded.saturating_add(pixels as u64 * bytes);
+        }
+        // The reader allocates one block's bytes as the block's header claims them, up to
+        // the largest block the header allows (bytes per pixel × tile area). A tile may be
+        // larger than the image, but no block needs more bytes than the whole layer's
+        // pixels (or the floor below which sizes are not questioned).
+        let layer_bytes = (pixels as u64).saturating_mul(h.channels.bytes_per_pixel as u64);
+        let block = h.max_block_byte_size() as u64;
+        if block > layer_bytes.max(DECODE_FLOOR_BYTES) {
+            let t = h.max_block_pixel_size();
+            return Err(format!(
+                "blocks of {} x {} pixels ({block} bytes) for a {w} x {hgt} image",
+                t.0, t.1
+            ));
         }
     }
     if decoded > DECODE_FLOOR_BYTES && decoded / MAX_COMPRESSION_RATIO > file_len {
