@@ -833,7 +833,7 @@ const TABLE: &[Bad] = &[
             "--out",
             "{dir}/o.pfm",
         ],
-        "--spp: must be an integer >= 1, got 0",
+        "--spp: must be an integer in [1, 2^53], got 0",
     ),
     bad(
         &[
@@ -846,7 +846,20 @@ const TABLE: &[Bad] = &[
             "--out",
             "{dir}/o.pfm",
         ],
-        "--spp: must be an integer >= 1, got 99999999999999999999999",
+        "--spp: must be an integer in [1, 2^53], got 99999999999999999999999",
+    ),
+    bad(
+        &[
+            "render",
+            "{dir}/scene.toml",
+            "--integrator",
+            "mis",
+            "--spp",
+            "18446744073709551615",
+            "--out",
+            "{dir}/o.pfm",
+        ],
+        "--spp: must be an integer in [1, 2^53], got 18446744073709551615",
     ),
     bad(
         render!("scene.toml", "--seed", "x"),
@@ -1822,7 +1835,7 @@ fn sizes_from_input_are_checked_before_allocating() {
         v.extend(extra.iter().map(|s| s.to_string()));
         v
     };
-    let args = render("18446744073709551615", &["--shard", "1/2"]);
+    let args = render("9007199254740992", &["--shard", "1/2"]);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     refused_with(
         &args,

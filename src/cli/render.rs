@@ -87,6 +87,10 @@ pub fn check_out(out: &Path) -> Result<FloatFormat, CliError> {
     Ok(format)
 }
 
+/// The most samples per pixel: `2⁵³`, the largest count every smaller one of which is
+/// exact in the `f64` arithmetic of a pixel's mean and variance.
+pub const MAX_SPP: u64 = 1 << 53;
+
 /// Runs `mclab render`.
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let kind = IntegratorKind::from_name(&args.integrator).ok_or_else(|| {
@@ -95,9 +99,17 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             args.integrator
         ))
     })?;
-    let spp: u64 = args.spp.parse().ok().filter(|&n| n >= 1).ok_or_else(|| {
-        CliError::Input(format!("--spp: must be an integer >= 1, got {}", args.spp))
-    })?;
+    let spp: u64 = args
+        .spp
+        .parse()
+        .ok()
+        .filter(|&n| (1..=MAX_SPP).contains(&n))
+        .ok_or_else(|| {
+            CliError::Input(format!(
+                "--spp: must be an integer in [1, 2^53], got {}",
+                args.spp
+            ))
+        })?;
     let seed: u64 = args.seed.parse().map_err(|_| {
         CliError::Input(format!(
             "--seed: must be an integer in [0, 2^64), got {}",

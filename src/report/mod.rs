@@ -193,7 +193,7 @@ pub fn build_report_with(
         let t0 = std::time::Instant::now();
         let status = run_one(&spec, evaluator, &available, staging.path(), opts);
         if let Status::Failed(msg) = &status {
-            eprintln!("mclab report: experiment {name} failed: {msg}");
+            report_line(&format!("mclab report: experiment {name} failed: {msg}"));
         }
         let seconds = t0.elapsed().as_secs_f64();
         // Right after the equal-samples renders: the equal-time renders, their spp chosen
@@ -219,7 +219,10 @@ pub fn build_report_with(
             };
             let status = run_one(&spec, evaluator, &available, staging.path(), &final_spp);
             if let Status::Failed(msg) = &status {
-                eprintln!("mclab report: experiment {} failed: {msg}", spec.name);
+                report_line(&format!(
+                    "mclab report: experiment {} failed: {msg}",
+                    spec.name
+                ));
             }
             let csv = staging.path().join(&spec.name).join("plan.csv");
             if matches!(status, Status::Done { .. }) {
@@ -331,4 +334,11 @@ fn run_one(
         }
         Err(e) => Status::Failed(e.to_string()),
     }
+}
+
+/// Writes one line to stderr; a stderr that cannot be written (a closed pipe, a full disk)
+/// loses the line rather than ending the report.
+fn report_line(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{text}");
 }
