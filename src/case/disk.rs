@@ -8,13 +8,13 @@ use glam::DVec3;
 /// A uniformly emitting one-sided disk (centre `c`, unit emitting normal `m`, radius `r`,
 /// radiance `L`) lighting a receiver at the origin with unit normal `n`.
 ///
-/// # Density
+/// # Integrand
 ///
 /// The integrand is `L(ω)·max(0, n·ω)` in the solid-angle measure on the unit sphere;
 /// `L(ω) = L` on the directions whose ray meets the disk's emitting side, else `0`. A disk
 /// whose emitting side faces away from the origin (`m·c ≥ 0`) gives `E = 0`.
 ///
-/// # Mapping
+/// # Closed form
 ///
 /// Exact irradiance from the vector irradiance (light vector) `Φ = ∫ L ω dω` over the
 /// disk's solid angle: while the whole disk is above the receiver's horizon, `E = n·Φ` is

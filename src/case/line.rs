@@ -7,11 +7,11 @@ use crate::math::PI;
 /// A one-dimensional integrand on an interval `[a, b]` (`b` may be `∞`) with its exact
 /// integral.
 ///
-/// # Density
+/// # Integrand
 ///
 /// The integrand `eval(x)` is integrated in the length measure over `domain()`.
 ///
-/// # Mapping
+/// # Closed form
 ///
 /// | name | integrand | domain | exact |
 /// |---|---|---|---|

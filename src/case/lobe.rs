@@ -6,12 +6,12 @@ use glam::DVec3;
 
 /// The integral of `cosⁿθ` over the upper hemisphere (local +z), `n ≥ 0`.
 ///
-/// # Density
+/// # Integrand
 ///
 /// The integrand is `max(0, cos θ)ⁿ` in the solid-angle measure, in the local z-up frame
 /// (`cos θ = wi.z`).
 ///
-/// # Mapping
+/// # Closed form
 ///
 /// `∫_{H²} cosⁿθ dω = 2π ∫₀¹ μⁿ dμ = 2π/(n+1)`.
 ///

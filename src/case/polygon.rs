@@ -19,14 +19,14 @@ const PLANARITY_TOLERANCE: f64 = 1e-9;
 /// A uniformly emitting one-sided planar simple polygon lighting a receiver at the origin
 /// with unit normal `n`.
 ///
-/// # Density
+/// # Integrand
 ///
 /// The integrand is `L(ω)·max(0, n·ω)` in the solid-angle measure; `L(ω) = L` on the
 /// directions whose ray meets the polygon's emitting side, the side its counter-clockwise
 /// winding faces (normal `m` by Newell's method), else `0`. A polygon whose emitting side
 /// faces away from the origin gives `E = 0`.
 ///
-/// # Mapping
+/// # Closed form
 ///
 /// The polygon is clipped to the receiver's upper half-space `n·x ≥ 0` (Sutherland–Hodgman
 /// against one plane), then Lambert's formula¹ gives

@@ -8,12 +8,12 @@ use glam::DVec3;
 /// A uniform sky of radiance `L` over the whole sphere, lighting a receiver at the origin
 /// with unit normal `n`.
 ///
-/// # Density
+/// # Integrand
 ///
 /// The integrand is `L·max(0, n·ω)` in the solid-angle measure; only the upper hemisphere
 /// about `n` counts, so `E = ∫_{H²} L cos θ dω = πL`.
 ///
-/// # Mapping
+/// # Closed form
 ///
 /// `E = πL` (the cosine-weighted hemisphere has projected solid angle `π`).
 ///

@@ -8,12 +8,12 @@ use glam::DVec3;
 /// A uniformly emitting sphere (centre `c`, radius `R`, radiance `L`) anywhere outside the
 /// origin, lighting a receiver at the origin with unit normal `n`.
 ///
-/// # Density
+/// # Integrand
 ///
 /// The integrand is `L(ω)·max(0, n·ω)` in the solid-angle measure; `L(ω) = L` on the cone
 /// of half-angle `α` (`sin α = R/d`, `d = |c|`) about `c/d`, else `0`.
 ///
-/// # Mapping
+/// # Closed form
 ///
 /// With `θ` the angle between `n` and `c/d`:
 /// - wholly above the horizon (`cos θ ≥ sin α`): `E = πL (R/d)² cos θ` — Howell B-39¹;

@@ -309,7 +309,7 @@ impl CellProbabilities {
 /// Cell probabilities by integrating `density` (in the chart's measure) over each cell,
 /// independently of any sampler.
 ///
-/// # Mapping
+/// # Method
 /// Each cell is integrated on its own with `tol` (per cell): [`integrate_1d`] for
 /// [`Layout::OneD`] (the density is called with `DVec2::new(x, 0.0)`; a support edge is
 /// located on the line), [`integrate_2d`] for [`Layout::TwoD`]. In 2D, every cell where the

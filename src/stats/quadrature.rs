@@ -264,7 +264,7 @@ fn locate_edge(f: &impl Fn(f64) -> f64, mut zero: f64, mut nonzero: f64) -> (f64
 
 /// `∫ₐᵇ f(x) dx` by adaptive Gauss–Kronrod (7–15) with global subdivision.
 ///
-/// # Mapping
+/// # Method
 /// The interval of largest error estimate is bisected until the summed estimate meets
 /// `tol` or the cap is reached[^kronrod]. Intervals too short to bisect in `f64` are set
 /// aside (their error still counts). `b < a` integrates `−∫_b^a`; `a == b` is `0`.
@@ -538,7 +538,7 @@ fn oriented(lo: DVec2, hi: DVec2) -> Option<(f64, DVec2, DVec2)> {
 
 /// `∬ f` over the rectangle `[lo.x, hi.x] × [lo.y, hi.y]` by adaptive Genz–Malik cubature.
 ///
-/// # Mapping
+/// # Method
 /// Degree-7 rule with an embedded degree-5 rule on each rectangle (17 evaluations)[^genz];
 /// the rectangle of largest `|R₇ − R₅|` is halved across the axis of larger fourth
 /// difference (the longer axis on a tie) until the summed estimate meets `tol` or the cap
@@ -628,7 +628,7 @@ pub const EDGE_PIECES: usize = 8;
 /// (a support edge crossing the rectangle), as the iterated integral `∫ g(y) dy` with
 /// `g(y) = ∫ f(x, y) dx`, both by [`integrate_1d_from`] from [`EDGE_PIECES`] intervals.
 ///
-/// # Mapping
+/// # Method
 /// On each line `y` the edge is a jump in `x`, which [`integrate_1d_from`] locates by
 /// bisection on point values and splits at (it does not trust a rule that straddles a
 /// support edge), instead of a cubature refining along the whole curve (error `∝ 1/evals`).
