@@ -1,5 +1,5 @@
 //! The chi-square family at the extremes the warps' parameters accept: slivers, grazing
-//! spherical triangles, the shortest exponential support. Each accepted case passes the
+//! spherical triangles and rectangles, the shortest exponential support. Each accepted case passes the
 //! chi-square of `warp-test` (its density integrates to one over the chart and its samples
 //! follow it); each case past an extreme is refused by the warp's constructor with a typed
 //! error naming the parameter, rather than sampled wrongly.
@@ -37,6 +37,13 @@ const ACCEPTED: &[(&str, &[&str])] = &[
     ),
     // The shortest exponential support accepted.
     ("exponential", &["rate=1", "x_max=1e-290"]),
+    // Spherical rectangles covering all but a sliver of the hemisphere: 10⁻⁶ off their
+    // plane, and edges of 10⁶ at distance 1 (the chart's top row holds the sliver).
+    ("spherical-rectangle", &["center=0,0,1e-6"]),
+    (
+        "spherical-rectangle",
+        &["center=0,0,1", "edge_u=1e6,0,0", "edge_v=0,1e6,0"],
+    ),
 ];
 
 /// Past the extremes: each must be refused with an error naming the parameter.

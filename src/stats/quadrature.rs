@@ -139,8 +139,8 @@ struct Piece1 {
     /// Two adjacent nodes, the first where `f` is zero and the second where it is not,
     /// when the piece holds a support edge between them.
     bracket: Option<(f64, f64)>,
-    /// Whether `f` was looked at on each end (not on an end that is a located edge).
-    ends: (bool, bool),
+    /// What is known of `f` on each end.
+    ends: (End, End),
     /// Evaluations the rule used.
     evals: usize,
 }
@@ -167,8 +167,21 @@ impl<T> Ord for ByError<T> {
     }
 }
 
+/// What a piece of the 1D queue knows of `f` at one of its ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum End {
+    /// Evaluate `f` there.
+    Look,
+    /// A located support edge: `f`'s value on this piece's side of it (the value at the
+    /// float beside the edge), not evaluated again.
+    Edge(f64),
+    /// Not looked at (a split point of an integrand without steps: only the interval's
+    /// own ends are looked at there).
+    Skip,
+}
+
 /// The 15-point Kronrod rule on `[a, b]` with QUADPACK's error estimate.
-fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (bool, bool)) -> Piece1 {
+fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (End, End)) -> Piece1 {
     let center = 0.5 * (a + b);
     let half = 0.5 * (b - a);
     let fc = f(center);
@@ -216,9 +229,38 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (bool, bool)
         nodes[j + 1] = (center - half * XGK[j], f1);
         nodes[15 - j] = (center + half * XGK[j], f2);
     }
-    let ends = if steps { ends } else { (false, false) };
-    nodes[0] = if ends.0 { (a, f(a)) } else { nodes[1] };
-    nodes[16] = if ends.1 { (b, f(b)) } else { nodes[15] };
+    let end_value = |end: End, x: f64| match end {
+        End::Look => Some(f(x)),
+        End::Edge(v) => Some(v),
+        End::Skip => None,
+    };
+    let (va, vb) = (end_value(ends.0, a), end_value(ends.1, b));
+    // A located edge is not a step again (its value is the piece's own side's).
+    nodes[0] = match (ends.0, va) {
+        (End::Look, Some(v)) if steps => (a, v),
+        _ => nodes[1],
+    };
+    nodes[16] = match (ends.1, vb) {
+        (End::Look, Some(v)) if steps => (b, v),
+        _ => nodes[15],
+    };
+    // An end value far outside the range of the interior values: `f` changes steeply
+    // between the outermost node and the end (an iterated integral that falls to zero over
+    // a sliver beside a located edge, where a step test sees no zero). What the rule cannot
+    // see is the strip of `(1 − x₇)/2` of the length beyond each outermost node; the bound
+    // keeps the piece in line for refinement toward the end.
+    let (lo, hi) = nodes[1..16]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, v)| {
+            (lo.min(v), hi.max(v))
+        });
+    let strip = 0.5 * (1.0 - XGK[0]) * (b - a).abs();
+    for v in [va, vb].into_iter().flatten() {
+        let excess = (v - hi).max(lo - v);
+        if excess > 2.0 * (hi - lo) {
+            error = error.max(excess * strip);
+        }
+    }
     let (mut step, mut bracket) = (f64::NEG_INFINITY, None);
     for w in nodes.windows(2) {
         let ((x0, f0), (x1, f1)) = (w[0], w[1]);
@@ -239,27 +281,29 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (bool, bool)
         jump,
         bracket: if steps { bracket } else { None },
         ends,
-        evals: 15 + usize::from(ends.0) + usize::from(ends.1),
+        evals: 15 + usize::from(ends.0 == End::Look) + usize::from(ends.1 == End::Look),
     }
 }
 
 /// Where `f` turns from zero (at `zero`) to non-zero (at `nonzero`): bisection to adjacent
-/// floats, or 64 halvings.
-fn locate_edge(f: &impl Fn(f64) -> f64, mut zero: f64, mut nonzero: f64) -> (f64, usize) {
-    let mut evals = 0;
+/// floats, or 64 halvings; with `f` at the last non-zero point and the evaluations used.
+fn locate_edge(f: &impl Fn(f64) -> f64, mut zero: f64, mut nonzero: f64) -> (f64, f64, usize) {
+    let mut evals = 1;
+    let mut f_nonzero = f(nonzero);
     for _ in 0..64 {
         let mid = 0.5 * (zero + nonzero);
         if mid == zero || mid == nonzero {
             break;
         }
         evals += 1;
-        if f(mid) == 0.0 {
+        let v = f(mid);
+        if v == 0.0 {
             zero = mid;
         } else {
-            nonzero = mid;
+            (nonzero, f_nonzero) = (mid, v);
         }
     }
-    (0.5 * (zero + nonzero), evals)
+    (0.5 * (zero + nonzero), f_nonzero, evals)
 }
 
 /// `∫ₐᵇ f(x) dx` by adaptive Gauss–Kronrod (7–15) with global subdivision.
@@ -338,6 +382,9 @@ fn adaptive_1d(
     }
     let pieces = pieces.max(1);
     let rule_evals = if steps { 17 } else { 15 };
+    // Without steps a split point is not looked at; the interval's own ends are, where an
+    // integrand falling to zero over a sliver beside the end shows only in the end's value.
+    let split = if steps { End::Look } else { End::Skip };
     let mut evals = 0;
     let (mut value, mut error) = (0.0, 0.0);
     let mut jump = false;
@@ -349,7 +396,9 @@ fn adaptive_1d(
         } else {
             a + (b - a) * ((k + 1) as f64 / pieces as f64)
         };
-        let p = gk15(&f, x0, x1, steps, (true, true));
+        let first = if k == 0 { End::Look } else { split };
+        let last = if k + 1 == pieces { End::Look } else { split };
+        let p = gk15(&f, x0, x1, steps, (first, last));
         evals += p.evals;
         value += p.value;
         error += p.error;
@@ -364,20 +413,25 @@ fn adaptive_1d(
         // A piece holding a support edge is split at the edge, located by bisection on
         // point values (one evaluation a halving), rather than at its midpoint.
         let mut mid = 0.5 * (worst.a + worst.b);
-        let mut at_edge = false;
+        let mut inner = (split, split);
         if let Some((z, nz)) = worst.bracket {
-            let (edge, n) = locate_edge(&f, z, nz);
+            let (edge, f_nz, n) = locate_edge(&f, z, nz);
             evals += n;
             if edge > worst.a && edge < worst.b {
-                (mid, at_edge) = (edge, true);
+                mid = edge;
+                inner = if nz > z {
+                    (End::Edge(0.0), End::Edge(f_nz))
+                } else {
+                    (End::Edge(f_nz), End::Edge(0.0))
+                };
             }
         }
         if !(mid > worst.a && mid < worst.b) {
             done.push(worst);
             continue;
         }
-        let left = gk15(&f, worst.a, mid, steps, (worst.ends.0, !at_edge));
-        let right = gk15(&f, mid, worst.b, steps, (!at_edge, worst.ends.1));
+        let left = gk15(&f, worst.a, mid, steps, (worst.ends.0, inner.0));
+        let right = gk15(&f, mid, worst.b, steps, (inner.1, worst.ends.1));
         evals += left.evals + right.evals;
         jump |= left.jump || right.jump;
         value += left.value + right.value - worst.value;
@@ -746,6 +800,30 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
+    }
+
+    /// An edge that turns away from the outer axis within a sliver beside the rectangle's
+    /// end: `y ≤ 1 − δ(1 + x)` on the unit square, δ = 10⁻⁴. The outer integrand `g(y)`
+    /// is 1 up to `1 − 2δ` and falls to 0 at `1 − δ`, inside the strip beyond the outermost
+    /// Kronrod node of the last piece, where no node sees it: only the end's value does.
+    #[test]
+    fn a_sliver_beside_the_outer_end_is_integrated_to_1e_9() {
+        for delta in [1e-4, 1e-6] {
+            let f = |p: DVec2| {
+                if p.y <= 1.0 - delta * (1.0 + p.x) {
+                    1.0
+                } else {
+                    0.0
+                }
+            };
+            let exact = 1.0 - 1.5 * delta;
+            let q = integrate_2d_edges(f, DVec2::ZERO, DVec2::ONE, Tolerance::default());
+            assert!(
+                (q.value - exact).abs() < 1e-9,
+                "δ {delta}: {} vs {exact}",
+                q.value
+            );
+        }
     }
 
     #[test]
