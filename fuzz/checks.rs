@@ -185,33 +185,47 @@ pub fn values(data: &[u8]) {
 }
 
 /// Target `part`: a part file's bytes, as `mclab merge` reads them — untrusted data from
-/// another host. Parsing and checking never panics and errors are one line; a part that
-/// is a complete set on its own (shard 1/1) of a small render is assembled, every unit
-/// checked, without panicking (renders above 2¹⁶ pixels are skipped: the film is
-/// allocated once the sizes check out, and the fuzzer's memory is small).
+/// another host. Reading and checking never panics and errors are one line: the header,
+/// then every unit line (its number against the shard's, its moments checked), then the
+/// end line; a part that is a complete set on its own (shard 1/1) of a small render is
+/// assembled, every unit checked, without panicking (renders above 2¹⁶ pixels are skipped:
+/// the film is allocated once the sizes check out, and the fuzzer's memory is small).
 pub fn part(data: &[u8]) {
-    use mclab::shard::part::{parse_part, unit_moments};
-    let path = Path::new("fuzz-part.json");
-    let part = match parse_part(path, data) {
+    use mclab::shard::part::{PartReader, unit_moments};
+    let mut part = match PartReader::new("fuzz-part.json", data) {
         Ok(p) => p,
         Err(e) => return one_line("part", &e),
     };
-    for u in &part.units {
-        for key in ["moments", "batch_means"] {
-            let n = u.get(key).and_then(|m| m.get(0)).and_then(|n| n.as_u64());
-            if let Err(e) = unit_moments(u, key, n.unwrap_or(0)) {
-                one_line("part moments", &e.to_string());
-            }
-        }
-    }
-    let run = &part.header.run;
+    let header = part.header().clone();
+    let run = &header.run;
     let dim = |k: &str| run.get(k).and_then(|v| v.as_u64()).unwrap_or(u64::MAX);
-    if part.header.kind == "render"
-        && part.header.shard.count == 1
+    if header.kind == "render"
+        && header.shard.count == 1
         && dim("width").saturating_mul(dim("height")) <= 1 << 16
-        && let Err(e) = mclab::shard::image::assemble(run, &[&part])
     {
-        one_line("part assemble", &e);
+        let result = mclab::shard::image::film_size(run, header.units_total).and_then(|size| {
+            mclab::shard::image::assemble(size, &mut || {
+                part.next_unit()?.ok_or_else(|| "ends early".to_string())
+            })
+        });
+        if let Err(e) = result {
+            one_line("part assemble", &e);
+        }
+        return;
+    }
+    loop {
+        match part.next_unit() {
+            Ok(Some(u)) => {
+                for key in ["moments", "batch_means"] {
+                    let n = u.get(key).and_then(|m| m.get(0)).and_then(|n| n.as_u64());
+                    if let Err(e) = unit_moments(&u, key, n.unwrap_or(0)) {
+                        one_line("part moments", &e.to_string());
+                    }
+                }
+            }
+            Ok(None) => return,
+            Err(e) => return one_line("part unit", &e),
+        }
     }
 }
 

@@ -198,35 +198,103 @@ fn files() -> Vec<(&'static str, Vec<u8>)> {
         ("spec-ok.toml", spec(SWEEP)),
         ("part-1.json", part("aaaa", 7, 1, 2, "[{\"unit\":0}]")),
         ("part-2.json", part("aaaa", 7, 2, 2, "[{\"unit\":1}]")),
-        ("part-s8.json", part("aaaa", 8, 2, 2, "[{\"unit\":1}]")),
+        ("part-s8.json", part("aaaa", 7 + 1, 2, 2, "[{\"unit\":1}]")),
         ("part-b.json", part("bbbb", 7, 2, 2, "[{\"unit\":1}]")),
         ("part-n3.json", part("aaaa", 7, 2, 3, "[{\"unit\":1}]")),
-        ("part-units.json", part("aaaa", 7, 2, 2, "[{\"unit\":0}]")),
         (
-            "part-v2.json",
+            "part-v3.json",
             String::from_utf8(part("aaaa", 7, 2, 2, "[{\"unit\":1}]"))
                 .unwrap()
-                .replace("\"version\":1", "\"version\":2")
+                .replace("\"version\":2", "\"version\":3")
                 .into_bytes(),
+        ),
+        (
+            "part-v1.json",
+            b"{\"format\":\"mclab-part\",\"version\":1,\"kind\":\"run\",\"units\":[{\"unit\":1}]}"
+                .to_vec(),
         ),
         (
             "part-cut.json",
             part("aaaa", 7, 2, 2, "[{\"unit\":1}]")[..60].to_vec(),
         ),
-        ("not-part.json", b"{\"format\": \"csv\"}".to_vec()),
+        ("part-empty.json", Vec::new()),
+        ("not-part.json", b"{\"format\": \"csv\"}\n".to_vec()),
+        // Render parts of a 2x1 image at 32 spp: one tile, two batches, two units.
+        ("rp-1.json", render_part(1, 2, 2, &[0], 1)),
+        ("rp-2.json", render_part(2, 2, 2, &[1], 1)),
+        // Shard 2/2 holding unit 0, which is shard 1/2's.
+        ("rp-overlap.json", render_part(2, 2, 2, &[0], 1)),
+        // Shard 2/2 with a second unit line, and its end line counting one unit.
+        ("rp-extra.json", render_part(2, 2, 2, &[1, 3], 1)),
+        // Shard 2/2 whose end line claims two units.
+        ("rp-end.json", render_part(2, 2, 2, &[1], 2)),
+        // A set claiming four units of a run that has two.
+        ("rp4-1.json", render_part(1, 2, 4, &[0, 2], 2)),
+        ("rp4-2.json", render_part(2, 2, 4, &[1, 3], 2)),
+        (
+            "rp-altered.json",
+            String::from_utf8(render_part(2, 2, 2, &[1], 1))
+                .unwrap()
+                .replacen("\"rays\":1", "\"rays\":2", 1)
+                .into_bytes(),
+        ),
     ]
 }
 
-/// A hand-made part of a two-unit run (identity `id`), shard `i/n`, with `units`: enough
-/// for every check `mclab merge` makes before it rebuilds the run.
+/// Part format lines: `header` (a JSON object), the `units` (JSON objects), and the end
+/// line with `end_units` and the FNV-1a hash of the lines before it, as a shard writes it.
+fn part_lines(header: &str, units: &[String], end_units: u64) -> Vec<u8> {
+    let mut body = format!("{header}\n");
+    for u in units {
+        body.push_str(u);
+        body.push('\n');
+    }
+    let mut h = mclab::shard::part::Fnv::default();
+    h.bytes(body.as_bytes());
+    body.push_str(&format!(
+        "{{\"end\":\"mclab-part\",\"units\":{end_units},\"fnv\":\"{}\"}}\n",
+        h.hex()
+    ));
+    body.into_bytes()
+}
+
+/// A hand-made part of a two-unit run (identity `id`), shard `i/n`, with `units` (a JSON
+/// array): enough for every check `mclab merge` makes before it rebuilds the run.
 fn part(id: &str, seed: u64, i: u64, n: u64, units: &str) -> Vec<u8> {
-    format!(
-        "{{\"format\":\"mclab-part\",\"version\":1,\"kind\":\"run\",\"identity\":\"{id}\",\
+    let header = format!(
+        "{{\"format\":\"mclab-part\",\"version\":2,\"kind\":\"run\",\"identity\":\"{id}\",\
          \"name\":\"x\",\"seed\":{seed},\"shard\":[{i},{n}],\"units_total\":2,\
          \"moments_fields\":[\"n\",\"mean\",\"mean_lo\",\"m2\",\"m3\",\"m4\",\"nonzero\",\"max_abs\"],\
-         \"run\":{{}},\"units\":{units}}}"
-    )
-    .into_bytes()
+         \"run\":{{}}}}"
+    );
+    let units: Vec<serde_json::Value> = serde_json::from_str(units).unwrap();
+    let lines: Vec<String> = units.iter().map(|u| u.to_string()).collect();
+    let n_units = lines.len() as u64;
+    part_lines(&header, &lines, n_units)
+}
+
+/// A hand-made part of a 2x1 render at 32 spp (identity `cccc`), shard `i/n`, claiming
+/// `total` units, holding the units `units` (tile `u / 2`, batch `u mod 2`, each pixel the
+/// moments of 16 values of 1), its end line counting `end_units`.
+fn render_part(i: u64, n: u64, total: u64, units: &[u64], end_units: u64) -> Vec<u8> {
+    let header = format!(
+        "{{\"format\":\"mclab-part\",\"version\":2,\"kind\":\"render\",\"identity\":\"cccc\",\
+         \"name\":\"s.toml\",\"seed\":7,\"shard\":[{i},{n}],\"units_total\":{total},\
+         \"moments_fields\":[\"n\",\"mean\",\"mean_lo\",\"m2\",\"m3\",\"m4\",\"nonzero\",\"max_abs\"],\
+         \"run\":{{\"scene\":\"s.toml\",\"integrator\":\"mis\",\"width\":2,\"height\":1,\"spp\":32,\"spp_batch\":16}}}}"
+    );
+    let px = "[16,\"3ff0000000000000\",\"0000000000000000\",\"0000000000000000\",\"0000000000000000\",\"0000000000000000\",16,\"3ff0000000000000\"]";
+    let lines: Vec<String> = units
+        .iter()
+        .map(|u| {
+            format!(
+                "{{\"unit\":{u},\"tile\":{},\"batch\":{},\"rays\":1,\"seconds\":0.0,\"pixels\":[{px},{px}]}}",
+                u / 2,
+                u % 2
+            )
+        })
+        .collect();
+    part_lines(&header, &lines, end_units)
 }
 
 /// One bad input: the arguments after `mclab` and the exact line on stderr, both with
@@ -756,21 +824,21 @@ const TABLE: &[Bad] = &[
         &[
             "merge",
             "{dir}/part-1.json",
-            "{dir}/part-units.json",
+            "{dir}/part-v3.json",
             "--out",
             "{dir}/m",
         ],
-        "{dir}/part-units.json: holds 1 units that are not shard 2/2's 1 units of 2 in order",
+        "{dir}/part-v3.json: part format version 3, this mclab reads version 2 only",
     ),
     bad(
         &[
             "merge",
             "{dir}/part-1.json",
-            "{dir}/part-v2.json",
+            "{dir}/part-v1.json",
             "--out",
             "{dir}/m",
         ],
-        "{dir}/part-v2.json: part format version 2, this mclab reads version 1 only",
+        "{dir}/part-v1.json: part format version 1, this mclab reads version 2 only",
     ),
     bad(
         &[
@@ -781,6 +849,106 @@ const TABLE: &[Bad] = &[
             "{dir}/m",
         ],
         "{dir}/part-cut.json: not a complete mclab part (unreadable or truncated: EOF while parsing a string at line 1 column 60)",
+    ),
+    bad(
+        &["merge", "{dir}/part-empty.json", "--out", "{dir}/m"],
+        "{dir}/part-empty.json: not a complete mclab part (an empty file)",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/rp-overlap.json",
+            "--out",
+            "{dir}/m.pfm",
+        ],
+        "{dir}/rp-overlap.json: unit: must be 1 (shard 2/2 holds the units u with u mod 2 = 1, in order), got 0",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/rp-extra.json",
+            "--out",
+            "{dir}/m.pfm",
+        ],
+        "{dir}/rp-extra.json: units: must be shard 2/2's 1 units of 2 (u mod 2 = 1), got more (a unit line after the last)",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/rp-end.json",
+            "--out",
+            "{dir}/m.pfm",
+        ],
+        "{dir}/rp-end.json: units: must be 1 (its shard's units), got 2 in its end line",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp4-1.json",
+            "{dir}/rp4-2.json",
+            "--out",
+            "{dir}/m.pfm",
+        ],
+        "{dir}/rp4-1.json: units_total: must be the units of 2x1 pixels at 32 spp (1 tiles x 2 batches), got 4",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/rp-altered.json",
+            "--out",
+            "{dir}/m.pfm",
+        ],
+        "{dir}/rp-altered.json: fnv: must be the hash of the part's lines (b467ab9a96ad2526), got d273ab623d49c871: the part was changed after it was written",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/part-2.json",
+            "--out",
+            "{dir}/m.pfm",
+        ],
+        "{dir}/part-2.json: a run part, but {dir}/rp-1.json is a render part",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/rp-2.json",
+            "--out",
+            "{dir}/m.pfm",
+            "--region",
+            "0,0,3,1",
+        ],
+        "--region: must be x0,y0,x1,y1 with 0 <= x0 < x1 <= 2 and 0 <= y0 < y1 <= 1, got 0,0,3,1",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/rp-1.json",
+            "{dir}/rp-2.json",
+            "--out",
+            "{dir}/m.pfm",
+            "--region",
+            "0,0,1",
+        ],
+        "--region: must be x0,y0,x1,y1 with 0 <= x0 < x1 <= 2 and 0 <= y0 < y1 <= 1, got 0,0,1",
+    ),
+    bad(
+        &[
+            "merge",
+            "{dir}/part-1.json",
+            "{dir}/part-2.json",
+            "--out",
+            "{dir}/m",
+            "--region",
+            "0,0,1,1",
+        ],
+        "--region: must be given with render parts only, got 0,0,1,1 with run parts ({dir}/part-1.json is a part of mclab run)",
     ),
     bad(
         &["merge", "{dir}/not-part.json", "--out", "{dir}/m"],
@@ -1778,7 +1946,10 @@ fn sizes_from_input_are_checked_before_allocating() {
             .unwrap()
             .replace("\"units_total\":2", &format!("\"units_total\":{total}"));
         std::fs::write(dir.join(name), text).unwrap();
-        refused_with(&["merge", &d(name), "--out", &d("m")], "units of");
+        refused_with(
+            &["merge", &d(name), "--out", &d("m")],
+            "(its shard's units)",
+        );
     }
     let scene = d("scene.toml");
     std::fs::write(&scene, SCENE).unwrap();
@@ -1803,7 +1974,7 @@ fn sizes_from_input_are_checked_before_allocating() {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     refused_with(
         &args,
-        "--spp: must be small enough that shard 1/2's part fits in 1024 MiB",
+        "--spp: must be small enough that shard 1/2's part fits in 1024 GiB",
     );
     let args = render(
         "1",
@@ -1850,7 +2021,24 @@ fn tampered_parts_and_specs_naming_what_does_not_exist_are_refused() {
     }
     let p1 = std::fs::read_to_string(dir.join("parts/part-1-of-2.json")).unwrap();
     let p2 = d("parts/part-2-of-2.json");
-    let v: serde_json::Value = serde_json::from_str(&p1).unwrap();
+    // The part as one object: its header line's keys and its unit lines as `units`; the
+    // end line is written back as it was (each field's own check refuses a tampered part
+    // before the end line's hash is compared).
+    let lines: Vec<&str> = p1.lines().collect();
+    let (end, unit_lines) = lines[1..].split_last().unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    v["units"] = unit_lines
+        .iter()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .collect();
+    let to_part = |mut t: serde_json::Value| {
+        let units = t.as_object_mut().unwrap().remove("units").unwrap();
+        let mut text = format!("{t}\n");
+        for u in units.as_array().unwrap() {
+            text.push_str(&format!("{u}\n"));
+        }
+        text + end + "\n"
+    };
     type Tamper = fn(&mut serde_json::Value);
     let cases: [(&str, Tamper, &str); 10] = [
         (
@@ -1902,7 +2090,7 @@ fn tampered_parts_and_specs_naming_what_does_not_exist_are_refused() {
         let mut t = v.clone();
         tamper(&mut t);
         let path = d(&format!("{name}.json"));
-        std::fs::write(&path, serde_json::to_string(&t).unwrap()).unwrap();
+        std::fs::write(&path, to_part(t)).unwrap();
         let line = refused_with(&["merge", &path, &p2, "--out", &d("merged")], needle);
         assert!(!dir.join("merged").exists(), "{name}: {line}");
     }

@@ -351,19 +351,16 @@ fn merge_refuses_incomplete_duplicated_and_foreign_sets() {
     let text = std::fs::read_to_string(&a2).unwrap();
     let cut = write("cut.json", text[..text.len() / 2].to_string());
     let e = merge(&[&a1, &cut, &a3]);
-    assert!(
-        e.contains("not a complete mclab part (unreadable or truncated"),
-        "{e}"
-    );
+    assert!(e.contains("not a complete mclab part (truncated"), "{e}");
     let e = merge(&[&a1, &a, &a3]);
-    assert!(e.contains("not a complete mclab part"), "{e}");
-    let v2 = write(
-        "v2.json",
-        text.replacen("\"version\":1", "\"version\":2", 1),
+    assert!(e.contains("not an mclab part"), "{e}");
+    let v3 = write(
+        "v3.json",
+        text.replacen("\"version\":2", "\"version\":3", 1),
     );
-    let e = merge(&[&a1, &v2, &a3]);
+    let e = merge(&[&a1, &v3, &a3]);
     assert!(
-        e.contains("part format version 2, this mclab reads version 1 only"),
+        e.contains("part format version 3, this mclab reads version 2 only"),
         "{e}"
     );
     let img = dir.join("img.pfm");

@@ -227,14 +227,11 @@ fn render_shard(
     let header = job.header(shard);
     let start = std::time::Instant::now();
     let skipped = super::run::resume_check(&path, &header)?;
-    let units = if skipped {
-        shard.unit_count(header.units_total)
-    } else {
-        let units = job.units(shard);
-        let n = units.len() as u64;
-        crate::shard::part::write_part(&path, &header, units).map_err(CliError::Input)?;
-        n
-    };
+    if !skipped {
+        crate::shard::part::write_part(&path, &header, |part| job.write_units(shard, part))
+            .map_err(CliError::Input)?;
+    }
+    let units = header.unit_count();
     let seconds = start.elapsed().as_secs_f64();
     if args.json {
         let v = serde_json::json!({

@@ -5,7 +5,7 @@ use super::CliError;
 use crate::experiment::runner::Size;
 use crate::experiment::{Outcome, RunOptions, run_experiment};
 use crate::shard::Shard;
-use crate::shard::part::{read_part, write_part};
+use crate::shard::part::{Existing, existing_part, write_part};
 use crate::shard::study::{Plan, evaluator};
 use std::path::{Path, PathBuf};
 
@@ -127,14 +127,11 @@ fn run_shard(args: &RunArgs, plan: &Plan, shard: Shard) -> Result<(), CliError> 
     let header = plan.header(shard);
     let start = std::time::Instant::now();
     let skipped = resume_check(&path, &header)?;
-    let units = if skipped {
-        shard.unit_count(header.units_total)
-    } else {
-        let units = plan.units(shard);
-        let n = units.len() as u64;
-        write_part(&path, &header, units).map_err(CliError::Input)?;
-        n
-    };
+    if !skipped {
+        write_part(&path, &header, |part| plan.write_units(shard, part))
+            .map_err(CliError::Input)?;
+    }
+    let units = header.unit_count();
     let seconds = start.elapsed().as_secs_f64();
     if args.json {
         let v = serde_json::json!({
@@ -164,29 +161,23 @@ fn run_shard(args: &RunArgs, plan: &Plan, shard: Shard) -> Result<(), CliError> 
     Ok(())
 }
 
-/// Whether the part at `path` already exists and is this shard of this run (then the
-/// shard is skipped: resume). A file there that is another run's part, or not a part, is
-/// refused rather than overwritten.
+/// Whether the part at `path` already exists, complete and intact, as this shard of this
+/// run (then the shard is skipped: resume). This shard's part left incomplete (empty, cut
+/// short, altered) is computed again, with a note on stderr; anything else there — another
+/// run's part, a part of another format version, a file that is not a part — is refused
+/// rather than overwritten.
 pub fn resume_check(path: &Path, header: &crate::shard::part::Header) -> Result<bool, CliError> {
-    if !path.exists() {
-        return Ok(false);
-    }
-    let part = read_part(path).map_err(|e| {
-        CliError::Input(format!(
-            "{e}; remove it to recompute shard {}",
-            header.shard
-        ))
-    })?;
-    let h = &part.header;
-    if h.identity == header.identity && h.shard == header.shard && h.seed == header.seed {
-        Ok(true)
-    } else {
-        Err(CliError::Input(format!(
-            "--out: {} exists and is shard {} of another run ({} {}); remove it or choose another --out",
-            path.display(),
-            h.shard,
-            h.name,
-            h.identity
-        )))
+    match existing_part(path, header).map_err(CliError::Input)? {
+        Existing::Missing => Ok(false),
+        Existing::Complete => Ok(true),
+        Existing::Incomplete(why) => {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "mclab: {why}: computing shard {} again",
+                header.shard
+            );
+            Ok(false)
+        }
     }
 }

@@ -9,7 +9,7 @@
 use std::fmt;
 
 /// A parameter's value: a number or a text (vectors are texts: `"0,0,1"`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum ParamValue {
     /// A number.
     Num(f64),

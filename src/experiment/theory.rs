@@ -48,7 +48,8 @@ use super::param_value::ParamValue;
 use glam::DVec3;
 
 /// A theory curve a figure may draw beside its data (`theory = "NAME"` in a spec).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Theory {
     /// `rel-variance`: the exact relative variance per sample of each row's estimator on
     /// its case ([`rel_variance`]), where a closed form exists.

@@ -17,7 +17,8 @@ use stream::uniform;
 pub const SOBOL_MAX_BATCH: usize = 1 << 16;
 
 /// Which points a sample loop uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum PointSet {
     /// Independent uniform numbers from the batch's Xoshiro256++ stream.
     Independent,

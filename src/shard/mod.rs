@@ -12,7 +12,10 @@
 //! the parts. The format, its checks and the workflows are in `docs/distributed.md`.
 //!
 //! - [`Shard`]: `i/n`, parsed and validated;
-//! - [`part`]: the versioned part format (exact `f64` bits), reading, writing, checking;
+//! - [`canonical`]: the canonical text of a run's description, which its identity hashes;
+//! - [`part`]: the versioned part format (exact `f64` bits, JSON lines), written and read
+//!   one unit at a time;
+//! - [`set`]: a complete set of parts, checked and read in unit order;
 //! - [`study`]: experiment specs: units, evaluation, parts, merge into `results.csv`;
 //! - [`image`]: renders: units, parts, merge into the film.
 //!
@@ -26,8 +29,10 @@
 //! assert!(Shard::parse("0/3").is_err() && Shard::parse("4/3").is_err());
 //! ```
 
+pub mod canonical;
 pub mod image;
 pub mod part;
+pub mod set;
 pub mod study;
 
 use crate::ParamError;
@@ -90,11 +95,12 @@ impl Shard {
     }
 }
 
-/// The largest part file a shard writes: 1 GiB of JSON. A part is built, and read back by
-/// a merge, as JSON values in memory, several times its size; past this a shard would need
-/// more memory than a cluster node can be assumed to have, so the shard is refused with
-/// the shard count that fits (`--shard i/M` with a larger `M`).
-pub const MAX_PART_BYTES: u64 = 1 << 30;
+/// The largest part file a shard writes: 1 TiB. A part is written as its units are
+/// computed and read back one unit at a time, so its size costs disk, not memory; the
+/// limit refuses, before anything is computed, a shard that no disk would hold (a typo in
+/// `--spp` or in the shard count), with the shard count that fits (`--shard i/M` with a
+/// larger `M`).
+pub const MAX_PART_BYTES: u64 = 1 << 40;
 
 /// Bytes of part JSON per moments array (eight fields, most as 16 hex digits): an upper
 /// bound of [`part::moments_to_json`]'s text.
@@ -117,11 +123,11 @@ pub fn check_part_size(what: &str, shard: Shard, bytes: Option<u64>) -> Result<(
             Err(ParamError::new(
                 what,
                 format!(
-                    "small enough that shard {shard}'s part fits in {} MiB (use {more})",
-                    MAX_PART_BYTES >> 20
+                    "small enough that shard {shard}'s part fits in {} GiB (use {more})",
+                    MAX_PART_BYTES >> 30
                 ),
                 bytes.map_or("more than 2^64 bytes".to_string(), |b| {
-                    format!("{} MiB", b.div_ceil(1 << 20))
+                    format!("{} GiB", b.div_ceil(1 << 30))
                 }),
             ))
         }

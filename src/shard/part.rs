@@ -1,36 +1,53 @@
 //! The part file: one shard's units of one run, versioned and self-describing, with every
-//! `f64` of every [`Moments`] kept to the bit.
+//! `f64` of every [`Moments`] kept to the bit, written and read one unit at a time.
 //!
-//! A part is one JSON object (`docs/distributed.md` documents every key):
+//! A part is JSON lines (`docs/distributed.md` documents every key): a header line, one
+//! line per unit in unit order, and an end line.
 //!
 //! ```text
-//! { "format": "mclab-part", "version": 1, "kind": "run" | "render",
-//!   "identity": "<16 hex digits>", "name": "<spec name or scene path>", "seed": S,
-//!   "shard": [i, n], "units_total": U, "moments_fields": ["n", "mean", …],
-//!   "run": { …what the merge needs to rebuild the run… },
-//!   "units": [ { "unit": u, …, "moments": [n, "3ff0000000000000", …] }, … ] }
+//! {"format":"mclab-part","version":2,"kind":"run"|"render","identity":"<16 hex>",
+//!  "name":"<spec name or scene path>","seed":S,"shard":[i,n],"units_total":U,
+//!  "moments_fields":["n","mean",…],"run":{…what the merge needs to rebuild the run…}}
+//! {"unit":u,…,"moments":[n,"3ff0000000000000",…]}
+//! …
+//! {"end":"mclab-part","units":K,"fnv":"<16 hex>"}
 //! ```
 //!
-//! `identity` is a 64-bit FNV-1a hash of the canonical description of the run (the parsed
-//! spec or scene with its overrides, the size, integrator, spp and seed, and the part
-//! format version), so two parts merge only if they are of the same run. Moments are
-//! arrays in the order `moments_fields` lists: counts as JSON integers, every `f64` as
-//! the 16 hex digits of its IEEE-754 bits (`f64::to_bits`), which round-trips exactly,
-//! `-0.0` and subnormals included. Parts are written atomically
-//! ([`crate::output::write_atomic`]): a part file that exists is complete.
+//! `identity` is [`identity`] of the run's description: a 64-bit FNV-1a hash of its
+//! [canonical text](super::canonical) (the parsed spec or scene with its overrides and
+//! defaults, the size, integrator, spp and seed, and this format's version), so two parts
+//! merge only if they are of the same run, whatever the formatting of the files and
+//! whatever build wrote them. Moments are arrays in the order `moments_fields` lists:
+//! counts as JSON integers, every `f64` as the 16 hex digits of its IEEE-754 bits
+//! (`f64::to_bits`), which round-trips exactly, `-0.0` and subnormals included.
+//!
+//! The end line carries the part's unit count and the FNV-1a hash of every byte before
+//! it, so a part cut short (a copy interrupted, a disk that filled) or changed after it
+//! was written is detected, never trusted because it exists. Parts are also written
+//! atomically ([`crate::output::write_atomic_with`]: a temporary sibling renamed into
+//! place), so a shard killed while it writes leaves no part at all.
+//!
+//! A reader ([`PartReader`]) holds one line at a time, each at most [`MAX_LINE_BYTES`]
+//! long (a unit line is a tile's pixel moments, about 40 kB), so reading a part needs
+//! memory independent of its size.
 
 use super::Shard;
 use crate::ParamError;
 use crate::stats::moments::Moments;
 use serde_json::{Map, Value, json};
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::io::{self, BufRead, Read, Seek, SeekFrom, Write};
+use std::path::Path;
 
 /// The `format` key of every part.
 pub const FORMAT: &str = "mclab-part";
 
 /// The part format version this build writes and reads.
-pub const VERSION: u64 = 1;
+pub const VERSION: u64 = 2;
+
+/// The longest line a part may have: the header holds the spec's text, a unit line a
+/// tile's moments; anything longer is not a part this build wrote, and is refused before
+/// it is held in memory.
+pub const MAX_LINE_BYTES: usize = 16 << 20;
 
 /// A 64-bit FNV-1a hash (Fowler, Noll, Vo), streaming.
 #[derive(Debug, Clone, Copy)]
@@ -57,18 +74,14 @@ impl Fnv {
     }
 }
 
-impl std::fmt::Write for Fnv {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        self.bytes(s.as_bytes());
-        Ok(())
-    }
-}
-
-/// The hash of `what`'s `Debug` form (streamed; never built as one string).
-pub fn debug_hash(what: &dyn std::fmt::Debug) -> String {
+/// The identity of a run described by `description`: the FNV-1a hash of its canonical
+/// text ([`super::canonical::text`]), as 16 hex digits. `description` carries the part
+/// format version itself (see [`super::study`] and [`super::image`]).
+pub fn identity<T: serde::Serialize + ?Sized>(description: &T) -> Result<String, String> {
+    let text = super::canonical::text(description).map_err(|e| e.to_string())?;
     let mut h = Fnv::default();
-    let _ = write!(h, "{what:?}");
-    h.hex()
+    h.bytes(text.as_bytes());
+    Ok(h.hex())
 }
 
 /// The field names of [`Moments`] in its serde order (the part's `moments_fields`).
@@ -248,215 +261,579 @@ pub struct Header {
     pub run: Value,
 }
 
-/// A part read from a file.
-#[derive(Debug, Clone)]
-pub struct Part {
-    /// Where it was read from.
-    pub path: PathBuf,
-    /// Its header.
-    pub header: Header,
-    /// Its units, in unit order; each an object with at least `unit`.
-    pub units: Vec<Value>,
+impl Header {
+    /// How many units this shard's part holds.
+    pub fn unit_count(&self) -> u64 {
+        self.shard.unit_count(self.units_total)
+    }
+
+    /// The number of the `k`-th unit of this part (`k` from 0): `i − 1 + k·n`.
+    pub fn unit_number(&self, k: u64) -> Option<u64> {
+        k.checked_mul(self.shard.count)?
+            .checked_add(self.shard.index - 1)
+    }
+
+    /// The header line as a part starts with it (newline included).
+    pub fn line(&self) -> Vec<u8> {
+        let mut bytes = serde_json::to_vec(&self.to_json()).unwrap_or_default();
+        bytes.push(b'\n');
+        bytes
+    }
+
+    /// The header line's JSON object.
+    fn to_json(&self) -> Value {
+        json!({
+            "format": FORMAT,
+            "version": VERSION,
+            "kind": self.kind,
+            "identity": self.identity,
+            "name": self.name,
+            "seed": self.seed,
+            "shard": [self.shard.index, self.shard.count],
+            "units_total": self.units_total,
+            "moments_fields": moments_fields(),
+            "run": self.run,
+        })
+    }
 }
 
-/// Writes a part atomically; the error is one line naming the file.
-pub fn write_part(path: &Path, header: &Header, units: Vec<Value>) -> Result<(), String> {
-    let v = json!({
-        "format": FORMAT,
-        "version": VERSION,
-        "kind": header.kind,
-        "identity": header.identity,
-        "name": header.name,
-        "seed": header.seed,
-        "shard": [header.shard.index, header.shard.count],
-        "units_total": header.units_total,
-        "moments_fields": moments_fields(),
-        "run": header.run,
-        "units": units,
-    });
-    let bytes = serde_json::to_vec(&v).map_err(|e| format!("{}: {e}", path.display()))?;
-    crate::output::write_atomic(path, &bytes)
-        .map_err(|e| format!("--out: must be writable, got {} ({e})", path.display()))
+/// Writes a part line by line: the header when created, then [`PartWriter::unit`] for each
+/// unit in unit order, then [`PartWriter::finish`] for the end line. Every byte written is
+/// hashed for the end line.
+#[derive(Debug)]
+pub struct PartWriter<W: Write> {
+    w: W,
+    hash: Fnv,
+    header: Header,
+    written: u64,
 }
 
-/// Reads and checks one part: format, version, header keys, the field order of its
-/// moments, and that it holds exactly shard `i/n`'s units in order. The error is one
-/// line naming the file.
-pub fn read_part(path: &Path) -> Result<Part, String> {
-    let bytes =
-        std::fs::read(path).map_err(|e| format!("{}: cannot read part: {e}", path.display()))?;
-    parse_part(path, &bytes)
+fn invalid(msg: String) -> io::Error {
+    io::Error::new(io::ErrorKind::InvalidInput, msg)
 }
 
-/// [`read_part`] of bytes already read (`path` names them in messages and in the part).
-pub fn parse_part(path: &Path, bytes: &[u8]) -> Result<Part, String> {
-    let p = path.display();
-    let v: Value = serde_json::from_slice(bytes)
-        .map_err(|e| format!("{p}: not a complete mclab part (unreadable or truncated: {e})"))?;
-    let bad = |why: &str| format!("{p}: not an mclab part ({why})");
-    if v.get("format").and_then(Value::as_str) != Some(FORMAT) {
-        return Err(bad("no \"format\": \"mclab-part\""));
+impl<W: Write> PartWriter<W> {
+    /// Starts a part of `header` on `w` (writes the header line).
+    pub fn new(w: W, header: &Header) -> io::Result<PartWriter<W>> {
+        let mut pw = PartWriter {
+            w,
+            hash: Fnv::default(),
+            header: header.clone(),
+            written: 0,
+        };
+        pw.write_line(&header.line())?;
+        Ok(pw)
     }
-    let version = v.get("version").and_then(Value::as_u64);
-    if version != Some(VERSION) {
-        return Err(format!(
-            "{p}: part format version {}, this mclab reads version {VERSION} only",
-            version.map_or("?".to_string(), |x| x.to_string())
-        ));
+
+    fn line(&mut self, v: &Value) -> io::Result<()> {
+        let mut bytes = serde_json::to_vec(v).map_err(io::Error::other)?;
+        bytes.push(b'\n');
+        self.write_line(&bytes)
     }
-    let text = |k: &str| {
-        v.get(k)
-            .and_then(Value::as_str)
-            .map(str::to_string)
-            .ok_or_else(|| bad(&format!("no \"{k}\"")))
-    };
-    let int = |k: &str| {
-        v.get(k)
-            .and_then(Value::as_u64)
-            .ok_or_else(|| bad(&format!("no integer \"{k}\"")))
-    };
-    let shard = match v
-        .get("shard")
-        .and_then(Value::as_array)
-        .map(|a| a.as_slice())
-    {
-        Some([i, n]) => match (i.as_u64(), n.as_u64()) {
-            (Some(index), Some(count)) if index >= 1 && index <= count => Shard { index, count },
-            _ => return Err(bad("\"shard\" is not [i, n] with 1 <= i <= n")),
-        },
-        _ => return Err(bad("no \"shard\": [i, n]")),
-    };
-    let fields: Option<Vec<String>> = v.get("moments_fields").and_then(Value::as_array).map(|a| {
-        a.iter()
-            .filter_map(|x| x.as_str().map(String::from))
-            .collect()
-    });
-    if fields != Some(moments_fields()) {
-        return Err(format!(
-            "{p}: its moments fields {fields:?} are not this mclab's {:?}",
-            moments_fields()
-        ));
+
+    fn write_line(&mut self, bytes: &[u8]) -> io::Result<()> {
+        self.hash.bytes(bytes);
+        self.w.write_all(bytes)
     }
-    let header = Header {
-        kind: text("kind")?,
-        identity: text("identity")?,
-        name: text("name")?,
-        seed: int("seed")?,
-        shard,
-        units_total: int("units_total")?,
-        run: v.get("run").cloned().ok_or_else(|| bad("no \"run\""))?,
-    };
-    let Some(Value::Array(units)) = v.get("units").cloned() else {
-        return Err(bad("no \"units\" array"));
-    };
-    // Compared lazily: `units_total` is untrusted, and a part claiming 2⁶⁴ units must be
-    // refused, not allocated.
-    let expected = shard.unit_count(header.units_total);
-    let in_order = units.len() as u64 == expected
-        && units
-            .iter()
-            .zip(shard.units(header.units_total))
-            .all(|(u, e)| u.get("unit").and_then(Value::as_u64) == Some(e));
-    if !in_order {
-        return Err(format!(
-            "{p}: holds {} units that are not shard {shard}'s {expected} units of {} in order",
-            units.len(),
-            header.units_total
-        ));
+
+    /// Writes the next unit, which must be the shard's next unit number (`unit` field).
+    pub fn unit(&mut self, unit: &Value) -> io::Result<()> {
+        let want = self.header.unit_number(self.written);
+        let got = unit.get("unit").and_then(Value::as_u64);
+        if self.written >= self.header.unit_count() || got != want {
+            return Err(invalid(format!(
+                "unit {got:?} written where shard {} expects unit {want:?}",
+                self.header.shard
+            )));
+        }
+        self.line(unit)?;
+        self.written += 1;
+        Ok(())
     }
-    Ok(Part {
-        path: path.to_path_buf(),
-        header,
-        units,
+
+    /// Writes the end line once every unit of the shard is written; returns the writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        if self.written != self.header.unit_count() {
+            return Err(invalid(format!(
+                "{} of shard {}'s {} units written",
+                self.written,
+                self.header.shard,
+                self.header.unit_count()
+            )));
+        }
+        let end = json!({ "end": FORMAT, "units": self.written, "fnv": self.hash.hex() });
+        let mut bytes = serde_json::to_vec(&end).map_err(io::Error::other)?;
+        bytes.push(b'\n');
+        self.w.write_all(&bytes)?;
+        self.w.flush()?;
+        Ok(self.w)
+    }
+}
+
+/// Writes the part `header` at `path` atomically: `fill` writes the units (computing them
+/// as it goes) into the [`PartWriter`]; the file appears only once the end line is written
+/// and flushed to disk. The error is one line naming the file.
+pub fn write_part<F>(path: &Path, header: &Header, fill: F) -> Result<(), String>
+where
+    F: FnOnce(&mut PartWriter<&mut io::BufWriter<std::fs::File>>) -> io::Result<()>,
+{
+    crate::output::write_atomic_with(path, |w| {
+        let mut pw = PartWriter::new(w, header)?;
+        fill(&mut pw)?;
+        pw.finish().map(|_| ())
+    })
+    .map_err(|e| format!("--out: must be writable, got {} ({e})", path.display()))
+}
+
+/// How one line of a part read: whole (ending in a newline), or the end of the file, or a
+/// last line without its newline, or longer than [`MAX_LINE_BYTES`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Line {
+    Whole,
+    Eof,
+    Cut,
+    TooLong,
+}
+
+/// Reads one line into `buf` (newline included), holding at most `MAX_LINE_BYTES + 1`.
+fn read_line<R: BufRead>(r: &mut R, buf: &mut Vec<u8>) -> io::Result<Line> {
+    buf.clear();
+    let n = r
+        .by_ref()
+        .take(MAX_LINE_BYTES as u64 + 1)
+        .read_until(b'\n', buf)?;
+    Ok(if n == 0 {
+        Line::Eof
+    } else if buf.last() == Some(&b'\n') {
+        Line::Whole
+    } else if buf.len() > MAX_LINE_BYTES {
+        Line::TooLong
+    } else {
+        Line::Cut
     })
 }
 
-/// Reads `paths` and checks that they are one complete set: the same kind, seed, run and
-/// shard count, every shard `1..=n` exactly once. Returns the parts sorted by shard index.
-/// Refusals are one line: `part 3/4 missing`, `shard 2/4 given twice (A, B)`, `B: seed 8,
-/// but A has seed 7`, `B: another spec than A …`.
-pub fn read_set(paths: &[PathBuf]) -> Result<Vec<Part>, String> {
-    if paths.is_empty() {
-        return Err("PARTS: must name at least one part file, got none".to_string());
+/// What the start of a file that is not a readable header says of itself: its `format`
+/// and `version`, read as far as the bytes go (a truncated line, or a part of another
+/// format version that is one long line).
+#[derive(Debug, Default)]
+struct Probe {
+    format: Option<String>,
+    version: Option<u64>,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for &mut Probe {
+    type Value = ();
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_map(self)
     }
-    let mut parts = Vec::with_capacity(paths.len());
-    for p in paths {
-        parts.push(read_part(p)?);
+}
+
+impl<'de> serde::de::Visitor<'de> for &mut Probe {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a part's header object")
     }
-    let first = parts[0].header.clone();
-    let p0 = parts[0].path.display().to_string();
-    for part in &parts[1..] {
-        let h = &part.header;
-        let p = part.path.display();
-        if h.kind != first.kind {
-            return Err(format!(
-                "{p}: a {} part, but {p0} is a {} part",
-                h.kind, first.kind
-            ));
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+        while let Some(key) = map.next_key::<std::borrow::Cow<'de, str>>()? {
+            match key.as_ref() {
+                "format" => self.format = map.next_value::<Option<String>>()?,
+                "version" => self.version = map.next_value::<Option<u64>>()?,
+                _ => {
+                    map.next_value::<serde::de::IgnoredAny>()?;
+                }
+            }
         }
-        if h.seed != first.seed {
-            return Err(format!(
-                "{p}: seed {}, but {p0} has seed {}: parts of different runs",
-                h.seed, first.seed
-            ));
-        }
-        if h.identity != first.identity || h.units_total != first.units_total {
-            let what = if h.kind == "run" { "spec" } else { "scene" };
-            return Err(format!(
-                "{p}: another {what} than {p0} ({} {} vs {} {}): parts of different runs",
-                h.name, h.identity, first.name, first.identity
-            ));
-        }
-        if h.run != first.run {
-            return Err(format!(
-                "{p}: its run header (spec text, size, scene outputs) differs from {p0}'s: \
-                 parts of different runs, or a part edited by hand"
-            ));
-        }
-        if h.shard.count != first.shard.count {
-            return Err(format!(
-                "{p}: shard {}, but {p0} is shard {}: parts of different shard counts",
-                h.shard, first.shard
-            ));
-        }
+        Ok(())
     }
-    parts.sort_by_key(|p| p.header.shard.index);
-    for w in parts.windows(2) {
-        if w[0].header.shard.index == w[1].header.shard.index {
+}
+
+fn probe(bytes: &[u8]) -> Probe {
+    let mut p = Probe::default();
+    let mut d = serde_json::Deserializer::from_slice(bytes);
+    // The fields seen before an error (a truncated line) are kept.
+    let _ = serde::de::DeserializeSeed::deserialize(&mut p, &mut d);
+    p
+}
+
+fn version_refusal(p: &str, version: u64) -> String {
+    format!("{p}: part format version {version}, this mclab reads version {VERSION} only")
+}
+
+/// Reads one part line by line and checks it as it goes: the header when created, then
+/// each unit's number against the shard's units in order ([`PartReader::next_unit`]),
+/// then the end line: the unit count and the hash of everything before it.
+#[derive(Debug)]
+pub struct PartReader<R> {
+    r: R,
+    name: String,
+    header: Header,
+    hash: Fnv,
+    read: u64,
+    done: bool,
+}
+
+impl<R: BufRead> PartReader<R> {
+    /// Reads and checks the header of the part `r` (`name` names it in messages): the
+    /// format and version, the header keys, the order of the moments fields. Errors are
+    /// one line naming the part.
+    pub fn new(name: &str, mut r: R) -> Result<PartReader<R>, String> {
+        let p = name;
+        let mut buf = Vec::new();
+        let line =
+            read_line(&mut r, &mut buf).map_err(|e| format!("{p}: cannot read part: {e}"))?;
+        if line == Line::Eof {
+            return Err(format!("{p}: not a complete mclab part (an empty file)"));
+        }
+        let parsed: Result<Value, _> = serde_json::from_slice(&buf);
+        let v = match parsed {
+            Ok(v @ Value::Object(_)) if line == Line::Whole => v,
+            other => {
+                let pr = probe(&buf);
+                return Err(match (pr.format.as_deref(), pr.version) {
+                    (Some(FORMAT), Some(v)) if v != VERSION => version_refusal(p, v),
+                    (Some(FORMAT), _) => {
+                        let why = match (&other, line) {
+                            (Err(e), _) => e.to_string(),
+                            (_, Line::TooLong) => {
+                                format!("its header line is longer than {MAX_LINE_BYTES} bytes")
+                            }
+                            _ => "its header line has no end".to_string(),
+                        };
+                        format!("{p}: not a complete mclab part (unreadable or truncated: {why})")
+                    }
+                    _ => match other {
+                        Err(e) if !buf.starts_with(b"{\"format\"") => {
+                            format!("{p}: not an mclab part (unreadable: {e})")
+                        }
+                        Err(e) => {
+                            format!("{p}: not a complete mclab part (unreadable or truncated: {e})")
+                        }
+                        Ok(_) => format!("{p}: not an mclab part (no \"format\": \"{FORMAT}\")"),
+                    },
+                });
+            }
+        };
+        let bad = |why: &str| format!("{p}: not an mclab part ({why})");
+        if v.get("format").and_then(Value::as_str) != Some(FORMAT) {
+            return Err(bad("no \"format\": \"mclab-part\""));
+        }
+        let version = v.get("version").and_then(Value::as_u64);
+        if version != Some(VERSION) {
+            return Err(match version {
+                Some(x) => version_refusal(p, x),
+                None => bad("no integer \"version\""),
+            });
+        }
+        let text = |k: &str| {
+            v.get(k)
+                .and_then(Value::as_str)
+                .map(str::to_string)
+                .ok_or_else(|| bad(&format!("no \"{k}\"")))
+        };
+        let int = |k: &str| {
+            v.get(k)
+                .and_then(Value::as_u64)
+                .ok_or_else(|| bad(&format!("no integer \"{k}\"")))
+        };
+        let shard = match v
+            .get("shard")
+            .and_then(Value::as_array)
+            .map(|a| a.as_slice())
+        {
+            Some([i, n]) => match (i.as_u64(), n.as_u64()) {
+                (Some(index), Some(count)) if index >= 1 && index <= count => {
+                    Shard { index, count }
+                }
+                _ => return Err(bad("\"shard\" is not [i, n] with 1 <= i <= n")),
+            },
+            _ => return Err(bad("no \"shard\": [i, n]")),
+        };
+        let fields: Option<Vec<String>> =
+            v.get("moments_fields").and_then(Value::as_array).map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_str().map(String::from))
+                    .collect()
+            });
+        if fields != Some(moments_fields()) {
             return Err(format!(
-                "shard {} given twice ({}, {})",
-                w[0].header.shard,
-                w[0].path.display(),
-                w[1].path.display()
+                "{p}: its moments fields {fields:?} are not this mclab's {:?}",
+                moments_fields()
             ));
         }
+        let header = Header {
+            kind: text("kind")?,
+            identity: text("identity")?,
+            name: text("name")?,
+            seed: int("seed")?,
+            shard,
+            units_total: int("units_total")?,
+            run: v.get("run").cloned().ok_or_else(|| bad("no \"run\""))?,
+        };
+        let mut hash = Fnv::default();
+        hash.bytes(&buf);
+        Ok(PartReader {
+            r,
+            name: name.to_string(),
+            header,
+            hash,
+            read: 0,
+            done: false,
+        })
     }
-    let n = first.shard.count;
-    let missing: Vec<String> = (1..=n)
-        .filter(|i| !parts.iter().any(|p| p.header.shard.index == *i))
-        .map(|i| format!("{i}/{n}"))
-        .collect();
-    match missing.len() {
-        0 => Ok(parts),
-        1 => Err(format!("part {} missing", missing[0])),
-        k if k <= 8 => Err(format!("parts {} missing", missing.join(", "))),
-        k => Err(format!(
-            "{k} of {n} parts missing ({}, …)",
-            missing[..8].join(", ")
+
+    /// The part's header.
+    pub fn header(&self) -> &Header {
+        &self.header
+    }
+
+    /// Drops the header's `run` (the spec text): a merge keeps it from one part only.
+    pub fn forget_run(&mut self) {
+        self.header.run = Value::Null;
+    }
+
+    /// The name the part's messages start with (its path).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The reader, for [`super::set`] to release its file between lines.
+    pub fn source(&mut self) -> &mut R {
+        &mut self.r
+    }
+
+    /// How many units have been read.
+    pub fn units_read(&self) -> u64 {
+        self.read
+    }
+
+    /// The next unit, in unit order, checked to be the shard's next unit number; `None`
+    /// once the end line is read and checked (the unit count is the shard's, the hash is
+    /// that of the lines before it). A part cut short, holding more or other units than its
+    /// shard's, or changed after it was written is an error (one line naming the part).
+    pub fn next_unit(&mut self) -> Result<Option<Value>, String> {
+        if self.done {
+            return Ok(None);
+        }
+        let p = &self.name;
+        let h = &self.header;
+        let count = h.unit_count();
+        let mut buf = Vec::new();
+        let line =
+            read_line(&mut self.r, &mut buf).map_err(|e| format!("{p}: cannot read part: {e}"))?;
+        let truncated = || {
+            format!(
+                "{p}: not a complete mclab part (truncated: it ends after {} of shard {}'s {count} \
+                 units, without its end line)",
+                self.read, h.shard
+            )
+        };
+        match line {
+            Line::Eof | Line::Cut => return Err(truncated()),
+            Line::TooLong => {
+                return Err(format!(
+                    "{p}: not an mclab part (a line after unit {} of {count} is longer than \
+                     {MAX_LINE_BYTES} bytes)",
+                    self.read
+                ));
+            }
+            Line::Whole => {}
+        }
+        let v: Value = serde_json::from_slice(&buf).map_err(|e| {
+            format!(
+                "{p}: not an mclab part (line {} is not JSON: {e})",
+                self.read + 2
+            )
+        })?;
+        if let Some(end) = v.get("end") {
+            let units = v.get("units").and_then(Value::as_u64);
+            let fnv = v.get("fnv").and_then(Value::as_str);
+            if end.as_str() != Some(FORMAT) || units != Some(self.read) {
+                return Err(format!(
+                    "{p}: not an mclab part (its end line must be {{\"end\":\"{FORMAT}\",\"units\":{},…}}, \
+                     got {})",
+                    self.read,
+                    cut(&v.to_string())
+                ));
+            }
+            if self.read != count {
+                return Err(format!(
+                    "{p}: units: must be shard {}'s {count} units of {}, got {} (a part that \
+                     ends early)",
+                    h.shard, h.units_total, self.read
+                ));
+            }
+            if fnv != Some(self.hash.hex().as_str()) {
+                return Err(format!(
+                    "{p}: fnv: must be the hash of the part's lines ({}), got {}: the part was \
+                     changed after it was written",
+                    self.hash.hex(),
+                    fnv.unwrap_or("nothing")
+                ));
+            }
+            let mut rest = Vec::new();
+            if read_line(&mut self.r, &mut rest)
+                .map_err(|e| format!("{p}: cannot read part: {e}"))?
+                != Line::Eof
+            {
+                return Err(format!(
+                    "{p}: not an mclab part (it goes on after its end line)"
+                ));
+            }
+            self.done = true;
+            return Ok(None);
+        }
+        if self.read >= count {
+            return Err(format!(
+                "{p}: units: must be shard {}'s {count} units of {} (u mod {} = {}), got more \
+                 (a unit line after the last)",
+                h.shard,
+                h.units_total,
+                h.shard.count,
+                h.shard.index - 1
+            ));
+        }
+        let want = h.unit_number(self.read);
+        let got = v.get("unit").and_then(Value::as_u64);
+        if got != want {
+            return Err(format!(
+                "{p}: unit: must be {} (shard {} holds the units u with u mod {} = {}, in \
+                 order), got {}",
+                want.map_or("?".to_string(), |w| w.to_string()),
+                h.shard,
+                h.shard.count,
+                h.shard.index - 1,
+                cut(&v
+                    .get("unit")
+                    .map_or("nothing".to_string(), Value::to_string))
+            ));
+        }
+        self.hash.bytes(&buf);
+        self.read += 1;
+        Ok(Some(v))
+    }
+}
+
+/// `text` cut to 80 characters for a message.
+fn cut(text: &str) -> String {
+    if text.len() > 80 {
+        format!("{}…", &text[..text.floor_char_boundary(80)])
+    } else {
+        text.to_string()
+    }
+}
+
+/// Checks, without reading the whole file, that the part at `file` ends with its end
+/// line and that the line counts `units` units: a part cut short is refused before a merge
+/// reads anything (its hash is checked when the merge reaches its end).
+pub fn check_end<F: Read + Seek>(name: &str, file: &mut F, units: u64) -> Result<(), String> {
+    let len = file
+        .seek(SeekFrom::End(0))
+        .map_err(|e| format!("{name}: cannot read part: {e}"))?;
+    let tail_len = len.min(256);
+    let mut tail = vec![0u8; tail_len as usize];
+    file.seek(SeekFrom::Start(len - tail_len))
+        .and_then(|_| file.read_exact(&mut tail))
+        .and_then(|_| file.seek(SeekFrom::Start(0)))
+        .map_err(|e| format!("{name}: cannot read part: {e}"))?;
+    let body = tail.strip_suffix(b"\n");
+    let last = body.map(|b| b.rsplit(|&c| c == b'\n').next().unwrap_or(b));
+    let end: Option<Value> = last.and_then(|l| serde_json::from_slice(l).ok());
+    match end {
+        Some(v) if v.get("end").and_then(Value::as_str) == Some(FORMAT) => {
+            match v.get("units").and_then(Value::as_u64) {
+                Some(k) if k == units => Ok(()),
+                k => Err(format!(
+                    "{name}: units: must be {units} (its shard's units), got {} in its end line",
+                    k.map_or("nothing".to_string(), |k| k.to_string())
+                )),
+            }
+        }
+        _ => Err(format!(
+            "{name}: not a complete mclab part (truncated: no end line; {len} bytes)"
         )),
     }
 }
 
-/// The units of a checked, complete set sorted by shard index, in unit order (part `i`
-/// holds the units `u ≡ i − 1 mod n`).
-pub fn units_in_order<'a>(parts: &[&'a Part]) -> Vec<&'a Value> {
-    let total: usize = parts.iter().map(|p| p.units.len()).sum();
-    let n = parts.len();
-    let mut out = Vec::with_capacity(total);
-    for u in 0..total {
-        out.push(&parts[u % n].units[u / n]);
+/// What is already at a shard's part path (the resume of a sharded run).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Existing {
+    /// Nothing: the shard is computed.
+    Missing,
+    /// This shard of this run, complete and intact: the shard is skipped.
+    Complete,
+    /// This shard's part, not complete or not intact (why): an empty file, or one that
+    /// starts as this shard's part does and is cut short or altered — what a copy or a
+    /// filesystem interrupted mid-write leaves. The shard is computed again and replaces it.
+    Incomplete(String),
+}
+
+/// What the file at `path` is for the part `header` would write there: missing, this
+/// shard's complete part, or this shard's part left incomplete ([`Existing`]). Anything
+/// else there — another run's part, a part of another format version, a file that is
+/// not a part — is an error, never overwritten: one line naming the file.
+pub fn existing_part(path: &Path, header: &Header) -> Result<Existing, String> {
+    let p = path.display().to_string();
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Existing::Missing),
+        Err(e) => return Err(format!("{p}: cannot read part: {e}")),
+    };
+    if !meta.is_file() {
+        return Err(format!(
+            "--out: {p} exists and is not a file; remove it or choose another --out"
+        ));
     }
-    out
+    let other_run = |h: &Header| {
+        format!(
+            "--out: {p} exists and is shard {} of another run ({} {}); remove it or choose \
+             another --out",
+            h.shard, h.name, h.identity
+        )
+    };
+    let same = |h: &Header| {
+        h.identity == header.identity && h.shard == header.shard && h.seed == header.seed
+    };
+    let why = match verify_part(path) {
+        Ok(h) if same(&h) => return Ok(Existing::Complete),
+        Ok(h) => return Err(other_run(&h)),
+        Err(e) => e,
+    };
+    // Incomplete: is it this shard's? Its header line says so, or its bytes are the start
+    // of this shard's header line (an empty file included).
+    let file = std::fs::File::open(path).map_err(|e| format!("{p}: cannot read part: {e}"))?;
+    let mut r = io::BufReader::new(file);
+    if let Ok(pr) = PartReader::new(&p, &mut r) {
+        return if same(pr.header()) {
+            Ok(Existing::Incomplete(why))
+        } else {
+            Err(other_run(pr.header()))
+        };
+    }
+    let line = header.line();
+    let mut start = Vec::new();
+    let file = std::fs::File::open(path).map_err(|e| format!("{p}: cannot read part: {e}"))?;
+    file.take(line.len() as u64)
+        .read_to_end(&mut start)
+        .map_err(|e| format!("{p}: cannot read part: {e}"))?;
+    if meta.len() <= line.len() as u64 && line.starts_with(&start) {
+        Ok(Existing::Incomplete(why))
+    } else {
+        Err(format!(
+            "{why}; it is not this shard's part: remove it to compute shard {}",
+            header.shard
+        ))
+    }
+}
+
+/// Reads a whole part and checks every line ([`PartReader`]), holding one line at a time:
+/// its header if the part is complete and intact.
+pub fn verify_part(path: &Path) -> Result<Header, String> {
+    let p = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| format!("{p}: cannot read part: {e}"))?;
+    let mut r = PartReader::new(&p, io::BufReader::with_capacity(1 << 16, file))?;
+    while r.next_unit()?.is_some() {}
+    Ok(r.header().clone())
 }
 
 #[cfg(test)]
@@ -479,30 +856,139 @@ mod tests {
         assert_eq!(moments_fields().len(), 8);
     }
 
-    #[test]
-    fn units_interleave_back_into_order() {
-        let mk = |i: u64, n: u64, total: u64| Part {
-            path: PathBuf::from(format!("p{i}")),
-            header: Header {
-                kind: "run".into(),
-                identity: "x".into(),
-                name: "x".into(),
-                seed: 1,
-                shard: Shard { index: i, count: n },
-                units_total: total,
-                run: Value::Null,
-            },
-            units: Shard { index: i, count: n }
-                .units(total)
-                .map(|u| json!({ "unit": u }))
-                .collect(),
-        };
-        let parts: Vec<Part> = (1..=3).map(|i| mk(i, 3, 8)).collect();
-        let refs: Vec<&Part> = parts.iter().collect();
-        let us: Vec<u64> = units_in_order(&refs)
+    fn header(i: u64, n: u64, total: u64) -> Header {
+        Header {
+            kind: "run".into(),
+            identity: "0123456789abcdef".into(),
+            name: "x".into(),
+            seed: 1,
+            shard: Shard { index: i, count: n },
+            units_total: total,
+            run: json!({ "spec": "name = \"x\"\n", "size": "default" }),
+        }
+    }
+
+    /// Shard 2/3 of 8 units (units 1, 4, 7) as a writer writes it.
+    fn small_part() -> (Header, Vec<Value>, Vec<u8>) {
+        let h = header(2, 3, 8);
+        let units: Vec<Value> = [1u64, 4, 7]
             .iter()
-            .map(|u| u["unit"].as_u64().unwrap())
+            .map(|&u| json!({ "unit": u, "moments": moments_to_json(&Moments::from_slice(&[u as f64, 0.5])) }))
             .collect();
-        assert_eq!(us, (0..8).collect::<Vec<_>>());
+        let mut w = PartWriter::new(Vec::new(), &h).unwrap();
+        for u in &units {
+            w.unit(u).unwrap();
+        }
+        (h, units, w.finish().unwrap())
+    }
+
+    fn read_all(bytes: &[u8]) -> Result<(Header, Vec<Value>), String> {
+        let mut r = PartReader::new("p", bytes)?;
+        let mut out = Vec::new();
+        while let Some(u) = r.next_unit()? {
+            out.push(u);
+        }
+        Ok((r.header().clone(), out))
+    }
+
+    /// What a writer writes reads back unit by unit, and the end line checks out.
+    #[test]
+    fn a_part_reads_back_as_written() {
+        let (h, units, bytes) = small_part();
+        assert_eq!(bytes.iter().filter(|&&b| b == b'\n').count(), 5);
+        let (h2, units2) = read_all(&bytes).unwrap();
+        assert_eq!((h2, units2), (h, units));
+        let mut w = PartWriter::new(Vec::new(), &header(2, 3, 8)).unwrap();
+        assert!(
+            w.unit(&json!({ "unit": 2 })).is_err(),
+            "unit 2 is not shard 2/3's"
+        );
+        assert!(w.finish().is_err(), "no units written");
+    }
+
+    /// Every prefix of a part (a copy cut at any byte) is refused with one line, and so is
+    /// any single byte changed in a unit's moments (the end line's hash): never read as a
+    /// complete part.
+    #[test]
+    fn cut_or_altered_parts_are_refused_with_one_line() {
+        let (_, _, bytes) = small_part();
+        for len in 0..bytes.len() {
+            let e = read_all(&bytes[..len]).unwrap_err();
+            assert!(!e.contains('\n'), "{len}: {e}");
+            assert!(
+                e.contains("not a complete mclab part") || e.contains("not an mclab part"),
+                "{len}: {e}"
+            );
+        }
+        let text = String::from_utf8(bytes.clone()).unwrap();
+        let at = text.find("3ff0000000000000").unwrap();
+        let mut altered = bytes.clone();
+        altered[at + 3] = b'1';
+        let e = read_all(&altered).unwrap_err();
+        assert!(
+            e.contains("fnv: must be the hash of the part's lines"),
+            "{e}"
+        );
+        let mut longer = bytes.clone();
+        longer.extend_from_slice(b"{\"unit\":10}\n");
+        assert!(
+            read_all(&longer)
+                .unwrap_err()
+                .contains("goes on after its end line")
+        );
+        let mut c = io::Cursor::new(&bytes[..bytes.len() - 3]);
+        assert!(
+            check_end("p", &mut c, 3)
+                .unwrap_err()
+                .contains("no end line")
+        );
+        let mut c = io::Cursor::new(&bytes);
+        check_end("p", &mut c, 3).unwrap();
+        assert!(
+            check_end("p", &mut c, 4)
+                .unwrap_err()
+                .contains("units: must be 4")
+        );
+    }
+
+    /// A part holding more units, or other units, than its shard's is refused naming the
+    /// unit; a part of another format version (one JSON object on one line, version 1, or
+    /// a header of version 3) is refused naming both versions.
+    #[test]
+    fn foreign_units_and_versions_are_refused() {
+        let (_, _, bytes) = small_part();
+        let text = String::from_utf8(bytes).unwrap();
+        let other = text.replacen("{\"unit\":4", "{\"unit\":5", 1);
+        let e = read_all(other.as_bytes()).unwrap_err();
+        assert!(
+            e.starts_with("p: unit: must be 4 (shard 2/3 holds the units u with u mod 3 = 1"),
+            "{e}"
+        );
+        let lines: Vec<&str> = text.lines().collect();
+        let more = format!(
+            "{}\n{}\n{}\n{}\n{}\n{}\n",
+            lines[0], lines[1], lines[2], lines[3], "{\"unit\":10}", lines[4]
+        );
+        let e = read_all(more.as_bytes()).unwrap_err();
+        assert!(e.contains("got more (a unit line after the last)"), "{e}");
+        let v1 =
+            "{\"format\":\"mclab-part\",\"version\":1,\"kind\":\"run\",\"units\":[{\"unit\":0}]}";
+        assert_eq!(
+            read_all(v1.as_bytes()).unwrap_err(),
+            "p: part format version 1, this mclab reads version 2 only"
+        );
+        assert_eq!(
+            read_all(&v1.as_bytes()[..40]).unwrap_err(),
+            "p: part format version 1, this mclab reads version 2 only"
+        );
+        let v3 = text.replacen("\"version\":2", "\"version\":3", 1);
+        assert_eq!(
+            read_all(v3.as_bytes()).unwrap_err(),
+            "p: part format version 3, this mclab reads version 2 only"
+        );
+        assert_eq!(
+            read_all(b"").unwrap_err(),
+            "p: not a complete mclab part (an empty file)"
+        );
     }
 }

@@ -18,14 +18,19 @@
 //! timing: an `estimators = "all"` cell's rows are in catalogue order.
 
 use super::Shard;
+use super::canonical::CANONICAL_VERSION;
+use super::image::{RenderIdentity, window};
 use super::part::{
-    Header, Part, VERSION, debug_hash, expect_field, moments_to_json, unit_error, unit_moments,
+    Header, PartWriter, VERSION, expect_field, identity, moments_to_json, unit_error, unit_moments,
     unit_seconds,
 };
+use super::set::PartSet;
 use crate::ParamError;
 use crate::catalog;
 use crate::catalog::{cases, estimators};
-use crate::estimator::run::{CHUNK, RunResult, chunk_count, chunk_tally, run};
+use crate::estimator::run::{
+    CHUNK, ESTIMATOR_BATCH, GROUP, RunResult, chunk_count, chunk_tally, run,
+};
 use crate::estimator::{EstimateReport, Estimator, Tally, verdict};
 use crate::experiment::evaluate::{finish_render_row, render_stem, resolve_scene};
 use crate::experiment::results::Row;
@@ -40,7 +45,9 @@ use crate::tracer::scene::Scene;
 use crate::tracer::tiling::{TILE, batch_count, tiles};
 use rayon::prelude::*;
 use serde_json::{Value, json};
+use std::io::{self, Write};
 use std::path::Path;
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// What a cell evaluates, built once.
@@ -207,16 +214,26 @@ impl Plan {
                     .saturating_add(j.units(c)),
             );
         }
-        let mut scenes = Vec::new();
-        for j in &jobs {
-            if let Job::Render {
-                scene, integrator, ..
-            } = j
-            {
-                scenes.push(debug_hash(&(scene, integrator)));
-            }
-        }
-        let identity = debug_hash(&(VERSION, "run", &spec, size.name(), CHUNK, &scenes));
+        let renders: Vec<RenderIdentity> = cells
+            .iter()
+            .zip(&jobs)
+            .filter_map(|(c, j)| match j {
+                Job::Render {
+                    scene, integrator, ..
+                } => Some(RenderIdentity::parts(scene, integrator, c.samples, c.seed)),
+                Job::Estimate { .. } => None,
+            })
+            .collect();
+        let identity = identity(&RunIdentity {
+            canonical: CANONICAL_VERSION,
+            part_format: VERSION,
+            kind: "run",
+            spec: &spec,
+            size: size.name(),
+            estimator_batch: ESTIMATOR_BATCH,
+            group: GROUP,
+            renders,
+        })?;
         Ok(Plan {
             spec,
             text: text.to_string(),
@@ -268,81 +285,117 @@ impl Plan {
         }
     }
 
-    /// Computes shard `shard`'s units, in unit order: cells in parallel when the spec says
-    /// `parallel` (else one after another, as `mclab run` times them), each estimate chunk
-    /// parallel over its batches, each render cell's units in parallel.
-    pub fn units(&self, shard: Shard) -> Vec<Value> {
-        let one = |c: usize| -> Vec<Value> {
-            let (lo, hi) = (self.first[c], self.first[c + 1]);
-            let cell = &self.cells[c];
-            let mine: Vec<u64> = (lo..hi).filter(|&u| shard.holds(u)).collect();
-            match &self.jobs[c] {
-                Job::Estimate {
-                    names,
-                    built,
-                    chunks,
-                    ..
-                } => mine
-                    .iter()
-                    .map(|&u| {
-                        let j = u - lo;
-                        let (e, chunk) = ((j / chunks) as usize, j % chunks);
-                        let start = Instant::now();
-                        let t = chunk_tally(&built[e], cell.points, cell.samples, cell.seed, chunk);
-                        json!({
-                            "unit": u,
-                            "cell": cell.index,
-                            "estimator": names[e],
-                            "chunk": chunk,
-                            "seconds": start.elapsed().as_secs_f64(),
-                            "moments": moments_to_json(&t.moments),
-                            "branch_hits": t.branch_hits,
-                            "batch_means": moments_to_json(&t.batch_means),
-                        })
-                    })
-                    .collect(),
-                Job::Render {
-                    scene, integrator, ..
-                } => {
-                    let ts = tiles(scene.camera.width, scene.camera.height);
-                    let nb = batch_count(cell.samples);
-                    mine.par_iter()
-                        .map(|&u| {
-                            let j = u - lo;
-                            let (t, b) = (j / nb, j % nb);
-                            let start = Instant::now();
-                            let (pixels, rays) = tile_batch(
-                                scene,
-                                integrator,
-                                cell.samples,
-                                cell.seed,
-                                ts[t as usize],
-                                b,
-                            );
-                            json!({
-                                "unit": u,
-                                "cell": cell.index,
-                                "tile": t,
-                                "batch": b,
-                                "rays": rays,
-                                "seconds": start.elapsed().as_secs_f64(),
-                                "pixels": pixels.iter().map(moments_to_json).collect::<Vec<_>>(),
-                            })
-                        })
-                        .collect()
+    /// The cell that unit `u` belongs to.
+    fn cell_of(&self, u: u64) -> usize {
+        self.first.partition_point(|&f| f <= u).saturating_sub(1)
+    }
+
+    /// Unit `u` of the spec: an estimate chunk (its moments, batch means and branch hits)
+    /// or a render (tile, batch) with its pixels' moments.
+    pub fn unit(&self, u: u64) -> Value {
+        let c = self.cell_of(u);
+        let cell = &self.cells[c];
+        let j = u - self.first[c];
+        let start = Instant::now();
+        match &self.jobs[c] {
+            Job::Estimate {
+                names,
+                built,
+                chunks,
+                ..
+            } => {
+                let (e, chunk) = ((j / chunks) as usize, j % chunks);
+                let t = chunk_tally(&built[e], cell.points, cell.samples, cell.seed, chunk);
+                json!({
+                    "unit": u,
+                    "cell": cell.index,
+                    "estimator": names[e],
+                    "chunk": chunk,
+                    "seconds": start.elapsed().as_secs_f64(),
+                    "moments": moments_to_json(&t.moments),
+                    "branch_hits": t.branch_hits,
+                    "batch_means": moments_to_json(&t.batch_means),
+                })
+            }
+            Job::Render {
+                scene, integrator, ..
+            } => {
+                let nb = batch_count(cell.samples);
+                let (t, b) = (j / nb, j % nb);
+                let tile = tiles(scene.camera.width, scene.camera.height)[t as usize];
+                let (pixels, rays) =
+                    tile_batch(scene, integrator, cell.samples, cell.seed, tile, b);
+                json!({
+                    "unit": u,
+                    "cell": cell.index,
+                    "tile": t,
+                    "batch": b,
+                    "rays": rays,
+                    "seconds": start.elapsed().as_secs_f64(),
+                    "pixels": pixels.iter().map(moments_to_json).collect::<Vec<_>>(),
+                })
+            }
+        }
+    }
+
+    /// Computes shard `shard`'s units and writes them in unit order into `part`, a window
+    /// of units at a time ([`window`]): the units of a window in parallel when the spec
+    /// says `parallel`, else estimate cells one unit after another (as `mclab run` times
+    /// them: each chunk is itself parallel over its batches) and a render cell's units in
+    /// parallel. Memory is that of a window, whatever the shard's size.
+    pub fn write_units<W: Write>(&self, shard: Shard, part: &mut PartWriter<W>) -> io::Result<()> {
+        let mut us = shard.units(self.units_total()).peekable();
+        while let Some(&u0) = us.peek() {
+            let c = self.cell_of(u0);
+            let parallel = self.spec.parallel || matches!(self.jobs[c], Job::Render { .. });
+            let end = if self.spec.parallel {
+                u64::MAX
+            } else {
+                self.first[c + 1]
+            };
+            let mut win = Vec::new();
+            while win.len() < window() {
+                match us.next_if(|&u| u < end) {
+                    Some(u) => win.push(u),
+                    None => break,
                 }
             }
-        };
-        let idx: Vec<usize> = (0..self.cells.len())
-            .filter(|&c| (self.first[c]..self.first[c + 1]).any(|u| shard.holds(u)))
-            .collect();
-        let per_cell: Vec<Vec<Value>> = if self.spec.parallel {
-            idx.par_iter().map(|&c| one(c)).collect()
-        } else {
-            idx.iter().map(|&c| one(c)).collect()
-        };
-        per_cell.into_iter().flatten().collect()
+            let units: Vec<Value> = if parallel {
+                win.par_iter().map(|&u| self.unit(u)).collect()
+            } else {
+                win.iter().map(|&u| self.unit(u)).collect()
+            };
+            for unit in &units {
+                part.unit(unit)?;
+            }
+        }
+        Ok(())
     }
+}
+
+/// What a spec run's identity is computed from ([`super::part::identity`]): the parsed
+/// spec (every field, defaults filled in), the size, the cutting of estimate cells into
+/// units (batch size, batches per chunk), the scene of every render cell as its file
+/// describes it (overrides applied) with its integrator, spp and seed, and the versions of
+/// the canonical form and of the part format.
+#[derive(Debug, serde::Serialize)]
+pub struct RunIdentity<'a> {
+    /// The canonical form's version.
+    pub canonical: u64,
+    /// The part format version.
+    pub part_format: u64,
+    /// `run`.
+    pub kind: &'static str,
+    /// The parsed spec.
+    pub spec: &'a Spec,
+    /// `quick`, `default` or `full`.
+    pub size: &'static str,
+    /// Samples per estimator batch.
+    pub estimator_batch: u64,
+    /// Batches per chunk (a chunk is one unit).
+    pub group: u64,
+    /// Every render cell's render, in cell order.
+    pub renders: Vec<RenderIdentity<'a>>,
 }
 
 /// An estimate cell's rows from its estimators' run results (in the job's order): the
@@ -436,28 +489,55 @@ pub fn evaluator(plan: &Plan) -> impl Fn(&Cell, &Path) -> Result<Vec<Row>, Param
     }
 }
 
-/// Rebuilds the plan of a checked, complete set of run parts and checks it is theirs (the
-/// spec's scene files on this host must be the ones the parts were rendered from).
-pub fn plan_of(parts: &[Part]) -> Result<Plan, String> {
-    let h = &parts[0].header;
-    let p0 = parts[0].path.display();
-    let text = h
-        .run
+/// The spec text and size of a run part's header `run` (from the part at `p`).
+fn spec_of(run: &Value, p: &str) -> Result<(String, Size), String> {
+    let text = run
         .get("spec")
         .and_then(Value::as_str)
-        .ok_or_else(|| format!("{p0}: no spec text in its run header"))?;
-    let size = match h.run.get("size").and_then(Value::as_str) {
+        .ok_or_else(|| format!("{p}: no spec text in its run header"))?;
+    let size = match run.get("size").and_then(Value::as_str) {
         Some("quick") => Size::Quick,
         Some("default") => Size::Default,
         Some("full") => Size::Full,
-        _ => return Err(format!("{p0}: no size in its run header")),
+        _ => return Err(format!("{p}: no size in its run header")),
     };
-    let plan = Plan::new(text, size).map_err(|e| format!("{p0}: its spec: {e}"))?;
-    if plan.identity != h.identity || plan.units_total() != h.units_total {
+    Ok((text.to_string(), size))
+}
+
+/// Rebuilds the plan of a checked, complete set of run parts and checks it is theirs: the
+/// first part's spec rebuilds to the set's identity (the spec's scene files on this host
+/// must be the ones the parts were rendered from), and so does every other spec text among
+/// the parts (`others`, from [`super::set::open_set`]: the same spec, formatted otherwise).
+pub fn plan_of(set: &PartSet, others: &[(std::path::PathBuf, Value)]) -> Result<Plan, String> {
+    let h = set.header();
+    let p0 = set.first_path().display().to_string();
+    let (text, size) = spec_of(&h.run, &p0)?;
+    let plan = Plan::new(&text, size).map_err(|e| format!("{p0}: its spec: {e}"))?;
+    if plan.identity == h.identity && plan.units_total() != h.units_total {
         return Err(format!(
-            "{p0}: its spec rebuilds as run {} here, not {} (scene files differ on this host?)",
+            "{p0}: units_total: must be {}, the units of its spec, got {}",
+            plan.units_total(),
+            h.units_total
+        ));
+    }
+    if plan.identity != h.identity {
+        return Err(format!(
+            "{p0}: its run header (spec text, size) rebuilds as run {} here, not its identity \
+             {}: a part edited by hand, or the spec's scene files differ on this host",
             plan.identity, h.identity
         ));
+    }
+    for (path, run) in others {
+        let p = path.display().to_string();
+        let (text, size) = spec_of(run, &p)?;
+        let other = Plan::new(&text, size).map_err(|e| format!("{p}: its spec: {e}"))?;
+        if other.identity != h.identity {
+            return Err(format!(
+                "{p}: its run header (spec text, size) rebuilds as run {}, not its identity {}: \
+                 parts of different runs, or a part edited by hand",
+                other.identity, h.identity
+            ));
+        }
     }
     Ok(plan)
 }
@@ -513,63 +593,138 @@ fn estimate_unit(
     ))
 }
 
-/// The merging evaluator: each cell's rows from its units in `units` (all units of the run,
-/// in unit order), folded in unit order.
+/// A run merge's parts being read: the set, and the first error reading it (a part cut
+/// short or changed), which the merge reports as it is rather than as a cell's failure.
+#[derive(Debug)]
+pub struct MergeStream {
+    /// The parts, read in unit order.
+    pub set: PartSet,
+    /// The first error the set gave.
+    pub error: Option<String>,
+    /// Whether a cell has failed: the cells after it read nothing (the first failure in
+    /// cell order is the one reported).
+    pub failed: bool,
+}
+
+impl MergeStream {
+    /// A stream over `set`, at its first unit.
+    pub fn new(set: PartSet) -> MergeStream {
+        MergeStream {
+            set,
+            error: None,
+            failed: false,
+        }
+    }
+}
+
+impl MergeStream {
+    fn next(&mut self) -> Result<Value, ParamError> {
+        self.set.next_unit().map_err(|e| self.fail(e))
+    }
+
+    fn fail(&mut self, e: String) -> ParamError {
+        let err = ParamError::new("PARTS", "complete, intact parts", &e);
+        self.error.get_or_insert(e);
+        err
+    }
+}
+
+/// The merging evaluator: each cell's rows from its units, read from the parts in unit
+/// order and folded in unit order. Cells must be evaluated one after another in cell order
+/// (the parts are read once, front to back): a merge runs the spec with `parallel = false`.
+/// After the last unit, every part's end line is checked (unit count, hash) before the
+/// last cell's rows are returned, so nothing is written from a part that is not intact.
 pub fn merge_evaluator<'a>(
     plan: &'a Plan,
-    units: &'a [&'a Value],
+    stream: &'a Mutex<MergeStream>,
 ) -> impl Fn(&Cell, &Path) -> Result<Vec<Row>, ParamError> + Sync + 'a {
     move |cell: &Cell, dir: &Path| {
-        let c = cell.index as usize;
-        let job = &plan.jobs[c];
-        let mine = &units[plan.first[c] as usize..plan.first[c + 1] as usize];
-        match job {
-            Job::Estimate {
-                names,
-                built,
-                chunks,
-                ..
-            } => {
-                let mut results = Vec::with_capacity(names.len());
-                for (e, est) in built.iter().enumerate() {
-                    let mut total = Tally::default();
-                    let mut seconds = 0.0;
-                    let units = &mine[e * *chunks as usize..(e + 1) * *chunks as usize];
-                    for (chunk, u) in units.iter().enumerate() {
-                        let (tally, s) = estimate_unit(u, cell, &names[e], chunk as u64)?;
-                        total.merge(&tally);
-                        seconds += s;
-                    }
-                    results.push(RunResult {
-                        moments: total.moments,
-                        branches: est.branches(),
-                        branch_hits: total.branch_hits,
-                        batch_means: total.batch_means,
-                        seconds,
-                    });
+        let mut guard = stream.lock().unwrap_or_else(|e| e.into_inner());
+        let st = &mut *guard;
+        if st.failed {
+            return Err(ParamError::new(
+                "PARTS",
+                "merged cell by cell",
+                "an earlier cell that failed",
+            ));
+        }
+        let rows = merge_cell(plan, cell, st, dir);
+        st.failed = rows.is_err();
+        rows
+    }
+}
+
+/// Cell `cell`'s rows from its units, the next ones in `st` (see [`merge_evaluator`]).
+fn merge_cell(
+    plan: &Plan,
+    cell: &Cell,
+    st: &mut MergeStream,
+    dir: &Path,
+) -> Result<Vec<Row>, ParamError> {
+    let c = cell.index as usize;
+    let job = &plan.jobs[c];
+    if st.set.position() != plan.first[c] {
+        let e = format!(
+            "PARTS: cell {c}'s units start at unit {}, but the merge is at unit {}",
+            plan.first[c],
+            st.set.position()
+        );
+        return Err(st.fail(e));
+    }
+    let rows = match job {
+        Job::Estimate {
+            names,
+            built,
+            chunks,
+            ..
+        } => {
+            let mut results = Vec::with_capacity(names.len());
+            for (e, est) in built.iter().enumerate() {
+                let mut total = Tally::default();
+                let mut seconds = 0.0;
+                for chunk in 0..*chunks {
+                    let u = st.next()?;
+                    let (tally, s) = estimate_unit(&u, cell, &names[e], chunk)?;
+                    total.merge(&tally);
+                    seconds += s;
                 }
-                Ok(estimate_rows(cell, job, &results))
+                results.push(RunResult {
+                    moments: total.moments,
+                    branches: est.branches(),
+                    branch_hits: total.branch_hits,
+                    batch_means: total.batch_means,
+                    seconds,
+                });
             }
-            Job::Render { scene, .. } => {
-                let ts = tiles(scene.camera.width, scene.camera.height);
-                let mut film = Film::new(scene.camera.width, scene.camera.height);
-                let (mut rays, mut seconds) = (0u64, 0.0);
-                let nb = batch_count(cell.samples);
-                for (j, u) in mine.iter().enumerate() {
-                    let (t, b) = (j as u64 / nb, j as u64 % nb);
+            estimate_rows(cell, job, &results)
+        }
+        Job::Render { scene, .. } => {
+            let ts = tiles(scene.camera.width, scene.camera.height);
+            let mut film = Film::new(scene.camera.width, scene.camera.height);
+            let (mut rays, mut seconds) = (0u64, 0.0);
+            let nb = batch_count(cell.samples);
+            for (t, &tile) in ts.iter().enumerate() {
+                for b in 0..nb {
+                    let u = st.next()?;
                     let (pixels, r, s) = super::image::render_unit(
-                        u,
+                        &u,
                         Some(cell.index),
-                        (t, ts[t as usize]),
+                        (t as u64, tile),
                         b,
                         cell.samples,
                     )?;
-                    film.merge_tile(ts[t as usize], &pixels);
-                    rays += r;
+                    film.merge_tile(tile, &pixels);
+                    rays = rays.saturating_add(r);
                     seconds += s;
                 }
-                render_rows(cell, job, &film, rays, seconds, dir)
             }
+            render_rows(cell, job, &film, rays, seconds, dir)?
         }
+    };
+    if st.set.position() == st.set.units_total()
+        && let Err(e) = st.set.finish()
+    {
+        return Err(st.fail(e));
     }
+    Ok(rows)
 }

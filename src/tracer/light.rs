@@ -31,7 +31,7 @@ pub enum Light {
 /// A lat-long radiance map, one channel: row `0` looks up (`θ = 0`, `+z`), rows go down to
 /// `θ = π`; column `j` covers `φ ∈ [2πj/w, 2π(j+1)/w)` with `φ` measured counter-clockwise
 /// from `+x` about `+z`. Piecewise constant over pixels.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EnvironmentMap {
     /// Width (φ resolution).
     pub width: usize,

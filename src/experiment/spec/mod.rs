@@ -33,7 +33,8 @@ use super::theory::Theory;
 use crate::points::PointSet;
 
 /// What a sweep's cells evaluate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum CellKind {
     /// An estimate of an analytic case (`mclab estimate`).
     Estimate,
@@ -52,7 +53,7 @@ impl CellKind {
 }
 
 /// A swept (or fixed) parameter: its name and the values it takes, in order.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SweptParam {
     /// The name (`radius`, or a scene path such as `light.radius` for renders).
     pub name: String,
@@ -61,7 +62,7 @@ pub struct SweptParam {
 }
 
 /// A named pixel rectangle of a render: `x0,y0` inclusive, `x1,y1` exclusive, y down.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct NamedRegion {
     /// The region's name (`lit`, `penumbra`).
     pub name: String,
@@ -70,7 +71,7 @@ pub struct NamedRegion {
 }
 
 /// One sweep: a case (or scene), its parameters, and the methods, point sets and sizes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Sweep {
     /// Estimate or render.
     pub kind: CellKind,
@@ -89,7 +90,7 @@ pub struct Sweep {
 }
 
 /// A figure to draw from the results.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Figure {
     /// File stem of the SVG (`variance` → `variance.svg`).
     pub name: String,
@@ -124,7 +125,7 @@ pub struct Figure {
 }
 
 /// A validated experiment spec.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Spec {
     /// Short name: the output folder (`reports/NAME/`).
     pub name: String,

@@ -34,7 +34,8 @@ use glam::{DVec2, DVec3};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// The integrators, by command-line name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum IntegratorKind {
     /// Uniform hemisphere sampling.
     Hemisphere,
@@ -77,7 +78,8 @@ impl IntegratorKind {
 
 /// Deliberately wrong integrators, for tests that must reject them.
 #[doc(hidden)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Mutant {
     /// The correct integrator.
     #[default]
@@ -91,7 +93,7 @@ pub enum Mutant {
 }
 
 /// An integrator with its settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Integrator {
     /// Which estimator.
     pub kind: IntegratorKind,

@@ -7,8 +7,8 @@ use super::object::SceneObject;
 use super::occluders::Occluders;
 use super::overrides::apply_override;
 use super::spec::{
-    EnvironmentSpec, FileSpec, LightSpec, LightType, MaterialSpec, MaterialType, ShapeSpec,
-    ShapeType, de_error,
+    EnvironmentSpec, FileSpec, LightSpec, LightType, MaterialSpec, MaterialType, SceneDescription,
+    ShapeSpec, ShapeType, de_error,
 };
 use crate::error::{ParamError, finite_vec3, in_range, positive};
 use crate::tracer::camera::Camera;
@@ -151,11 +151,13 @@ impl Scene {
         in_range("integrator.max_depth", settings.max_depth as f64, 1.0, 1e6)?;
         let mut names = Names::default();
         let mut objects = Vec::new();
+        let mut shape_specs = Vec::new();
         for (i, raw) in spec.shape.into_iter().enumerate() {
             let label = label(&raw, || format!("shape[{i}]"));
             let s: ShapeSpec = raw.try_into().map_err(|e| de_error(&label, e))?;
             names.add(&label, &s.name)?;
             objects.push(object(&s).map_err(|e| e.within(&format!("{label}.")))?);
+            shape_specs.push(s);
         }
         let mut lights = Vec::new();
         for (i, o) in objects.iter().enumerate() {
@@ -163,9 +165,11 @@ impl Scene {
                 lights.push(Light::Area { object: i });
             }
         }
+        let mut light_specs = Vec::new();
         for (i, raw) in spec.light.into_iter().enumerate() {
             let label = label(&raw, || format!("light[{i}]"));
             let l: LightSpec = raw.try_into().map_err(|e| de_error(&label, e))?;
+            light_specs.push(l.clone());
             if let Some(name) = &l.name {
                 names.add(&label, name)?;
             }
@@ -179,9 +183,9 @@ impl Scene {
             }
         }
         let bounds = bounding_sphere(&objects);
-        let environment = match spec.environment {
+        let environment = match &spec.environment {
             None => None,
-            Some(e) => Some(environment(&e, dir)?),
+            Some(e) => Some(environment(e, dir)?),
         };
         let environment_light = environment.as_ref().map(|_| {
             lights.push(Light::Environment);
@@ -214,6 +218,13 @@ impl Scene {
             environment_light,
             area_samplers,
             occluders,
+            description: SceneDescription {
+                camera: spec.camera,
+                integrator: settings,
+                shapes: shape_specs,
+                lights: light_specs,
+                environment: spec.environment,
+            },
         };
         let powers: Vec<f64> = scene.lights.iter().map(|l| scene.light_power(l)).collect();
         scene.selector = LightSelector::new(&powers);

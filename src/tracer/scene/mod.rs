@@ -28,7 +28,7 @@ pub use occluders::{MAX_OCCLUDER_ENTRIES, Occluders};
 pub use overrides::{apply_override, parse_value};
 pub use spec::{
     CameraSpec, EnvironmentSpec, IntegratorSettings, LightSpec, LightType, MaterialSpec,
-    MaterialType, ShapeSpec, ShapeType,
+    MaterialType, SceneDescription, ShapeSpec, ShapeType,
 };
 
 use super::camera::Camera;
@@ -69,6 +69,8 @@ pub struct Scene {
     area_samplers: Vec<Option<AreaSampler>>,
     /// Shadow-ray candidates for each receiving object and light.
     occluders: Occluders,
+    /// The typed file everything above was built from.
+    description: SceneDescription,
 }
 
 impl Scene {
@@ -124,6 +126,12 @@ impl Scene {
     #[inline]
     pub fn occluders(&self, receiver: usize, light: usize) -> &[usize] {
         self.occluders.get(receiver, light)
+    }
+
+    /// The scene as its file describes it (typed, overrides applied, defaults filled in).
+    #[inline]
+    pub fn description(&self) -> &SceneDescription {
+        &self.description
     }
 
     /// The index of the object named `name`.

@@ -3,10 +3,10 @@
 
 use super::error::SceneError;
 use crate::error::serde_prose::{Complaint, complaint, join, value_path};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// The `[camera]` table.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
     /// Eye position.
@@ -29,7 +29,7 @@ fn default_up() -> [f64; 3] {
 }
 
 /// The `[integrator]` table: path length and Russian roulette.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct IntegratorSettings {
     /// The largest number of scattering vertices on a path (`1` = direct lighting only).
@@ -57,7 +57,7 @@ fn default_rr_start() -> u32 {
 }
 
 /// The kind of a shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShapeType {
     /// `center`, `radius`.
@@ -71,7 +71,7 @@ pub enum ShapeType {
 }
 
 /// The kind of a material.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MaterialType {
     /// Lambertian, `albedo`.
@@ -85,7 +85,7 @@ pub enum MaterialType {
 }
 
 /// A shape's `material` table.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
     /// Which material.
@@ -103,7 +103,7 @@ pub struct MaterialSpec {
 }
 
 /// One `[[shape]]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShapeSpec {
     /// Unique name (addressed by `--set name.field=value`).
@@ -134,7 +134,7 @@ pub struct ShapeSpec {
 }
 
 /// The kind of a `[[light]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LightType {
     /// An isotropic point light: `position`, `intensity` (W/sr, one channel).
@@ -142,7 +142,7 @@ pub enum LightType {
 }
 
 /// One `[[light]]` (lights that are not shapes).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightSpec {
     /// Name (addressed by `--set`).
@@ -157,7 +157,7 @@ pub struct LightSpec {
 }
 
 /// The `[environment]` table: radiance arriving from infinitely far away.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentSpec {
     /// Constant radiance.
@@ -171,6 +171,25 @@ pub struct EnvironmentSpec {
 
 fn one() -> f64 {
     1.0
+}
+
+/// A scene as its file describes it: typed, `--set` overrides applied, every default the
+/// format defines filled in, shapes and lights in file order. It is what the scene *is*
+/// (the runtime [`super::Scene`] is built from it), so a run's identity is computed from
+/// it (`shard::canonical`), never from how the file was written.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneDescription {
+    /// The camera.
+    pub camera: CameraSpec,
+    /// Path length and roulette.
+    pub integrator: IntegratorSettings,
+    /// Every `[[shape]]`.
+    pub shapes: Vec<ShapeSpec>,
+    /// Every `[[light]]`.
+    pub lights: Vec<LightSpec>,
+    /// The `[environment]`, if any (a map file by its name as written; its pixels are in
+    /// the runtime scene's [`super::Scene::environment`]).
+    pub environment: Option<EnvironmentSpec>,
 }
 
 /// The whole file, before the shapes and lights are typed one by one (so that their errors
