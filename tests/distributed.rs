@@ -509,3 +509,139 @@ fn the_gnu_parallel_script_runs_a_study_and_resumes() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The values of a `--json` object other than the timings (and `out`, which names each
+/// command's own folder).
+fn untimed(v: &serde_json::Value) -> BTreeMap<String, serde_json::Value> {
+    v.as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, _)| !TIMING.contains(&k.as_str()) && k.as_str() != "out")
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect()
+}
+
+fn keys(v: &serde_json::Value) -> Vec<String> {
+    v.as_object().unwrap().keys().cloned().collect()
+}
+
+/// `merge --json` prints the keys of the unsharded command, `render --json` or `run
+/// --json`, with the same values apart from timings; `merge --region` reports the
+/// region's statistics as `render --region` does (the same numbers to the bit), and
+/// without `--region` neither has region keys. Would catch a merge that summarises a
+/// different rectangle, drops a key, or adds one.
+#[test]
+fn merge_json_and_region_are_the_unsharded_commands() {
+    let dir = temp("json");
+    let base = [
+        "render",
+        "experiments/scenes/shadow.toml",
+        "--integrator",
+        "nee",
+        "--spp",
+        "40",
+        "--seed",
+        "99",
+        "--set",
+        "camera.width=24",
+        "--set",
+        "camera.height=18",
+    ];
+    let stem = dir.join("img.pfm");
+    for i in 1..=3 {
+        let sh = format!("{i}/3");
+        let mut a = base.to_vec();
+        a.extend(["--out", s(&stem), "--shard", &sh]);
+        ok(&a);
+    }
+    let parts: Vec<String> = (1..=3)
+        .map(|i| s(&dir.join(format!("img.part-{i}-of-3.json"))).to_string())
+        .collect();
+    for region in [None, Some("3,2,17,11"), Some("0,17,1,18")] {
+        let whole = dir.join("whole.pfm");
+        let mut a = base.to_vec();
+        a.extend(["--out", s(&whole), "--json"]);
+        let mut m: Vec<&str> = vec!["merge"];
+        m.extend(parts.iter().map(String::as_str));
+        let merged = dir.join("merged.pfm");
+        m.extend(["--out", s(&merged), "--json"]);
+        if let Some(r) = region {
+            a.extend(["--region", r]);
+            m.extend(["--region", r]);
+        }
+        let want: serde_json::Value = serde_json::from_slice(&ok(&a).stdout).unwrap();
+        let got: serde_json::Value = serde_json::from_slice(&ok(&m).stdout).unwrap();
+        assert_eq!(keys(&got), keys(&want), "{region:?}");
+        assert_eq!(untimed(&got), untimed(&want), "{region:?}");
+        assert_eq!(
+            want.get("region_mean").is_some(),
+            region.is_some(),
+            "{want}"
+        );
+    }
+    let spec = dir.join("small.toml");
+    std::fs::write(&spec, small_spec(31, 3000)).unwrap();
+    let pdir = dir.join("parts");
+    shards(&spec, &pdir, 2);
+    let want: serde_json::Value = serde_json::from_slice(
+        &ok(&["run", s(&spec), "--out", s(&dir.join("whole")), "--json"]).stdout,
+    )
+    .unwrap();
+    let got: serde_json::Value = serde_json::from_slice(
+        &ok(&[
+            "merge",
+            s(&part(&pdir, 1, 2)),
+            s(&part(&pdir, 2, 2)),
+            "--out",
+            s(&dir.join("merged")),
+            "--json",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(keys(&got), keys(&want));
+    assert_eq!(untimed(&got), untimed(&want));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A spec formatted two ways (comments, key order, `0.5` and `5e-1`, hex seed, defaults
+/// written out) is one run: a shard of either skips a part of the other, and parts from
+/// both merge into the unsharded run's results.
+#[test]
+fn shards_of_a_reformatted_spec_are_one_run() {
+    let dir = temp("reformat");
+    let a = dir.join("a.toml");
+    let b = dir.join("b.toml");
+    std::fs::write(
+        &a,
+        "name = \"fmt\"\ntitle = \"F\"\nquestion = \"?\"\nseed = 77\n[[sweep]]\n\
+         case = \"power\"\nestimators = [\"uniform\", \"linear\"]\nsamples = [3000, 800]\n\
+         params = { a = 0.5 }\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &b,
+        "# the same spec\nseed = 0x4d\nquestion = \"?\"\ntitle = \"F\"\nname = \"fmt\"\n\
+         repetitions = 1\n\n[[sweep]]\nparams.a = 5e-1\nsamples = [ 3_000, 800 ]\n\
+         points = [\"independent\"]\nestimators = [ \"uniform\", \"linear\" ]\ncase = \"power\"\n",
+    )
+    .unwrap();
+    let parts = dir.join("parts");
+    ok(&["run", s(&a), "--shard", "1/2", "--out", s(&parts)]);
+    let out = ok(&["run", s(&b), "--shard", "1/2", "--out", s(&parts), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["skipped"], true, "{v}");
+    ok(&["run", s(&b), "--shard", "2/2", "--out", s(&parts)]);
+    let merged = dir.join("merged");
+    ok(&[
+        "merge",
+        s(&part(&parts, 2, 2)),
+        s(&part(&parts, 1, 2)),
+        "--out",
+        s(&merged),
+    ]);
+    let whole = dir.join("whole");
+    ok(&["run", s(&a), "--out", s(&whole)]);
+    assert!(results(&merged) == results(&whole));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
