@@ -3,10 +3,14 @@
 //! complete, and never loses what was there unless it is a previous output.
 //!
 //! The temporary folder is `DIR`'s sibling `.NAME.tmp-PID-HOST`
-//! ([`crate::output::temps`]: removed on SIGINT/SIGTERM, swept when stale); on success the
-//! previous `DIR` (if any) is renamed to `.NAME.old-PID`, the new one renamed to `DIR`, and
-//! the old one removed. Between the two renames there is no `DIR` at all — never a half
-//! one. A [`Staging`] dropped without [`Staging::commit`] (an error, a panic) removes its
+//! ([`crate::output::temps`]: removed on SIGINT/SIGTERM, swept when stale). On success, a
+//! previous `DIR` and the new folder trade places in one atomic step (Linux
+//! `renameat2(RENAME_EXCHANGE)`), and the previous output, now at the temporary's name,
+//! is removed: a process killed at any moment leaves `DIR` either the previous output or
+//! the new one, whole. Where the filesystem cannot exchange (`EINVAL`, `ENOSYS`), the
+//! previous `DIR` is renamed to `.NAME.old-PID`, the new one renamed to `DIR`, and the old
+//! one removed; between those two renames there is no `DIR` at all — never a half one. A
+//! [`Staging`] dropped without [`Staging::commit`] (an error, a panic) removes its
 //! folder.
 //!
 //! What `DIR` may be: nothing (it is created), an empty folder, or a previous output of
@@ -106,6 +110,12 @@ impl Staging {
     /// Swaps the built folder into place (checking again that `dest` may be replaced).
     pub fn commit(self) -> io::Result<()> {
         check_replaceable(&self.dest)?;
+        if std::fs::symlink_metadata(&self.dest).is_ok() {
+            if exchange(self.tmp.path(), &self.dest)? {
+                // The temporary's name now holds the previous output: dropping it removes it.
+                return Ok(());
+            }
+        }
         let name = self.dest.file_name().unwrap_or_default().to_string_lossy();
         let old = self
             .dest
@@ -128,6 +138,18 @@ impl Staging {
             std::fs::remove_dir_all(&old)?;
         }
         Ok(())
+    }
+}
+
+/// Exchanges the folders `a` and `b` atomically (both must exist): `false`, nothing done,
+/// where the filesystem or kernel cannot (`EINVAL`, `ENOSYS`).
+fn exchange(a: &Path, b: &Path) -> io::Result<bool> {
+    use rustix::fs::{CWD, RenameFlags, renameat_with};
+    use rustix::io::Errno;
+    match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
+        Ok(()) => Ok(true),
+        Err(Errno::INVAL | Errno::NOSYS) => Ok(false),
+        Err(e) => Err(e.into()),
     }
 }
 
