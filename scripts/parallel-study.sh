@@ -7,8 +7,9 @@
 # exist, `mclab merge` writes OUT/ (results.csv and figures), exactly what
 # `mclab run SPEC --out OUT` writes (timing columns aside; docs/distributed.md).
 #
-# Resume: a part file that exists is complete (parts are written atomically), so shards
-# whose part exists are not started again; rerun the same command after an interruption.
+# Resume: parts are written atomically, and a part ends with its end line, so shards whose
+# part exists and ends with it are not started again (mclab checks the rest, and computes
+# again a part left empty or cut short); rerun the same command after an interruption.
 #
 # One machine:  scripts/parallel-study.sh experiments/convergence.toml 8 out/convergence -j 2
 # Many hosts (OUT.parts on a filesystem every host mounts at the same path, mclab on PATH
@@ -36,9 +37,11 @@ size=()
 command -v parallel >/dev/null || { echo "$0: GNU parallel is not installed" >&2; exit 2; }
 case $n in '' | *[!0-9]* | 0) echo "$0: N must be an integer >= 1, got '$n'" >&2; exit 2 ;; esac
 mkdir -p "$parts"
+# Whether the part at $1 ends with its end line (docs/distributed.md).
+complete() { [ -f "$1" ] && tail -c 256 "$1" | tail -n 1 | grep -q '^{"end":"mclab-part"'; }
 todo=()
 for i in $(seq "$n"); do
-    [ -e "$parts/part-$i-of-$n.json" ] || todo+=("$i")
+    complete "$parts/part-$i-of-$n.json" || todo+=("$i")
 done
 echo "$spec: ${#todo[@]} of $n shards to run, $((n - ${#todo[@]})) already complete" >&2
 if [ ${#todo[@]} -gt 0 ]; then

@@ -12,9 +12,13 @@
 # unsharded `mclab run $SPEC --out $OUT` would (docs/distributed.md). $OUT must be on a
 # filesystem every node mounts.
 #
-# Resume: resubmit the same array; a task whose part exists returns at once ("exists
-# (complete), skipped"), so only the shards that failed or were preempted run again. To
-# resubmit only those: --array=$(missing indices, comma-separated).
+# Resume: resubmit the same array; a task whose part exists, complete, returns at once
+# ("exists (complete), skipped"), so only the shards that failed or were preempted run
+# again (a part left incomplete is computed again). To resubmit only those:
+# --array=$(missing indices, comma-separated).
+#
+# Environment: MCLAB (default: mclab on PATH), QUICK=1 or FULL=1 for --quick / --full
+# (the same for every task). scripts/slurm-local.sh runs this on a one-node cluster.
 #
 #SBATCH --job-name=mclab-study
 #SBATCH --cpus-per-task=4
@@ -23,6 +27,9 @@
 set -euo pipefail
 : "${SPEC:?set SPEC}" "${OUT:?set OUT}" "${N:?set N}"
 mclab=${MCLAB:-mclab}
+size=()
+[ "${QUICK:-}" = 1 ] && size=(--quick)
+[ "${FULL:-}" = 1 ] && size=(--full)
 export RAYON_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
 if [ "${MERGE:-0}" = 1 ]; then
     parts=()
@@ -30,4 +37,4 @@ if [ "${MERGE:-0}" = 1 ]; then
     exec "$mclab" merge "${parts[@]}" --out "$OUT"
 fi
 mkdir -p "$OUT.parts"
-exec "$mclab" run "$SPEC" --shard "${SLURM_ARRAY_TASK_ID}/${N}" --out "$OUT.parts"
+exec "$mclab" run "$SPEC" "${size[@]}" --shard "${SLURM_ARRAY_TASK_ID}/${N}" --out "$OUT.parts"

@@ -460,8 +460,9 @@ fn gnu_parallel() -> bool {
 }
 
 /// `scripts/parallel-study.sh` on this machine: 5 shards with GNU parallel (`-j 2`), then
-/// the merge; the result equals the unsharded run. Run again after deleting two parts, it
-/// recomputes only those two (resume) and merges the same result.
+/// the merge; the result equals the unsharded run. Run again after deleting two parts and
+/// cutting a third in half, it recomputes only those three (resume) and merges the same
+/// result.
 #[test]
 fn the_gnu_parallel_script_runs_a_study_and_resumes() {
     if !gnu_parallel() {
@@ -498,9 +499,11 @@ fn the_gnu_parallel_script_runs_a_study_and_resumes() {
     let parts = dir.join("study.parts");
     std::fs::remove_file(part(&parts, 2, 5)).unwrap();
     std::fs::remove_file(part(&parts, 5, 5)).unwrap();
+    let cut = std::fs::read(part(&parts, 4, 5)).unwrap();
+    std::fs::write(part(&parts, 4, 5), &cut[..cut.len() / 2]).unwrap();
     let log = run_script();
     assert!(
-        log.contains("2 of 5 shards to run, 3 already complete"),
+        log.contains("3 of 5 shards to run, 2 already complete"),
         "{log}"
     );
     assert!(
@@ -644,4 +647,28 @@ fn shards_of_a_reformatted_spec_are_one_run() {
     ok(&["run", s(&a), "--out", s(&whole)]);
     assert!(results(&merged) == results(&whole));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `scripts/slurm-local.sh`: a one-node Slurm cluster started on this machine runs
+/// `scripts/slurm-study.sbatch` end to end (job array, dependent merge, resubmission that
+/// skips every complete part) and checks the merge against the unsharded run. Needs root
+/// and Debian's `slurm-wlm`; about a minute, so it is run by hand (docs/distributed.md):
+/// `cargo test --release --test distributed -- --ignored`.
+#[test]
+#[ignore]
+fn the_slurm_example_runs_on_a_one_node_cluster() {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm-local.sh");
+    let o = Command::new("bash")
+        .arg(&script)
+        .args(["experiments/convergence.toml", "4"])
+        .env("MCLAB", MCLAB)
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    assert!(log.contains("equals the unsharded run's"), "{log}");
+    assert!(
+        log.contains("4 of 4 tasks skipped their complete part"),
+        "{log}"
+    );
 }
