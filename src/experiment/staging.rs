@@ -110,11 +110,9 @@ impl Staging {
     /// Swaps the built folder into place (checking again that `dest` may be replaced).
     pub fn commit(self) -> io::Result<()> {
         check_replaceable(&self.dest)?;
-        if std::fs::symlink_metadata(&self.dest).is_ok() {
-            if exchange(self.tmp.path(), &self.dest)? {
-                // The temporary's name now holds the previous output: dropping it removes it.
-                return Ok(());
-            }
+        if std::fs::symlink_metadata(&self.dest).is_ok() && exchange(self.tmp.path(), &self.dest)? {
+            // The temporary's name now holds the previous output: dropping it removes it.
+            return Ok(());
         }
         let name = self.dest.file_name().unwrap_or_default().to_string_lossy();
         let old = self

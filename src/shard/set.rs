@@ -23,8 +23,8 @@ use std::path::{Path, PathBuf};
 /// The most parts whose files a set keeps open between units.
 pub const MAX_OPEN: usize = 256;
 
-/// The read buffer of each open part: about one render unit's line.
-pub const READ_BUFFER: usize = 64 << 10;
+/// The read buffer of each open part (a render unit line, about 35 kB, takes a few reads).
+pub const READ_BUFFER: usize = 16 << 10;
 
 /// A part's file, read from where the last read stopped: open, or (in a large set) closed
 /// between lines and reopened at its offset.
