@@ -648,19 +648,19 @@ impl<R: BufRead> PartReader<R> {
         if let Some(end) = v.get("end") {
             let units = v.get("units").and_then(Value::as_u64);
             let fnv = v.get("fnv").and_then(Value::as_str);
+            if end.as_str() == Some(FORMAT) && self.read != count {
+                return Err(format!(
+                    "{p}: units: must be shard {}'s {count} units of {}, got {} (a part that \
+                     ends early)",
+                    h.shard, h.units_total, self.read
+                ));
+            }
             if end.as_str() != Some(FORMAT) || units != Some(self.read) {
                 return Err(format!(
                     "{p}: not an mclab part (its end line must be {{\"end\":\"{FORMAT}\",\"units\":{},…}}, \
                      got {})",
                     self.read,
                     cut(&v.to_string())
-                ));
-            }
-            if self.read != count {
-                return Err(format!(
-                    "{p}: units: must be shard {}'s {count} units of {}, got {} (a part that \
-                     ends early)",
-                    h.shard, h.units_total, self.read
                 ));
             }
             if fnv != Some(self.hash.hex().as_str()) {
