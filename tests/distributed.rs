@@ -351,19 +351,16 @@ fn merge_refuses_incomplete_duplicated_and_foreign_sets() {
     let text = std::fs::read_to_string(&a2).unwrap();
     let cut = write("cut.json", text[..text.len() / 2].to_string());
     let e = merge(&[&a1, &cut, &a3]);
-    assert!(
-        e.contains("not a complete mclab part (unreadable or truncated"),
-        "{e}"
-    );
+    assert!(e.contains("not a complete mclab part (truncated"), "{e}");
     let e = merge(&[&a1, &a, &a3]);
-    assert!(e.contains("not a complete mclab part"), "{e}");
-    let v2 = write(
-        "v2.json",
-        text.replacen("\"version\":1", "\"version\":2", 1),
+    assert!(e.contains("not an mclab part"), "{e}");
+    let v3 = write(
+        "v3.json",
+        text.replacen("\"version\":2", "\"version\":3", 1),
     );
-    let e = merge(&[&a1, &v2, &a3]);
+    let e = merge(&[&a1, &v3, &a3]);
     assert!(
-        e.contains("part format version 2, this mclab reads version 1 only"),
+        e.contains("part format version 3, this mclab reads version 2 only"),
         "{e}"
     );
     let img = dir.join("img.pfm");
@@ -463,8 +460,9 @@ fn gnu_parallel() -> bool {
 }
 
 /// `scripts/parallel-study.sh` on this machine: 5 shards with GNU parallel (`-j 2`), then
-/// the merge; the result equals the unsharded run. Run again after deleting two parts, it
-/// recomputes only those two (resume) and merges the same result.
+/// the merge; the result equals the unsharded run. Run again after deleting two parts and
+/// cutting a third in half, it recomputes only those three (resume) and merges the same
+/// result.
 #[test]
 fn the_gnu_parallel_script_runs_a_study_and_resumes() {
     if !gnu_parallel() {
@@ -501,9 +499,11 @@ fn the_gnu_parallel_script_runs_a_study_and_resumes() {
     let parts = dir.join("study.parts");
     std::fs::remove_file(part(&parts, 2, 5)).unwrap();
     std::fs::remove_file(part(&parts, 5, 5)).unwrap();
+    let cut = std::fs::read(part(&parts, 4, 5)).unwrap();
+    std::fs::write(part(&parts, 4, 5), &cut[..cut.len() / 2]).unwrap();
     let log = run_script();
     assert!(
-        log.contains("2 of 5 shards to run, 3 already complete"),
+        log.contains("3 of 5 shards to run, 2 already complete"),
         "{log}"
     );
     assert!(
@@ -511,4 +511,164 @@ fn the_gnu_parallel_script_runs_a_study_and_resumes() {
         "the resumed merge differs"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The values of a `--json` object other than the timings (and `out`, which names each
+/// command's own folder).
+fn untimed(v: &serde_json::Value) -> BTreeMap<String, serde_json::Value> {
+    v.as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, _)| !TIMING.contains(&k.as_str()) && k.as_str() != "out")
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect()
+}
+
+fn keys(v: &serde_json::Value) -> Vec<String> {
+    v.as_object().unwrap().keys().cloned().collect()
+}
+
+/// `merge --json` prints the keys of the unsharded command, `render --json` or `run
+/// --json`, with the same values apart from timings; `merge --region` reports the
+/// region's statistics as `render --region` does (the same numbers to the bit), and
+/// without `--region` neither has region keys. Would catch a merge that summarises a
+/// different rectangle, drops a key, or adds one.
+#[test]
+fn merge_json_and_region_are_the_unsharded_commands() {
+    let dir = temp("json");
+    let base = [
+        "render",
+        "experiments/scenes/shadow.toml",
+        "--integrator",
+        "nee",
+        "--spp",
+        "40",
+        "--seed",
+        "99",
+        "--set",
+        "camera.width=24",
+        "--set",
+        "camera.height=18",
+    ];
+    let stem = dir.join("img.pfm");
+    for i in 1..=3 {
+        let sh = format!("{i}/3");
+        let mut a = base.to_vec();
+        a.extend(["--out", s(&stem), "--shard", &sh]);
+        ok(&a);
+    }
+    let parts: Vec<String> = (1..=3)
+        .map(|i| s(&dir.join(format!("img.part-{i}-of-3.json"))).to_string())
+        .collect();
+    for region in [None, Some("3,2,17,11"), Some("0,17,1,18")] {
+        let whole = dir.join("whole.pfm");
+        let mut a = base.to_vec();
+        a.extend(["--out", s(&whole), "--json"]);
+        let mut m: Vec<&str> = vec!["merge"];
+        m.extend(parts.iter().map(String::as_str));
+        let merged = dir.join("merged.pfm");
+        m.extend(["--out", s(&merged), "--json"]);
+        if let Some(r) = region {
+            a.extend(["--region", r]);
+            m.extend(["--region", r]);
+        }
+        let want: serde_json::Value = serde_json::from_slice(&ok(&a).stdout).unwrap();
+        let got: serde_json::Value = serde_json::from_slice(&ok(&m).stdout).unwrap();
+        assert_eq!(keys(&got), keys(&want), "{region:?}");
+        assert_eq!(untimed(&got), untimed(&want), "{region:?}");
+        assert_eq!(
+            want.get("region_mean").is_some(),
+            region.is_some(),
+            "{want}"
+        );
+    }
+    let spec = dir.join("small.toml");
+    std::fs::write(&spec, small_spec(31, 3000)).unwrap();
+    let pdir = dir.join("parts");
+    shards(&spec, &pdir, 2);
+    let want: serde_json::Value = serde_json::from_slice(
+        &ok(&["run", s(&spec), "--out", s(&dir.join("whole")), "--json"]).stdout,
+    )
+    .unwrap();
+    let got: serde_json::Value = serde_json::from_slice(
+        &ok(&[
+            "merge",
+            s(&part(&pdir, 1, 2)),
+            s(&part(&pdir, 2, 2)),
+            "--out",
+            s(&dir.join("merged")),
+            "--json",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(keys(&got), keys(&want));
+    assert_eq!(untimed(&got), untimed(&want));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A spec formatted two ways (comments, key order, `0.5` and `5e-1`, hex seed, defaults
+/// written out) is one run: a shard of either skips a part of the other, and parts from
+/// both merge into the unsharded run's results.
+#[test]
+fn shards_of_a_reformatted_spec_are_one_run() {
+    let dir = temp("reformat");
+    let a = dir.join("a.toml");
+    let b = dir.join("b.toml");
+    std::fs::write(
+        &a,
+        "name = \"fmt\"\ntitle = \"F\"\nquestion = \"?\"\nseed = 77\n[[sweep]]\n\
+         case = \"power\"\nestimators = [\"uniform\", \"linear\"]\nsamples = [3000, 800]\n\
+         params = { a = 0.5 }\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &b,
+        "# the same spec\nseed = 0x4d\nquestion = \"?\"\ntitle = \"F\"\nname = \"fmt\"\n\
+         repetitions = 1\n\n[[sweep]]\nparams.a = 5e-1\nsamples = [ 3_000, 800 ]\n\
+         points = [\"independent\"]\nestimators = [ \"uniform\", \"linear\" ]\ncase = \"power\"\n",
+    )
+    .unwrap();
+    let parts = dir.join("parts");
+    ok(&["run", s(&a), "--shard", "1/2", "--out", s(&parts)]);
+    let out = ok(&["run", s(&b), "--shard", "1/2", "--out", s(&parts), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["skipped"], true, "{v}");
+    ok(&["run", s(&b), "--shard", "2/2", "--out", s(&parts)]);
+    let merged = dir.join("merged");
+    ok(&[
+        "merge",
+        s(&part(&parts, 2, 2)),
+        s(&part(&parts, 1, 2)),
+        "--out",
+        s(&merged),
+    ]);
+    let whole = dir.join("whole");
+    ok(&["run", s(&a), "--out", s(&whole)]);
+    assert!(results(&merged) == results(&whole));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `scripts/slurm-local.sh`: a one-node Slurm cluster started on this machine runs
+/// `scripts/slurm-study.sbatch` end to end (job array, dependent merge, resubmission that
+/// skips every complete part) and checks the merge against the unsharded run. Needs root
+/// and Debian's `slurm-wlm`; about a minute, so it is run by hand (docs/distributed.md):
+/// `cargo test --release --test distributed -- --ignored`.
+#[test]
+#[ignore]
+fn the_slurm_example_runs_on_a_one_node_cluster() {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm-local.sh");
+    let o = Command::new("bash")
+        .arg(&script)
+        .args(["experiments/convergence.toml", "4"])
+        .env("MCLAB", MCLAB)
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    assert!(log.contains("equals the unsharded run's"), "{log}");
+    assert!(
+        log.contains("4 of 4 tasks skipped their complete part"),
+        "{log}"
+    );
 }
