@@ -282,6 +282,77 @@ mod tests {
         assert_eq!(v.verdict, Verdict::Unreliable);
     }
 
+    /// Two samples are the fewest with a variance: the z test runs on them (`unreliable` for
+    /// too few hits, but `z` and `p` are the statistic's), and two equal samples are a
+    /// zero-variance estimator, judged exact or wrong.
+    #[test]
+    fn two_samples_are_enough_for_a_variance() {
+        // 1 and 3: mean 2, s² = 2, SE = √(2/2) = 1, so z = (2 − 1.5)/1 = 0.5 exactly.
+        let v = mean_verdict(&Moments::from_slice(&[1.0, 3.0]), 1.5, 0.05);
+        assert_eq!(v.verdict, Verdict::Unreliable);
+        assert_eq!((v.z, v.p_value), (0.5, two_sided_p(0.5)));
+        let v = mean_verdict(&Moments::from_slice(&[3.0, 3.0]), 3.0, 0.05);
+        assert_eq!(v.verdict, Verdict::Consistent);
+        let v = mean_verdict(&Moments::from_slice(&[3.0, 3.0]), 2.0, 0.05);
+        assert_eq!((v.verdict, v.p_value), (Verdict::Biased, 0.0));
+    }
+
+    /// Moments of which only some overflow are non-finite moments: a finite mean and
+    /// variance with an infinite fourth moment, and a constant whose square overflows
+    /// `Σx²`, are `unreliable` with `z = 0`, `p = 1`, not tested on the finite part.
+    #[test]
+    fn partially_overflowed_moments_are_unreliable() {
+        // 0 and 1e100: mean 5e99, s² = 5e199, Σx² = 1e200, but M₄ = 1.25e399 overflows.
+        let tail = Moments::from_slice(&[0.0, 1e100]);
+        assert!(tail.mean().is_finite() && tail.variance().is_finite());
+        assert!(tail.sum_sq().is_finite() && !tail.m4().is_finite());
+        // 1e155 twice: zero central sums, but Σx² = 2e310 overflows.
+        let constant = Moments::repeated(1e155, 2);
+        assert!(constant.m4() == 0.0 && !constant.sum_sq().is_finite());
+        for (m, exact) in [(tail, 0.0), (constant, 1e155)] {
+            let v = mean_verdict(&m, exact, 0.05);
+            assert_eq!((v.verdict, v.z, v.p_value), (Verdict::Unreliable, 0.0, 1.0));
+            assert!(
+                v.reasons[0].starts_with("non-finite moments"),
+                "{:?}",
+                v.reasons
+            );
+        }
+    }
+
+    /// The zero-variance rule is relative to the size of the values: at `10⁶` a spread of
+    /// one ulp is rounding and a constant off by `10⁻¹⁴` relative is exact, a constant off
+    /// by `10⁻⁹` relative is biased; at `10⁻⁶` a real spread is tested by `z`, not taken
+    /// for rounding, and a constant off by `10⁻¹⁰` relative is biased.
+    #[test]
+    fn zero_variance_rule_scales_with_the_values() {
+        let big = 1e6;
+        let mut ulp_spread = Moments::repeated(big, 1000);
+        ulp_spread.merge(&Moments::repeated(big.next_up(), 1000));
+        assert!(ulp_spread.m2() > 0.0);
+        let v = mean_verdict(&ulp_spread, big, 0.05);
+        assert_eq!((v.verdict, v.z, v.p_value), (Verdict::Consistent, 0.0, 1.0));
+        let constant = Moments::repeated(big, 10);
+        let v = mean_verdict(&constant, big * (1.0 + 1e-14), 0.05);
+        assert_eq!(v.verdict, Verdict::Consistent);
+        let v = mean_verdict(&constant, big * (1.0 + 1e-9), 0.05);
+        assert_eq!((v.verdict, v.p_value), (Verdict::Biased, 0.0));
+
+        let small = 1e-6;
+        let xs: Vec<f64> = (0..4000)
+            .map(|i| small * (i as f64 + 0.5) / 4000.0)
+            .collect();
+        let spread = Moments::from_slice(&xs);
+        let v = mean_verdict(&spread, 0.5 * small, 0.05);
+        assert_eq!(v.verdict, Verdict::Consistent);
+        assert!(v.reasons.is_empty(), "{:?}", v.reasons);
+        let v = mean_verdict(&spread, 0.52 * small, 0.05);
+        assert_eq!(v.verdict, Verdict::Biased);
+        assert!(v.reasons.is_empty() && v.p_value > 0.0, "{:?}", v.reasons);
+        let v = mean_verdict(&Moments::repeated(small, 10), small * (1.0 + 1e-10), 0.05);
+        assert_eq!((v.verdict, v.p_value), (Verdict::Biased, 0.0));
+    }
+
     #[test]
     fn alpha_is_checked() {
         assert!(check_alpha("alpha", 0.05).is_ok());
