@@ -309,7 +309,9 @@ mod tests {
         // 1e155 twice: zero central sums, but Σx² = 2e310 overflows.
         let constant = Moments::repeated(1e155, 2);
         assert!(constant.m4() == 0.0 && !constant.sum_sq().is_finite());
-        for (m, exact) in [(tail, 0.0), (constant, 1e155)] {
+        // ±1e103 summarised in one batch (the estimator loop's path): Σ(x − x̄)⁴ = 2e412.
+        let batch = Moments::from_batch(&[-1e103, 1e103]);
+        for (m, exact) in [(tail, 0.0), (constant, 1e155), (batch, 0.0)] {
             let v = mean_verdict(&m, exact, 0.05);
             assert_eq!((v.verdict, v.z, v.p_value), (Verdict::Unreliable, 0.0, 1.0));
             assert!(

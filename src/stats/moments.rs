@@ -207,9 +207,9 @@ impl Moments {
             n: xs.len() as u64,
             mean: mean0,
             mean_lo: 0.0,
-            m2: (s2 - c * s1).max(0.0),
+            m2: clamp_negative(s2 - c * s1),
             m3: s3 - 3.0 * c * s2 + 2.0 * c * c * s1,
-            m4: (s4 - 4.0 * c * s3 + 6.0 * c * c * s2 - 3.0 * c * c * c * s1).max(0.0),
+            m4: clamp_negative(s4 - 4.0 * c * s3 + 6.0 * c * c * s2 - 3.0 * c * c * c * s1),
             nonzero: nonzero.iter().sum::<u64>() + t_nonzero,
             max_abs: max_abs.iter().fold(t_max, |a, &b| a.max(b)),
         };
@@ -432,6 +432,14 @@ impl Moments {
 /// Partial sums per pass of [`Moments::from_batch`]: enough independent chains to hide the
 /// latency of a floating-point add (4 cycles) behind two or four vector adds per cycle.
 pub const ACC: usize = 16;
+
+/// `x`, or `0` when `x < 0` (rounding below an even moment's true value of at least `0`). A
+/// NaN stays NaN: a sum that overflowed (`∞ − ∞`) must reach the callers' finiteness checks
+/// as non-finite, not as `0` (`f64::max(NaN, 0)` is `0`).
+#[inline(always)]
+fn clamp_negative(x: f64) -> f64 {
+    if x < 0.0 { 0.0 } else { x }
+}
 
 /// `((a₀ + a₁) + (a₂ + a₃)) + …`: the pairwise sum of the partial sums, in a fixed order.
 #[inline(always)]
@@ -658,6 +666,33 @@ mod tests {
             (naive_var - reference_var).abs() > 0.01 * reference_var,
             "the naive formula cancels catastrophically (got {naive_var})"
         );
+    }
+
+    /// Values whose fourth powers overflow (`±1e103`: `Σ(x − x̄)⁴ = 2e412`) give a
+    /// non-finite `M₄` from `from_batch`, as from `push`, never a finite stand-in such as `0`
+    /// (which would read as kurtosis `0` and pass every check downstream).
+    #[test]
+    fn from_batch_keeps_an_overflowed_fourth_moment_non_finite() {
+        for xs in [
+            vec![-1e103, 1e103],
+            vec![0.0, 1e100],
+            vec![1e200, -1e200, 3e200],
+        ] {
+            let (batch, pushed) = (Moments::from_batch(&xs), Moments::from_slice(&xs));
+            assert!(!pushed.m4().is_finite(), "{xs:?}: push {:e}", pushed.m4());
+            assert!(
+                !batch.m4().is_finite(),
+                "{xs:?}: from_batch {:e}",
+                batch.m4()
+            );
+            assert_eq!(batch.kurtosis(), f64::MAX, "{xs:?}");
+        }
+        // Below the overflow both are finite and agree.
+        let (batch, pushed) = (
+            Moments::from_batch(&[-1e70, 1e70]),
+            Moments::from_slice(&[-1e70, 1e70]),
+        );
+        assert!(close(batch.m4(), 2e280, 1e-15) && close(pushed.m4(), 2e280, 1e-15));
     }
 
     #[test]

@@ -291,6 +291,18 @@ mod tests {
         assert!(variance_ci(&big2, 0.95).contains(1.0));
     }
 
+    /// Moments whose fourth moment overflowed (`±1e103`) carry no kurtosis: Bonett's
+    /// interval is the uninformative `[0, f64::MAX]`, not a point at `s²`.
+    #[test]
+    fn overflowed_fourth_moment_gives_the_uninformative_interval() {
+        let xs: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { -1e103 } else { 1e103 })
+            .collect();
+        let m = Moments::from_batch(&xs);
+        assert!(m.variance().is_finite());
+        assert_eq!(variance_ci(&m, 0.95), Interval::UNBOUNDED);
+    }
+
     #[test]
     fn level_is_checked() {
         assert!(check_level("level", 0.95).is_ok());
