@@ -83,7 +83,8 @@ pub struct EstimateReport {
     pub efficiency: Option<f64>,
     /// The efficiency interval from the variance interval `[lo, hi]`.
     pub efficiency_ci: Option<[f64; 2]>,
-    /// Seconds to a relative standard error of 1% of the exact value (`null` when exact is 0).
+    /// Seconds to a relative standard error of 1% of the exact value (`null` when exact is
+    /// 0, or with fewer than two samples: no variance estimate).
     pub time_to_1pct: Option<f64>,
 }
 
@@ -221,7 +222,7 @@ pub fn report_from_run(
             }
             _ => None,
         },
-        time_to_1pct: if exact == 0.0 || no_hits {
+        time_to_1pct: if exact == 0.0 || no_hits || samples < 2 {
             None
         } else {
             time_for_relative_error(variance, exact, t, TARGET_REL_ERROR)
@@ -302,4 +303,74 @@ fn replicate_verdict(
         reps - 1
     ));
     Some(se)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::moments::Moments;
+
+    /// The report of a run on independent points whose values have moments `m`.
+    fn report(m: Moments, exact: f64) -> EstimateReport {
+        let r = RunResult {
+            moments: m,
+            batch_means: Moments::new(),
+            branches: &[],
+            branch_hits: [0, 0],
+            seconds: 1e-3,
+        };
+        let params = Params::default();
+        report_from_run(
+            "case",
+            &params,
+            "estimator",
+            PointSet::Independent,
+            7,
+            exact,
+            &r,
+        )
+    }
+
+    /// Runs of 0 and 1 samples have no variance estimate: `unreliable` for that reason (not
+    /// for want of hits), no upper variance bound, and no efficiency or time to 1%; at 2
+    /// samples the variance, efficiency and time to 1% are reported.
+    #[test]
+    fn runs_of_zero_one_and_two_samples() {
+        for (m, n) in [(Moments::new(), 0), (Moments::from_slice(&[0.4]), 1)] {
+            let r = report(m, 0.5);
+            assert_eq!(r.verdict, Verdict::Unreliable);
+            assert_eq!(
+                r.reasons,
+                vec![format!("{n} samples: a variance needs at least 2")]
+            );
+            assert_eq!(r.variance_ci, [Some(0.0), None]);
+            assert_eq!(
+                (r.efficiency, r.efficiency_ci, r.time_to_1pct),
+                (None, None, None)
+            );
+        }
+        // 0.4 and 0.6: s² = 0.02, t = 5e-4 s per sample; 1% of 0.5 needs
+        // N = 0.02/0.005² = 800 samples, 0.4 s; efficiency 1/(0.02·5e-4) = 1e5.
+        let r = report(Moments::from_slice(&[0.4, 0.6]), 0.5);
+        assert!((r.variance - 0.02).abs() < 1e-15);
+        assert!((r.time_to_1pct.unwrap() - 0.4).abs() < 1e-12);
+        assert!((r.efficiency.unwrap() - 1e5).abs() < 1e-6);
+    }
+
+    /// The rare-miss rule (zero spread above the exact value, a smaller value unseen) is for
+    /// zero-variance runs judged biased only: a zero-variance run above the exact value by
+    /// rounding stays consistent, and a precise run biased by the z test stays biased even
+    /// when a miss of its relative bias would go unseen (`(1 − 10⁻⁵)^(10⁵) ≈ 0.37 ≥ α`).
+    #[test]
+    fn rare_miss_rule_only_relabels_zero_spread_bias() {
+        let r = report(Moments::repeated(0.1 + 0.2, 1000), 0.3);
+        assert!(r.mean > r.exact);
+        assert_eq!(r.verdict, Verdict::Consistent);
+        let (mean, spread) = (1.0 + 1e-5, 1e-7);
+        let mut m = Moments::repeated(mean - spread, 50_000);
+        m.merge(&Moments::repeated(mean + spread, 50_000));
+        let r = report(m, 1.0);
+        assert_eq!(r.verdict, Verdict::Biased, "{:?}", r.reasons);
+        assert!(r.reasons.is_empty() && r.z > 1e4, "{:?}", r.reasons);
+    }
 }
