@@ -81,11 +81,10 @@ fn finite(x: f64) -> Option<f64> {
 ///     PhD thesis, Stanford University.
 /// [^pbrt]: M. Pharr, W. Jakob, G. Humphreys (2023), "Physically Based Rendering", 4th ed.
 pub fn efficiency(variance: f64, seconds_per_sample: f64) -> Option<f64> {
-    if variance < 0.0 || seconds_per_sample < 0.0 {
-        return None;
-    }
+    // `finite` rejects negative and non-finite inputs; `1/0 = ∞` is rejected by the last
+    // `finite`, so a zero work needs no case of its own.
     let work = finite(variance)? * finite(seconds_per_sample)?;
-    if work > 0.0 { finite(1.0 / work) } else { None }
+    finite(1.0 / work)
 }
 
 /// The interval of the efficiency implied by an interval of the variance, the time per
@@ -284,6 +283,11 @@ mod tests {
     #[test]
     fn efficiency_degenerate_cases_are_none() {
         assert_eq!(efficiency(0.0, 1.0), None);
+        assert_eq!(
+            efficiency(-0.0, 1.0),
+            None,
+            "1/(−0) is −∞, not an efficiency"
+        );
         assert_eq!(efficiency(1.0, 0.0), None);
         assert_eq!(
             efficiency(1e-200, 1e-200),

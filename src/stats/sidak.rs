@@ -84,4 +84,13 @@ mod tests {
         assert!(lo < 10 && hi > 10 && hi < 40);
         assert_eq!(binomial_band(10, 2.0, 0.99), (0, 10));
     }
+
+    /// A level outside `(0, 1)` gives the trivial band `(0, n)`, and so does level 1 (the
+    /// quantiles at 0 and 1 are the ends of the support).
+    #[test]
+    fn band_at_a_level_outside_the_open_unit_interval_is_trivial() {
+        for level in [0.0, -0.5, 1.5, f64::NAN, 1.0] {
+            assert_eq!(binomial_band(200, 0.05, level), (0, 200), "level {level}");
+        }
+    }
 }

@@ -303,6 +303,52 @@ mod tests {
         assert_eq!(variance_ci(&m, 0.95), Interval::UNBOUNDED);
     }
 
+    /// Four samples are the fewest with Bonett's and the fourth-moment interval (three give
+    /// `[0, f64::MAX]`); two are the fewest with the chi-square interval (one gives it).
+    #[test]
+    fn fewest_samples_for_each_interval() {
+        let four = Moments::from_slice(&[1.0, 2.0, 3.0, 4.0]);
+        let three = Moments::from_slice(&[1.0, 2.0, 3.0]);
+        for f in [variance_ci, variance_ci_asymptotic] {
+            let ci = f(&four, 0.95);
+            assert!(ci.hi < f64::MAX && ci.contains(four.variance()), "{ci:?}");
+            assert_eq!(f(&three, 0.95), Interval::UNBOUNDED);
+        }
+        let two = Moments::from_slice(&[1.0, 2.0]);
+        let ci = variance_ci_chi2(&two, 0.95);
+        assert!(ci.hi < f64::MAX && ci.contains(two.variance()), "{ci:?}");
+        let one = Moments::from_slice(&[1.0]);
+        assert_eq!(variance_ci_chi2(&one, 0.95), Interval::UNBOUNDED);
+    }
+
+    /// A level outside `(0, 1)` breaks the precondition: a debug build panics
+    /// (`debug_assert!`), a release build gives the uninformative `[0, f64::MAX]` from every
+    /// interval.
+    #[test]
+    fn a_bad_level_gives_the_uninformative_interval() {
+        let m = Moments::from_slice(&(1..=10).map(f64::from).collect::<Vec<_>>());
+        for level in [0.0, 1.0, -0.5, 1.5, f64::NAN] {
+            for f in [variance_ci, variance_ci_asymptotic, variance_ci_chi2] {
+                let ci = std::panic::catch_unwind(|| f(&m, level));
+                if cfg!(debug_assertions) {
+                    assert!(ci.is_err(), "level {level}: {ci:?}");
+                } else {
+                    assert_eq!(ci.ok(), Some(Interval::UNBOUNDED), "level {level}");
+                }
+            }
+        }
+    }
+
+    /// The interval is closed (both ends belong to it, an exact tie is inside), nothing
+    /// outside it or NaN does, and its width is `hi − lo`.
+    #[test]
+    fn interval_is_closed_and_its_width_is_hi_minus_lo() {
+        let i = Interval { lo: 0.5, hi: 2.0 };
+        assert!(i.contains(0.5) && i.contains(2.0) && i.contains(1.0));
+        assert!(!i.contains(0.25) && !i.contains(2.5) && !i.contains(f64::NAN));
+        assert_eq!(i.width(), 1.5);
+    }
+
     #[test]
     fn level_is_checked() {
         assert!(check_level("level", 0.95).is_ok());
