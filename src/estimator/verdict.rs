@@ -373,4 +373,27 @@ mod tests {
         assert_eq!(r.verdict, Verdict::Biased, "{:?}", r.reasons);
         assert!(r.reasons.is_empty() && r.z > 1e4, "{:?}", r.reasons);
     }
+
+    /// The rare-miss rule on values of size `10³` (relative quantities, not absolute): zero
+    /// spread `10⁻⁶` relative above the exact value in `10⁵` samples is a miss of probability
+    /// `10⁻⁶` unseen with probability `0.905 ≥ α` (`unreliable`); `10⁻⁴` relative would be
+    /// seen but for probability `e⁻¹⁰ < α` (`biased`).
+    #[test]
+    fn rare_miss_rule_is_relative_to_the_mean() {
+        let exact = 1e3;
+        let r = report(Moments::repeated(exact * (1.0 + 1e-6), 100_000), exact);
+        assert_eq!(r.verdict, Verdict::Unreliable, "{:?}", r.reasons);
+        assert!(
+            r.reasons[0].contains("probability 0.905"),
+            "{:?}",
+            r.reasons
+        );
+        let r = report(Moments::repeated(exact * (1.0 + 1e-4), 100_000), exact);
+        assert_eq!(
+            (r.verdict, r.p_value),
+            (Verdict::Biased, 0.0),
+            "{:?}",
+            r.reasons
+        );
+    }
 }
