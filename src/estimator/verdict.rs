@@ -312,11 +312,21 @@ mod tests {
 
     /// The report of a run on independent points whose values have moments `m`.
     fn report(m: Moments, exact: f64) -> EstimateReport {
+        report_mis(m, exact, &[], [0, 0])
+    }
+
+    /// As [`report`], for a MIS estimator whose `branches` contributed `hits`.
+    fn report_mis(
+        m: Moments,
+        exact: f64,
+        branches: &'static [&'static str],
+        hits: [u64; 2],
+    ) -> EstimateReport {
         let r = RunResult {
             moments: m,
             batch_means: Moments::new(),
-            branches: &[],
-            branch_hits: [0, 0],
+            branches,
+            branch_hits: hits,
             seconds: 1e-3,
         };
         let params = Params::default();
@@ -329,6 +339,29 @@ mod tests {
             exact,
             &r,
         )
+    }
+
+    /// The per-branch hit rule of MIS: a branch seen in fewer than `MIN_HITS` samples makes
+    /// the verdict `unreliable`; with exact value 0 every branch's share is 0 and the z test
+    /// stands; a run without any hit says so once, not once more per branch.
+    #[test]
+    fn mis_branch_rule() {
+        const AB: &[&str] = &["a", "b"];
+        let mut m = Moments::repeated(1.0, 1000);
+        m.merge(&Moments::repeated(-1.0, 1000));
+        let r = report_mis(m, 0.0, AB, [MIN_HITS, MIN_HITS - 1]);
+        assert_eq!(r.verdict, Verdict::Consistent, "{:?}", r.reasons);
+        assert!(r.reasons.is_empty(), "{:?}", r.reasons);
+        let r = report_mis(m, 1e-3, AB, [MIN_HITS, MIN_HITS - 1]);
+        assert_eq!(r.verdict, Verdict::Unreliable);
+        assert_eq!(r.reasons.len(), 1);
+        assert!(r.reasons[0].starts_with("MIS branch b contributed in only 999 samples"));
+        let r = report_mis(m, 1e-3, AB, [MIN_HITS, MIN_HITS]);
+        assert_eq!(r.verdict, Verdict::Consistent, "{:?}", r.reasons);
+        let r = report_mis(Moments::repeated(0.0, 5000), 0.5, AB, [0, 0]);
+        assert_eq!(r.verdict, Verdict::Unreliable);
+        assert_eq!(r.reasons.len(), 1, "{:?}", r.reasons);
+        assert!(r.reasons[0].starts_with("no non-zero samples in 5000"));
     }
 
     /// Runs of 0 and 1 samples have no variance estimate: `unreliable` for that reason (not
