@@ -341,6 +341,117 @@ mod tests {
         )
     }
 
+    /// The report of a run on `points` whose values have moments `m` (with mean `exact`)
+    /// and whose full batches have means `b`.
+    fn report_replicates(points: PointSet, samples: u64, b: Moments, exact: f64) -> EstimateReport {
+        let mut m = Moments::repeated(exact + 1.0, samples / 2);
+        m.merge(&Moments::repeated(exact - 1.0, samples - samples / 2));
+        let r = RunResult {
+            moments: m,
+            batch_means: b,
+            branches: &[],
+            branch_hits: [0, 0],
+            seconds: 1e-3,
+        };
+        let params = Params::default();
+        report_from_run("case", &params, "estimator", points, 7, exact, &r)
+    }
+
+    /// `b` full batch means: half `exact + shift − d`, half `exact + shift + d`, so that
+    /// their t statistic is `shift·√(b − 1)/d`.
+    fn two_point_means(b: u64, exact: f64, shift: f64, d: f64) -> Moments {
+        let mut m = Moments::repeated(exact + shift - d, b / 2);
+        m.merge(&Moments::repeated(exact + shift + d, b - b / 2));
+        m
+    }
+
+    /// Stratified and Sobol points need [`MIN_REPLICATES`] full batches for the replicate t
+    /// test: with 31 the per-sample z test stands (and says it misstates the error), with
+    /// 32 the t test decides and reports the replicates' standard error; samples past the
+    /// last full batch are said to be left out.
+    #[test]
+    fn replicate_t_test_needs_32_full_batches() {
+        let exact = 0.5;
+        let n31 = 31 * ESTIMATOR_BATCH;
+        let r = report_replicates(
+            PointSet::Sobol,
+            n31,
+            two_point_means(31, exact, 0.0, 1e-3),
+            exact,
+        );
+        assert_eq!(r.verdict, Verdict::Consistent);
+        assert_eq!(r.reasons.len(), 1);
+        assert!(r.reasons[0].starts_with("sobol points: fewer than 32 full batches of 4096"));
+        // The per-sample SE of ±1 around the mean: s² = N/(N − 1), SE = 1/√(N − 1).
+        assert!((r.std_error - 1.0 / (n31 as f64 - 1.0).sqrt()).abs() < 1e-15);
+        let n32 = 32 * ESTIMATOR_BATCH;
+        for (samples, tail) in [
+            (n32, ""),
+            (
+                n32 + 100,
+                " (the last 100 samples, a partial net, are left out of the test)",
+            ),
+        ] {
+            let b = two_point_means(32, exact, 0.0, 1e-3);
+            let r = report_replicates(PointSet::Stratified, samples, b, exact);
+            assert_eq!(r.verdict, Verdict::Consistent);
+            let t_test = "stratified points: t test on the mean of 32 independently randomised \
+                          batches of 4096 (31 dof), not the per-sample variance";
+            assert_eq!(r.reasons, vec![format!("{t_test}{tail}")]);
+            // s² = 32·d²/31, so SE = √(s²/32) = d/√31.
+            assert!(
+                (r.std_error - 1e-3 / 31f64.sqrt()).abs() < 1e-15,
+                "{}",
+                r.std_error
+            );
+        }
+    }
+
+    /// The replicate test is a t test with 31 degrees of freedom for 32 batches: `t = 2.741`
+    /// has `p = 0.01007` there (consistent at α = 0.01; it would be `0.00994` at 32 dof and
+    /// `0.0061` for a normal z), `t = 2.80` has `p = 0.0087` (biased).
+    #[test]
+    fn replicate_t_test_has_b_minus_one_degrees_of_freedom() {
+        let (exact, d) = (0.5, 1e-3);
+        for (t, verdict) in [(2.741, Verdict::Consistent), (2.80, Verdict::Biased)] {
+            let b = two_point_means(32, exact, t * d / 31f64.sqrt(), d);
+            let r = report_replicates(PointSet::Sobol, 32 * ESTIMATOR_BATCH, b, exact);
+            assert!((r.z - t).abs() < 1e-9, "{}", r.z);
+            assert_eq!(r.verdict, verdict, "t = {t}: p = {}", r.p_value);
+        }
+    }
+
+    /// Replicates equal to rounding (relative to their size, here `10⁶`) are exact or
+    /// biased; replicates whose kurtosis puts the relative error of their variance above
+    /// `0.5` are `unreliable`: 3 of 32 batch means apart (kurtosis 8.8, error 0.49) are
+    /// tested, 1 of 32 apart (kurtosis 30) is not.
+    #[test]
+    fn replicates_at_rounding_and_heavy_tailed_replicates() {
+        let n = 32 * ESTIMATOR_BATCH;
+        let big = 1e6;
+        let mut ulp = Moments::repeated(big, 16);
+        ulp.merge(&Moments::repeated(big.next_up(), 16));
+        for exact in [big, big * (1.0 + 1e-14)] {
+            let r = report_replicates(PointSet::Sobol, n, ulp, exact);
+            assert_eq!((r.verdict, r.z, r.p_value), (Verdict::Consistent, 0.0, 1.0));
+            assert_eq!(r.std_error, 0.0);
+            assert!(r.reasons[0].contains("all 32 independently randomised batches"));
+        }
+        let r = report_replicates(PointSet::Sobol, n, ulp, big * (1.0 - 1e-9));
+        assert_eq!(
+            (r.verdict, r.z, r.p_value),
+            (Verdict::Biased, f64::MAX, 0.0)
+        );
+
+        let exact = 0.5;
+        for (apart, verdict) in [(3, Verdict::Consistent), (1, Verdict::Unreliable)] {
+            let mut b = Moments::repeated(exact, 32 - apart);
+            b.merge(&Moments::repeated(exact + 1e-3, apart));
+            let r = report_replicates(PointSet::Sobol, n, b, b.mean());
+            assert_eq!(r.verdict, verdict, "{apart} apart: {:?}", r.reasons);
+        }
+    }
+
     /// The per-branch hit rule of MIS: a branch seen in fewer than `MIN_HITS` samples makes
     /// the verdict `unreliable`; with exact value 0 every branch's share is 0 and the z test
     /// stands; a run without any hit says so once, not once more per branch.
