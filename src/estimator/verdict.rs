@@ -452,6 +452,26 @@ mod tests {
         }
     }
 
+    /// Efficiency is unbounded (`null`) for a spread at rounding level relative to the
+    /// values, here `10⁶` with one ulp of spread; a spread of `±1` at `10⁶` is a variance
+    /// and has an efficiency (`1/(1·5·10⁻⁹)` at `10⁻³` s for `2·10⁵` samples).
+    #[test]
+    fn efficiency_is_null_for_a_spread_at_rounding_level() {
+        let big = 1e6;
+        let mut ulp = Moments::repeated(big, 100_000);
+        ulp.merge(&Moments::repeated(big.next_up(), 100_000));
+        let r = report(ulp, big);
+        assert_eq!(r.verdict, Verdict::Consistent);
+        assert!(r.variance > 0.0);
+        assert_eq!((r.efficiency, r.efficiency_ci), (None, None));
+        let mut spread = Moments::repeated(big - 1.0, 100_000);
+        spread.merge(&Moments::repeated(big + 1.0, 100_000));
+        let r = report(spread, big);
+        let e = r.efficiency.expect("a variance of 1 has an efficiency");
+        assert!((e / 2e8 - 1.0).abs() < 1e-4, "{e}");
+        assert!(r.efficiency_ci.is_some());
+    }
+
     /// The per-branch hit rule of MIS: a branch seen in fewer than `MIN_HITS` samples makes
     /// the verdict `unreliable`; with exact value 0 every branch's share is 0 and the z test
     /// stands; a run without any hit says so once, not once more per branch.
