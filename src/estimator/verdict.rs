@@ -472,6 +472,25 @@ mod tests {
         assert!(r.efficiency_ci.is_some());
     }
 
+    /// The relative error is `|mean − exact|/|exact|`, `null` for an exact value of 0.
+    #[test]
+    fn relative_error_of_the_mean() {
+        let m = Moments::from_slice(&[0.4, 0.6]);
+        let r = report(m, 0.4);
+        assert!(
+            (r.rel_error.unwrap() - 0.25).abs() < 1e-15,
+            "{:?}",
+            r.rel_error
+        );
+        let r = report(m, -0.4);
+        assert!(
+            (r.rel_error.unwrap() - 2.25).abs() < 1e-15,
+            "{:?}",
+            r.rel_error
+        );
+        assert_eq!(report(m, 0.0).rel_error, None);
+    }
+
     /// The per-branch hit rule of MIS: a branch seen in fewer than `MIN_HITS` samples makes
     /// the verdict `unreliable`; with exact value 0 every branch's share is 0 and the z test
     /// stands; a run without any hit says so once, not once more per branch.
@@ -517,6 +536,7 @@ mod tests {
         // N = 0.02/0.005² = 800 samples, 0.4 s; efficiency 1/(0.02·5e-4) = 1e5.
         let r = report(Moments::from_slice(&[0.4, 0.6]), 0.5);
         assert!((r.variance - 0.02).abs() < 1e-15);
+        assert_eq!((r.ns_per_sample, r.rel_error), (5e5, Some(0.0)));
         assert!((r.time_to_1pct.unwrap() - 0.4).abs() < 1e-12);
         assert!((r.efficiency.unwrap() - 1e5).abs() < 1e-6);
     }
