@@ -83,7 +83,8 @@ pub struct EstimateReport {
     pub efficiency: Option<f64>,
     /// The efficiency interval from the variance interval `[lo, hi]`.
     pub efficiency_ci: Option<[f64; 2]>,
-    /// Seconds to a relative standard error of 1% of the exact value (`null` when exact is 0).
+    /// Seconds to a relative standard error of 1% of the exact value (`null` when exact is
+    /// 0, or with fewer than two samples: no variance estimate).
     pub time_to_1pct: Option<f64>,
 }
 
@@ -221,7 +222,7 @@ pub fn report_from_run(
             }
             _ => None,
         },
-        time_to_1pct: if exact == 0.0 || no_hits {
+        time_to_1pct: if exact == 0.0 || no_hits || samples < 2 {
             None
         } else {
             time_for_relative_error(variance, exact, t, TARGET_REL_ERROR)
@@ -302,4 +303,281 @@ fn replicate_verdict(
         reps - 1
     ));
     Some(se)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::moments::Moments;
+
+    /// The report of a run on independent points whose values have moments `m`.
+    fn report(m: Moments, exact: f64) -> EstimateReport {
+        report_mis(m, exact, &[], [0, 0])
+    }
+
+    /// As [`report`], for a MIS estimator whose `branches` contributed `hits`.
+    fn report_mis(
+        m: Moments,
+        exact: f64,
+        branches: &'static [&'static str],
+        hits: [u64; 2],
+    ) -> EstimateReport {
+        let r = RunResult {
+            moments: m,
+            batch_means: Moments::new(),
+            branches,
+            branch_hits: hits,
+            seconds: 1e-3,
+        };
+        let params = Params::default();
+        report_from_run(
+            "case",
+            &params,
+            "estimator",
+            PointSet::Independent,
+            7,
+            exact,
+            &r,
+        )
+    }
+
+    /// The report of a run on `points` whose values have moments `m` (with mean `exact`)
+    /// and whose full batches have means `b`.
+    fn report_replicates(points: PointSet, samples: u64, b: Moments, exact: f64) -> EstimateReport {
+        let mut m = Moments::repeated(exact + 1.0, samples / 2);
+        m.merge(&Moments::repeated(exact - 1.0, samples - samples / 2));
+        let r = RunResult {
+            moments: m,
+            batch_means: b,
+            branches: &[],
+            branch_hits: [0, 0],
+            seconds: 1e-3,
+        };
+        let params = Params::default();
+        report_from_run("case", &params, "estimator", points, 7, exact, &r)
+    }
+
+    /// `b` full batch means: half `exact + shift − d`, half `exact + shift + d`, so that
+    /// their t statistic is `shift·√(b − 1)/d`.
+    fn two_point_means(b: u64, exact: f64, shift: f64, d: f64) -> Moments {
+        let mut m = Moments::repeated(exact + shift - d, b / 2);
+        m.merge(&Moments::repeated(exact + shift + d, b - b / 2));
+        m
+    }
+
+    /// Stratified and Sobol points need [`MIN_REPLICATES`] full batches for the replicate t
+    /// test: with 31 the per-sample z test stands (and says it misstates the error), with
+    /// 32 the t test decides and reports the replicates' standard error; samples past the
+    /// last full batch are said to be left out.
+    #[test]
+    fn replicate_t_test_needs_32_full_batches() {
+        let exact = 0.5;
+        let n31 = 31 * ESTIMATOR_BATCH;
+        let r = report_replicates(
+            PointSet::Sobol,
+            n31,
+            two_point_means(31, exact, 0.0, 1e-3),
+            exact,
+        );
+        assert_eq!(r.verdict, Verdict::Consistent);
+        assert_eq!(r.reasons.len(), 1);
+        assert!(r.reasons[0].starts_with("sobol points: fewer than 32 full batches of 4096"));
+        // The per-sample SE of ±1 around the mean: s² = N/(N − 1), SE = 1/√(N − 1).
+        assert!((r.std_error - 1.0 / (n31 as f64 - 1.0).sqrt()).abs() < 1e-15);
+        let n32 = 32 * ESTIMATOR_BATCH;
+        for (samples, tail) in [
+            (n32, ""),
+            (
+                n32 + 100,
+                " (the last 100 samples, a partial net, are left out of the test)",
+            ),
+        ] {
+            let b = two_point_means(32, exact, 0.0, 1e-3);
+            let r = report_replicates(PointSet::Stratified, samples, b, exact);
+            assert_eq!(r.verdict, Verdict::Consistent);
+            let t_test = "stratified points: t test on the mean of 32 independently randomised \
+                          batches of 4096 (31 dof), not the per-sample variance";
+            assert_eq!(r.reasons, vec![format!("{t_test}{tail}")]);
+            // s² = 32·d²/31, so SE = √(s²/32) = d/√31.
+            assert!(
+                (r.std_error - 1e-3 / 31f64.sqrt()).abs() < 1e-15,
+                "{}",
+                r.std_error
+            );
+        }
+    }
+
+    /// The replicate test is a t test with 31 degrees of freedom for 32 batches: `t = 2.741`
+    /// has `p = 0.01007` there (consistent at α = 0.01; it would be `0.00994` at 32 dof and
+    /// `0.0061` for a normal z), `t = 2.80` has `p = 0.0087` (biased).
+    #[test]
+    fn replicate_t_test_has_b_minus_one_degrees_of_freedom() {
+        let (exact, d) = (0.5, 1e-3);
+        for (t, verdict) in [(2.741, Verdict::Consistent), (2.80, Verdict::Biased)] {
+            let b = two_point_means(32, exact, t * d / 31f64.sqrt(), d);
+            let r = report_replicates(PointSet::Sobol, 32 * ESTIMATOR_BATCH, b, exact);
+            assert!((r.z - t).abs() < 1e-9, "{}", r.z);
+            assert_eq!(r.verdict, verdict, "t = {t}: p = {}", r.p_value);
+        }
+    }
+
+    /// Replicates equal to rounding (relative to their size, here `10⁶`) are exact or
+    /// biased; replicates whose kurtosis puts the relative error of their variance above
+    /// `0.5` are `unreliable`: 3 of 32 batch means apart (kurtosis 8.8, error 0.49) are
+    /// tested, 1 of 32 apart (kurtosis 30) is not.
+    #[test]
+    fn replicates_at_rounding_and_heavy_tailed_replicates() {
+        let n = 32 * ESTIMATOR_BATCH;
+        let big = 1e6;
+        let mut ulp = Moments::repeated(big, 16);
+        ulp.merge(&Moments::repeated(big.next_up(), 16));
+        for exact in [big, big * (1.0 + 1e-14)] {
+            let r = report_replicates(PointSet::Sobol, n, ulp, exact);
+            assert_eq!((r.verdict, r.z, r.p_value), (Verdict::Consistent, 0.0, 1.0));
+            assert_eq!(r.std_error, 0.0);
+            assert!(r.reasons[0].contains("all 32 independently randomised batches"));
+        }
+        let r = report_replicates(PointSet::Sobol, n, ulp, big * (1.0 - 1e-9));
+        assert_eq!(
+            (r.verdict, r.z, r.p_value),
+            (Verdict::Biased, f64::MAX, 0.0)
+        );
+
+        let exact = 0.5;
+        for (apart, verdict) in [(3, Verdict::Consistent), (1, Verdict::Unreliable)] {
+            let mut b = Moments::repeated(exact, 32 - apart);
+            b.merge(&Moments::repeated(exact + 1e-3, apart));
+            let r = report_replicates(PointSet::Sobol, n, b, b.mean());
+            assert_eq!(r.verdict, verdict, "{apart} apart: {:?}", r.reasons);
+        }
+    }
+
+    /// Efficiency is unbounded (`null`) for a spread at rounding level relative to the
+    /// values, here `10⁶` with one ulp of spread; a spread of `±1` at `10⁶` is a variance
+    /// and has an efficiency (`1/(1·5·10⁻⁹)` at `10⁻³` s for `2·10⁵` samples).
+    #[test]
+    fn efficiency_is_null_for_a_spread_at_rounding_level() {
+        let big = 1e6;
+        let mut ulp = Moments::repeated(big, 100_000);
+        ulp.merge(&Moments::repeated(big.next_up(), 100_000));
+        let r = report(ulp, big);
+        assert_eq!(r.verdict, Verdict::Consistent);
+        assert!(r.variance > 0.0);
+        assert_eq!((r.efficiency, r.efficiency_ci), (None, None));
+        let mut spread = Moments::repeated(big - 1.0, 100_000);
+        spread.merge(&Moments::repeated(big + 1.0, 100_000));
+        let r = report(spread, big);
+        let e = r.efficiency.expect("a variance of 1 has an efficiency");
+        assert!((e / 2e8 - 1.0).abs() < 1e-4, "{e}");
+        assert!(r.efficiency_ci.is_some());
+    }
+
+    /// The relative error is `|mean − exact|/|exact|`, `null` for an exact value of 0.
+    #[test]
+    fn relative_error_of_the_mean() {
+        let m = Moments::from_slice(&[0.4, 0.6]);
+        let r = report(m, 0.4);
+        assert!(
+            (r.rel_error.unwrap() - 0.25).abs() < 1e-15,
+            "{:?}",
+            r.rel_error
+        );
+        let r = report(m, -0.4);
+        assert!(
+            (r.rel_error.unwrap() - 2.25).abs() < 1e-15,
+            "{:?}",
+            r.rel_error
+        );
+        assert_eq!(report(m, 0.0).rel_error, None);
+    }
+
+    /// The per-branch hit rule of MIS: a branch seen in fewer than `MIN_HITS` samples makes
+    /// the verdict `unreliable`; with exact value 0 every branch's share is 0 and the z test
+    /// stands; a run without any hit says so once, not once more per branch.
+    #[test]
+    fn mis_branch_rule() {
+        const AB: &[&str] = &["a", "b"];
+        let mut m = Moments::repeated(1.0, 1000);
+        m.merge(&Moments::repeated(-1.0, 1000));
+        let r = report_mis(m, 0.0, AB, [MIN_HITS, MIN_HITS - 1]);
+        assert_eq!(r.verdict, Verdict::Consistent, "{:?}", r.reasons);
+        assert!(r.reasons.is_empty(), "{:?}", r.reasons);
+        let r = report_mis(m, 1e-3, AB, [MIN_HITS, MIN_HITS - 1]);
+        assert_eq!(r.verdict, Verdict::Unreliable);
+        assert_eq!(r.reasons.len(), 1);
+        assert!(r.reasons[0].starts_with("MIS branch b contributed in only 999 samples"));
+        let r = report_mis(m, 1e-3, AB, [MIN_HITS, MIN_HITS]);
+        assert_eq!(r.verdict, Verdict::Consistent, "{:?}", r.reasons);
+        let r = report_mis(Moments::repeated(0.0, 5000), 0.5, AB, [0, 0]);
+        assert_eq!(r.verdict, Verdict::Unreliable);
+        assert_eq!(r.reasons.len(), 1, "{:?}", r.reasons);
+        assert!(r.reasons[0].starts_with("no non-zero samples in 5000"));
+    }
+
+    /// Runs of 0 and 1 samples have no variance estimate: `unreliable` for that reason (not
+    /// for want of hits), no upper variance bound, and no efficiency or time to 1%; at 2
+    /// samples the variance, efficiency and time to 1% are reported.
+    #[test]
+    fn runs_of_zero_one_and_two_samples() {
+        for (m, n) in [(Moments::new(), 0), (Moments::from_slice(&[0.4]), 1)] {
+            let r = report(m, 0.5);
+            assert_eq!(r.verdict, Verdict::Unreliable);
+            assert_eq!(
+                r.reasons,
+                vec![format!("{n} samples: a variance needs at least 2")]
+            );
+            assert_eq!(r.variance_ci, [Some(0.0), None]);
+            assert_eq!(
+                (r.efficiency, r.efficiency_ci, r.time_to_1pct),
+                (None, None, None)
+            );
+        }
+        // 0.4 and 0.6: s² = 0.02, t = 5e-4 s per sample; 1% of 0.5 needs
+        // N = 0.02/0.005² = 800 samples, 0.4 s; efficiency 1/(0.02·5e-4) = 1e5.
+        let r = report(Moments::from_slice(&[0.4, 0.6]), 0.5);
+        assert!((r.variance - 0.02).abs() < 1e-15);
+        assert_eq!((r.ns_per_sample, r.rel_error), (5e5, Some(0.0)));
+        assert!((r.time_to_1pct.unwrap() - 0.4).abs() < 1e-12);
+        assert!((r.efficiency.unwrap() - 1e5).abs() < 1e-6);
+    }
+
+    /// The rare-miss rule (zero spread above the exact value, a smaller value unseen) is for
+    /// zero-variance runs judged biased only: a zero-variance run above the exact value by
+    /// rounding stays consistent, and a precise run biased by the z test stays biased even
+    /// when a miss of its relative bias would go unseen (`(1 − 10⁻⁵)^(10⁵) ≈ 0.37 ≥ α`).
+    #[test]
+    fn rare_miss_rule_only_relabels_zero_spread_bias() {
+        let r = report(Moments::repeated(0.1 + 0.2, 1000), 0.3);
+        assert!(r.mean > r.exact);
+        assert_eq!(r.verdict, Verdict::Consistent);
+        let (mean, spread) = (1.0 + 1e-5, 1e-7);
+        let mut m = Moments::repeated(mean - spread, 50_000);
+        m.merge(&Moments::repeated(mean + spread, 50_000));
+        let r = report(m, 1.0);
+        assert_eq!(r.verdict, Verdict::Biased, "{:?}", r.reasons);
+        assert!(r.reasons.is_empty() && r.z > 1e4, "{:?}", r.reasons);
+    }
+
+    /// The rare-miss rule on values of size `10³` (relative quantities, not absolute): zero
+    /// spread `10⁻⁶` relative above the exact value in `10⁵` samples is a miss of probability
+    /// `10⁻⁶` unseen with probability `0.905 ≥ α` (`unreliable`); `10⁻⁴` relative would be
+    /// seen but for probability `e⁻¹⁰ < α` (`biased`).
+    #[test]
+    fn rare_miss_rule_is_relative_to_the_mean() {
+        let exact = 1e3;
+        let r = report(Moments::repeated(exact * (1.0 + 1e-6), 100_000), exact);
+        assert_eq!(r.verdict, Verdict::Unreliable, "{:?}", r.reasons);
+        assert!(
+            r.reasons[0].contains("probability 0.905"),
+            "{:?}",
+            r.reasons
+        );
+        let r = report(Moments::repeated(exact * (1.0 + 1e-4), 100_000), exact);
+        assert_eq!(
+            (r.verdict, r.p_value),
+            (Verdict::Biased, 0.0),
+            "{:?}",
+            r.reasons
+        );
+    }
 }
