@@ -1843,14 +1843,39 @@ fn signals_leave_no_temporaries_and_stale_ones_are_swept() {
         }
         found
     };
-    for wait_ms in [300, 1500, 4000] {
+    // The full report (about 11 s on an idle 2-core machine, `--quick` about 3 s) so
+    // that every point below falls inside its run; the middle point waits for a child.
+    for (wait_ms, after_a_child) in [(300, false), (0, true), (4000, false)] {
         let mut child = Command::new(MCLAB)
-            .args(["report", "--quick", "--out", &out])
+            .args(["report", "--out", &out])
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()
             .unwrap();
         wait_for_temp(".report.tmp-");
+        if after_a_child {
+            // A process whose parent (the fourth field of /proc/PID/stat, after the
+            // parenthesised name) is the report.
+            let parent = child.id().to_string();
+            let has_child = || {
+                std::fs::read_dir("/proc").unwrap().flatten().any(|e| {
+                    std::fs::read_to_string(e.path().join("stat")).is_ok_and(|stat| {
+                        stat.rsplit_once(") ")
+                            .and_then(|(_, rest)| rest.split(' ').nth(1))
+                            .is_some_and(|ppid| ppid == parent)
+                    })
+                })
+            };
+            let mut seen = false;
+            for _ in 0..2000 {
+                if has_child() {
+                    seen = true;
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+            assert!(seen, "no child of the report appeared");
+        }
         std::thread::sleep(std::time::Duration::from_millis(wait_ms));
         Command::new("kill")
             .args(["-INT", &child.id().to_string()])
