@@ -3,8 +3,13 @@
 //!
 //! Logarithmic axes are drawn by plotting `log₁₀` of the values on a linear axis and
 //! labelling ticks as powers of ten, so every axis combination shares one code path.
-//! Points that a logarithmic axis cannot show (`≤ 0`) and non-finite points are left out
-//! and counted in the figure's footnote.
+//! A measured value that is exactly zero on a logarithmic y axis is drawn as a ▽ on the
+//! bottom edge, and `+∞` as a △ on the top edge (counted in the footnote, never as finite
+//! points, never joined by lines); other points a logarithmic axis cannot show (negative)
+//! and non-finite coordinates are left out and counted. Measured points are drawn filled,
+//! or hollow without error bars ([`Mark::Hollow`]: a value whose verdict is `unreliable`),
+//! and the line of a curve joins only its consecutive filled points. Legend entries are
+//! drawn only for series with a point on the chart.
 //!
 //! # Example
 //!
@@ -15,7 +20,7 @@
 //!     s.push(n, 1.0 / f64::sqrt(n), None);
 //! }
 //! let chart = Chart { title: "RMSE".into(), x_label: "N (samples)".into(),
-//!     y_label: "RMSE".into(), x_log: true, y_log: true, series: vec![s] };
+//!     y_label: "RMSE".into(), x_log: true, y_log: true, series: vec![s], notes: vec![] };
 //! let svg = chart.to_svg(800, 500);
 //! assert!(svg.starts_with("<svg") && svg.contains("RMSE"));
 //! ```
@@ -29,6 +34,18 @@ pub enum Style {
     Measured,
     /// A dashed line without markers (theory).
     Theory,
+    /// A thin dotted line without markers (a fitted power law over its window).
+    Fit,
+}
+
+/// How a measured point is marked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mark {
+    /// A filled circle with its error bar.
+    Filled,
+    /// A hollow circle without an error bar, not joined to the curve's line: a value the
+    /// statistics do not vouch for (verdict `unreliable`).
+    Hollow,
 }
 
 /// One curve: labelled points with optional `(lo, hi)` error bars.
@@ -40,10 +57,14 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Error bar `(lo, hi)` of each point, if any.
     pub errors: Vec<Option<(f64, f64)>>,
+    /// The mark of each point.
+    pub marks: Vec<Mark>,
     /// How it is drawn.
     pub style: Style,
     /// Index into the palette (a theory line shares its measurement's colour).
     pub color: usize,
+    /// Whether it has a legend entry (when it has a point on the chart).
+    pub legend: bool,
 }
 
 impl Series {
@@ -53,15 +74,28 @@ impl Series {
             label: label.into(),
             points: Vec::new(),
             errors: Vec::new(),
+            marks: Vec::new(),
             style: Style::Measured,
             color,
+            legend: true,
         }
     }
 
-    /// Appends a point.
+    /// Appends a filled point.
     pub fn push(&mut self, x: f64, y: f64, error: Option<(f64, f64)>) {
+        self.push_marked(x, y, error, Mark::Filled);
+    }
+
+    /// Appends a point with its mark (a hollow point keeps no error bar).
+    pub fn push_marked(&mut self, x: f64, y: f64, error: Option<(f64, f64)>, mark: Mark) {
         self.points.push((x, y));
-        self.errors.push(error);
+        self.errors
+            .push(if mark == Mark::Hollow { None } else { error });
+        self.marks.push(mark);
+    }
+
+    fn mark(&self, i: usize) -> Mark {
+        self.marks.get(i).copied().unwrap_or(Mark::Filled)
     }
 }
 
@@ -80,11 +114,15 @@ pub struct Chart {
     pub y_log: bool,
     /// The curves.
     pub series: Vec<Series>,
+    /// Lines of text under the legend (fit windows, what the marks mean).
+    pub notes: Vec<String>,
 }
 
 /// The palette: eight colours distinguishable in print and by most colour-blind readers
 /// (Okabe & Ito 2008, "Color universal design"), plus black.
-const PALETTE: [RGBColor; 9] = [
+pub const PALETTE_LEN: usize = 9;
+
+const PALETTE: [RGBColor; PALETTE_LEN] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -124,34 +162,101 @@ impl Chart {
         buf
     }
 
+    /// Where a point goes: on the plot, on the bottom or top edge (an exact zero or `+∞`
+    /// on a logarithmic y axis), or nowhere.
+    fn place(&self, s: &Series, x: f64, y: f64) -> Place {
+        let Some(tx) = self.tx(x) else {
+            return Place::Hidden;
+        };
+        if s.style == Style::Measured && self.y_log {
+            if y == 0.0 {
+                return Place::Bottom(tx);
+            }
+            if y == f64::INFINITY {
+                return Place::Top(tx);
+            }
+        }
+        match self.ty(y) {
+            Some(ty) => Place::On(tx, ty),
+            None => Place::Hidden,
+        }
+    }
+
     fn draw(&self, buf: &mut String, width: u32, height: u32) -> Result<(), String> {
         let err = |e: &dyn std::fmt::Display| e.to_string();
-        let mut skipped = 0usize;
+        let (mut skipped, mut zeros, mut infinite, mut hollow) = (0usize, 0usize, 0usize, 0usize);
         let mut xs = Vec::new();
         let mut ys = Vec::new();
-        for s in &self.series {
+        let mut shown = vec![false; self.series.len()];
+        for (k, s) in self.series.iter().enumerate() {
             for (i, &(x, y)) in s.points.iter().enumerate() {
-                match (self.tx(x), self.ty(y)) {
-                    (Some(x), Some(y)) => {
+                match self.place(s, x, y) {
+                    Place::On(x, y) => {
+                        shown[k] = true;
                         xs.push(x);
                         ys.push(y);
+                        if s.mark(i) == Mark::Hollow {
+                            hollow += 1;
+                        }
                         if let Some(Some((lo, hi))) = s.errors.get(i) {
                             ys.extend(self.ty(*lo));
                             ys.extend(self.ty(*hi));
                         }
                     }
-                    _ => skipped += 1,
+                    Place::Bottom(x) => {
+                        shown[k] = true;
+                        xs.push(x);
+                        zeros += 1;
+                    }
+                    Place::Top(x) => {
+                        shown[k] = true;
+                        xs.push(x);
+                        infinite += 1;
+                    }
+                    Place::Hidden => skipped += 1,
                 }
             }
         }
         let (x0, x1) = padded_range(&xs, self.x_log);
         let (y0, y1) = padded_range(&ys, self.y_log);
+        let mut notes = self.notes.clone();
+        if hollow > 0 {
+            notes.push(format!(
+                "○ hollow: {hollow} value(s) whose verdict is unreliable (no error bar, not \
+                 joined, left out of fits)"
+            ));
+        }
+        if zeros > 0 {
+            notes.push(format!(
+                "▽ on the bottom edge: {zeros} value(s) exactly zero (not on a log axis)"
+            ));
+        }
+        if infinite > 0 {
+            notes.push(format!("△ on the top edge: {infinite} infinite value(s)"));
+        }
+        if xs.is_empty() {
+            notes.push("no data to show".to_string());
+        } else if skipped > 0 {
+            notes.push(format!(
+                "{skipped} point(s) not shown (non-finite, or negative on a log axis)"
+            ));
+        }
+        let notes = wrap_notes(&notes, width);
+        let legend_series: Vec<&Series> = self
+            .series
+            .iter()
+            .zip(&shown)
+            .filter(|(s, shown)| **shown && s.legend)
+            .map(|(s, _)| s)
+            .collect();
         let root = SVGBackend::with_string(buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         // The legend goes below the plot, outside the data area, in as many columns as its
-        // longest label allows; the footnote line below it.
-        let layout = LegendLayout::new(&self.series, width);
-        let (main, rest) = root.split_vertically(height.saturating_sub(24 + layout.height()));
+        // longest label allows; the notes below it, one line each.
+        let layout = LegendLayout::new(&legend_series, width);
+        let foot_height = 8 + NOTE_ROW * notes.len() as u32;
+        let (main, rest) =
+            root.split_vertically(height.saturating_sub(foot_height + layout.height()));
         let (legend, foot) = rest.split_vertically(layout.height());
         let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, ("sans-serif", 20))
@@ -189,13 +294,66 @@ impl Chart {
                         .draw_series(DashedLineSeries::new(pts.clone(), 6, 4, c.stroke_width(2)))
                         .map_err(|e| err(&e))?;
                 }
+                Style::Fit => {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts.clone(), 2, 3, c.stroke_width(1)))
+                        .map_err(|e| err(&e))?;
+                }
                 Style::Measured => {
-                    chart
-                        .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                        .map_err(|e| err(&e))?;
-                    chart
-                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
-                        .map_err(|e| err(&e))?;
+                    // The line joins consecutive filled points on the plot only: it breaks
+                    // at a hollow, zero, infinite or hidden point.
+                    let mut run: Vec<(f64, f64)> = Vec::new();
+                    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+                    for (i, &(x, y)) in s.points.iter().enumerate() {
+                        match self.place(s, x, y) {
+                            Place::On(x, y) if s.mark(i) == Mark::Filled => run.push((x, y)),
+                            _ => runs.push(std::mem::take(&mut run)),
+                        }
+                    }
+                    runs.push(run);
+                    for r in runs.into_iter().filter(|r| r.len() > 1) {
+                        chart
+                            .draw_series(LineSeries::new(r, c.stroke_width(2)))
+                            .map_err(|e| err(&e))?;
+                    }
+                    for (i, &(x, y)) in s.points.iter().enumerate() {
+                        let hollow = s.mark(i) == Mark::Hollow;
+                        let style = if hollow {
+                            c.stroke_width(2)
+                        } else {
+                            c.filled()
+                        };
+                        match self.place(s, x, y) {
+                            Place::On(x, y) => {
+                                chart
+                                    .draw_series(std::iter::once(Circle::new(
+                                        (x, y),
+                                        if hollow { 4 } else { 3 },
+                                        style,
+                                    )))
+                                    .map_err(|e| err(&e))?;
+                            }
+                            Place::Bottom(x) => {
+                                chart
+                                    .draw_series(std::iter::once(TriangleMarker::new(
+                                        (x, y0),
+                                        -6,
+                                        style,
+                                    )))
+                                    .map_err(|e| err(&e))?;
+                            }
+                            Place::Top(x) => {
+                                chart
+                                    .draw_series(std::iter::once(TriangleMarker::new(
+                                        (x, y1),
+                                        6,
+                                        style,
+                                    )))
+                                    .map_err(|e| err(&e))?;
+                            }
+                            Place::Hidden => {}
+                        }
+                    }
                     let bars: Vec<_> = s
                         .points
                         .iter()
@@ -216,19 +374,56 @@ impl Chart {
                 }
             }
         }
-        layout.draw(&legend, &self.series).map_err(|e| err(&e))?;
-        let note = match (xs.is_empty(), skipped) {
-            (true, _) => "no data to show".to_string(),
-            (false, 0) => String::new(),
-            (false, k) => format!("{k} point(s) not shown (non-finite, or ≤ 0 on a log axis)"),
-        };
-        if !note.is_empty() {
-            foot.draw(&Text::new(note, (80, 4), ("sans-serif", 13)))
-                .map_err(|e| err(&e))?;
+        layout.draw(&legend, &legend_series).map_err(|e| err(&e))?;
+        for (i, note) in notes.iter().enumerate() {
+            foot.draw(&Text::new(
+                note.clone(),
+                (80, 4 + (i as u32 * NOTE_ROW) as i32),
+                ("sans-serif", 13),
+            ))
+            .map_err(|e| err(&e))?;
         }
         root.present().map_err(|e| err(&e))?;
         Ok(())
     }
+}
+
+/// Where a point is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Place {
+    /// At these plot coordinates.
+    On(f64, f64),
+    /// On the bottom edge at this x (an exact zero on a log axis).
+    Bottom(f64),
+    /// On the top edge at this x (`+∞` on a log axis).
+    Top(f64),
+    /// Not drawn.
+    Hidden,
+}
+
+/// The height of one line of notes under the legend.
+const NOTE_ROW: u32 = 17;
+
+/// The notes broken at spaces into lines that fit `width` (at about 6.3 px a character of
+/// 13 px sans-serif, from the left margin of 80 px); continuation lines are indented.
+fn wrap_notes(notes: &[String], width: u32) -> Vec<String> {
+    let max = ((width.saturating_sub(96)) as f64 / 6.3).max(20.0) as usize;
+    let mut out = Vec::new();
+    for note in notes {
+        let mut line = String::new();
+        for word in note.split(' ') {
+            if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > max {
+                out.push(std::mem::take(&mut line));
+                line.push_str("    ");
+            }
+            if !line.is_empty() && !line.ends_with("    ") {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+        out.push(line);
+    }
+    out
 }
 
 /// Where the legend's entries go: a grid below the plot, row-major, columns as wide as the
@@ -246,7 +441,7 @@ const LEGEND_ROW: u32 = 18;
 const LEGEND_SAMPLE: u32 = 30;
 
 impl LegendLayout {
-    fn new(series: &[Series], width: u32) -> LegendLayout {
+    fn new(series: &[&Series], width: u32) -> LegendLayout {
         let longest = series
             .iter()
             .map(|s| s.label.chars().count() as u32)
@@ -275,7 +470,7 @@ impl LegendLayout {
     fn draw<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, plotters::coord::Shift>,
-        series: &[Series],
+        series: &[&Series],
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         for (i, s) in series.iter().enumerate() {
             let (col, row) = (i as u32 % self.columns, i as u32 / self.columns);
@@ -288,6 +483,14 @@ impl LegendLayout {
                         area.draw(&PathElement::new(
                             vec![(x + a, y), (x + b, y)],
                             c.stroke_width(2),
+                        ))?;
+                    }
+                }
+                Style::Fit => {
+                    for (a, b) in [(0, 3), (6, 9), (12, 15), (18, 21)] {
+                        area.draw(&PathElement::new(
+                            vec![(x + a, y), (x + b, y)],
+                            c.stroke_width(1),
                         ))?;
                     }
                 }
@@ -414,24 +617,79 @@ mod tests {
     fn svg_has_series_labels_error_bars_and_counts_hidden_points() {
         let mut s = Series::new("hemisphere", 0);
         s.push(1.0, 2.0, Some((1.5, 2.5)));
-        s.push(10.0, 0.0, None); // invisible on a log axis
+        s.push(10.0, -1.0, None); // invisible on a log axis
+        s.push(20.0, 0.0, None); // an exact zero: on the bottom edge
+        s.push(30.0, f64::INFINITY, None); // on the top edge
+        s.push_marked(40.0, 3.0, Some((1.0, 9.0)), Mark::Hollow);
         let mut t = Series::new("theory", 0);
         t.style = Style::Theory;
         t.push(1.0, 2.0, None);
         t.push(10.0, 0.2, None);
+        let mut empty = Series::new("no data here", 1);
+        empty.push(1.0, f64::NAN, None);
         let c = Chart {
             title: "T & <x>".into(),
             x_label: "radius (m)".into(),
             y_label: "Var/E²".into(),
             x_log: true,
             y_log: true,
-            series: vec![s, t],
+            series: vec![s.clone(), t, empty],
+            notes: vec!["fit window: x ≤ 10".into()],
         };
         let svg = c.to_svg(640, 400);
         assert!(svg.contains("hemisphere") && svg.contains("theory"));
         assert!(svg.contains("T &amp; &lt;x&gt;"));
-        assert!(svg.contains("1 point(s) not shown"));
+        assert!(svg.contains("2 point(s) not shown"), "{svg}");
+        assert!(svg.contains("1 value(s) exactly zero"));
+        assert!(svg.contains("1 infinite value(s)"));
+        assert!(svg.contains("1 value(s) whose verdict is unreliable"));
+        assert!(svg.contains("fit window: x ≤ 10"));
+        assert!(!svg.contains("no data here"), "a legend entry without data");
         assert!(!svg.contains("NaN"));
+        // The hollow point keeps no error bar.
+        assert_eq!(s.errors[4], None);
+        assert_eq!(s.marks[4], Mark::Hollow);
+    }
+
+    /// The line of a curve joins consecutive filled points only: a zero, an infinity or a
+    /// hollow point breaks it (no line is drawn across an exact zero).
+    #[test]
+    fn lines_break_at_zeros_and_hollow_points() {
+        let polylines = |s: Series| {
+            let c = Chart {
+                title: "t".into(),
+                x_label: "x".into(),
+                y_label: "y".into(),
+                x_log: true,
+                y_log: true,
+                series: vec![s],
+                notes: vec![],
+            };
+            // Polylines of the curve's colour and width, less the legend's sample line.
+            let svg = c.to_svg(400, 300);
+            svg.matches("<polyline")
+                .zip(svg.split("<polyline").skip(1))
+                .filter(|(_, rest)| {
+                    let tag = &rest[..rest.find('>').unwrap()];
+                    tag.contains("stroke=\"#0072B2\"") && tag.contains("stroke-width=\"2\"")
+                })
+                .count()
+                - 1
+        };
+        let mut s = Series::new("a", 0);
+        for (x, y) in [(1.0, 1.0), (2.0, 2.0), (3.0, 3.0)] {
+            s.push(x, y, None);
+        }
+        assert_eq!(polylines(s.clone()), 1);
+        let mut z = s.clone();
+        z.push(4.0, 0.0, None);
+        z.push(5.0, 5.0, None);
+        z.push(6.0, 6.0, None);
+        assert_eq!(polylines(z), 2);
+        let mut h = s.clone();
+        h.push_marked(4.0, 4.0, None, Mark::Hollow);
+        h.push(5.0, 5.0, None);
+        assert_eq!(polylines(h), 1, "a run of one point has no line");
     }
 
     #[test]
@@ -443,7 +701,7 @@ mod tests {
             s.push(10.0, 2.0 + i as f64, None);
             series.push(s);
         }
-        let layout = LegendLayout::new(&series, 900);
+        let layout = LegendLayout::new(&series.iter().collect::<Vec<_>>(), 900);
         assert_eq!((layout.columns, layout.rows), (2, 5), "{layout:?}");
         assert!(layout.columns * layout.column_width + LEGEND_LEFT <= 900);
         let c = Chart {
@@ -453,6 +711,7 @@ mod tests {
             x_log: true,
             y_log: false,
             series,
+            notes: vec![],
         };
         let svg = c.to_svg(900, 560);
         // Every legend label is drawn below the x-axis label (the bottom of the plot).
@@ -472,9 +731,19 @@ mod tests {
             );
         }
         // A single short label takes one row.
-        let one = LegendLayout::new(&c.series[..1], 900);
+        let one = LegendLayout::new(&[&c.series[0]], 900);
         assert_eq!((one.columns, one.rows), (1, 1));
         assert_eq!(LegendLayout::new(&[], 900).height(), 0);
+    }
+
+    #[test]
+    fn long_notes_are_wrapped_to_the_width() {
+        let long = "word ".repeat(60);
+        let lines = wrap_notes(&[long.trim().to_string(), "short".into()], 600);
+        assert!(lines.len() > 2);
+        assert!(lines.iter().all(|l| l.chars().count() <= 80), "{lines:?}");
+        assert_eq!(lines.last().unwrap(), "short");
+        assert!(lines[1].starts_with("    word"));
     }
 
     #[test]
@@ -486,6 +755,7 @@ mod tests {
             x_log: false,
             y_log: true,
             series: vec![],
+            notes: vec![],
         };
         assert!(c.to_svg(300, 200).contains("no data to show"));
     }

@@ -32,6 +32,7 @@ pub const ESTIMATE: &[&str] = &[
     "z",
     "p_value",
     "verdict",
+    "reasons",
     "variance",
     "variance_ci_lo",
     "variance_ci_hi",
@@ -84,7 +85,14 @@ pub const GEOMETRIC_SUFFIXES: &[&str] = &[
 ];
 
 /// The aggregate columns `y = "rmse"` (or `rel_rmse`) computes over repetitions.
-pub const AGGREGATE: &[&str] = &["repetitions", "rmse", "rmse_lo", "rmse_hi", "rel_rmse"];
+pub const AGGREGATE: &[&str] = &[
+    "repetitions",
+    "rmse",
+    "rmse_lo",
+    "rmse_hi",
+    "rel_rmse",
+    "theory_rmse",
+];
 
 /// What a spec's rows can hold: its parameters' names, its regions' names, and whether it
 /// has estimate and render sweeps.

@@ -7,7 +7,8 @@
 //! - [`runner`]: the grid, per-cell seeds, parallel evaluation in cell order, progress;
 //! - [`results`]: rows, CSV, derived columns, aggregation, power-law fits;
 //! - [`figure`]: a spec's figure from the results; [`theory`]: the typed theory curves and
-//!   their exact values; [`columns`]: the columns a spec's results can have (what its
+//!   their exact values, [`exact_variance`]: the exact variance of the light estimators by
+//!   quadrature; [`theory_columns`]: the theory columns of `results.csv`; [`columns`]: the columns a spec's results can have (what its
 //!   figures may name);
 //! - [`evaluate`]: cells evaluated through `mclab estimate` / `mclab render` (the report),
 //!   and the render-row code `mclab run` and `mclab merge` share (in-process evaluation and
@@ -50,6 +51,7 @@
 
 pub mod columns;
 pub mod evaluate;
+pub mod exact_variance;
 pub mod figure;
 pub mod param_value;
 pub mod results;
@@ -57,9 +59,11 @@ pub mod runner;
 pub mod spec;
 pub mod staging;
 pub mod theory;
+pub mod theory_columns;
 
 use crate::ParamError;
-use results::{PowerFit, Row, Table};
+use figure::CurveFit;
+use results::{Row, Table, Value};
 use runner::{Cell, CellFailure, Size};
 use spec::Spec;
 use std::fmt;
@@ -86,8 +90,8 @@ pub struct FigureOutput {
     pub title: String,
     /// The file name inside the output folder.
     pub file: String,
-    /// The fitted slope of each fitted curve.
-    pub fits: Vec<(String, PowerFit)>,
+    /// Every curve's fit in every regime (with the theory's slope and the points left out).
+    pub fits: Vec<CurveFit>,
     /// The rows plotted (after filtering and aggregation).
     pub table: Table,
 }
@@ -133,6 +137,20 @@ fn io(out: &Path) -> impl Fn(std::io::Error) -> ExperimentError + '_ {
     move |e| ExperimentError::Io(format!("{}: {e}", out.display()))
 }
 
+/// Sets `in_fit` (contract: `true`/`false`) on every row: whether it, or the aggregate of
+/// its repetitions, is one of the `fitted` points of a figure. A fitted row is matched on the
+/// cell's keys ([`figure::cell_keys`]), and on `repetition` where it has one.
+pub fn mark_in_fit(spec: &Spec, table: &mut Table, fitted: &[Row]) {
+    let keys = figure::cell_keys(spec);
+    for row in &mut table.rows {
+        let hit = fitted.iter().any(|f| {
+            keys.iter().all(|k| f.text(k) == row.text(k))
+                && (f.get("repetition").is_none() || f.text("repetition") == row.text("repetition"))
+        });
+        row.set("in_fit", Value::Text(hit.to_string()));
+    }
+}
+
 /// Runs `spec` and writes `results.csv` and its figures into `out`, whole or not at all
 /// (built in a sibling temporary folder and renamed into place).
 pub fn run_experiment(
@@ -159,14 +177,16 @@ pub fn run_experiment_where(
     let mut grid = runner::cells(spec, opts.size);
     grid.retain(|c| keep(c));
     let cell_eval = |c: &Cell| eval(c, &dir);
-    let table = runner::run_cells(&grid, &cell_eval, spec.parallel, opts.progress)
+    let mut table = runner::run_cells(&grid, &cell_eval, spec.parallel, opts.progress)
         .map_err(ExperimentError::Cell)?;
-    std::fs::write(dir.join("results.csv"), table.to_csv()).map_err(io(out))?;
+    theory_columns::annotate(spec, &mut table);
     let mut figures = Vec::new();
+    let mut fitted: Vec<Row> = Vec::new();
     for fig in &spec.figures {
         let drawn = figure::draw(spec, fig, &table);
         let file = format!("{}.svg", fig.name);
-        std::fs::write(dir.join(&file), drawn.chart.to_svg(900, 560)).map_err(io(out))?;
+        std::fs::write(dir.join(&file), drawn.chart.to_svg(900, 620)).map_err(io(out))?;
+        fitted.extend(drawn.fitted);
         figures.push(FigureOutput {
             name: fig.name.clone(),
             title: fig.title.clone(),
@@ -175,6 +195,8 @@ pub fn run_experiment_where(
             table: drawn.table,
         });
     }
+    mark_in_fit(spec, &mut table, &fitted);
+    std::fs::write(dir.join("results.csv"), table.to_csv()).map_err(io(out))?;
     staging.commit().map_err(io(out))?;
     Ok(Outcome {
         spec: spec.clone(),

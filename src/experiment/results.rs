@@ -91,7 +91,8 @@ impl Row {
     }
 
     /// A row from a JSON object (such as `estimate --json`'s): numbers and strings become
-    /// columns, a two-number array `k` becomes `k_lo` and `k_hi`, `null` is skipped, and
+    /// columns, a two-number array `k` becomes `k_lo` and `k_hi`, a non-empty array of
+    /// strings one text joined by `"; "` (a verdict's `reasons`), `null` is skipped, and
     /// nested objects are skipped unless `prefix_objects` (then `k.sub`).
     pub fn from_json(v: &serde_json::Value, prefix_objects: bool) -> Row {
         let mut row = Row::default();
@@ -123,6 +124,11 @@ fn add_json(row: &mut Row, k: &str, v: &serde_json::Value, prefix_objects: bool)
                 &format!("{k}_hi"),
                 Value::Num(a[1].as_f64().unwrap_or(f64::NAN)),
             );
+        }
+        // A list of texts (a verdict's `reasons`) becomes one column, joined by "; ".
+        J::Array(a) if !a.is_empty() && a.iter().all(J::is_string) => {
+            let parts: Vec<&str> = a.iter().filter_map(J::as_str).collect();
+            row.set(k, Value::Text(parts.join("; ")))
         }
         J::Object(m) if prefix_objects => {
             for (k2, v2) in m {
@@ -272,7 +278,9 @@ pub fn derive_columns(row: &mut Row) {
 /// Aggregates rows over repetitions: rows agreeing on every column of `keys` form a group
 /// (groups in first-seen order); each output row carries the keys, `repetitions`, `rmse`
 /// `= √(mean sq_error)` with `rmse_lo/hi` (± 1.96 standard errors by the delta method,
-/// `se(rmse) = se(mse)/(2 rmse)`), the mean of `seconds`, and `rel_rmse = rmse/|exact|`.
+/// `se(rmse) = se(mse)/(2 rmse)`), the mean of `seconds`, `rel_rmse = rmse/|exact|`, and
+/// for independent points with a `theory_variance` the exact `theory_rmse =
+/// √(theory_variance/samples)` (the RMSE of the mean of `N` independent samples).
 pub fn aggregate_rmse(table: &Table, keys: &[String]) -> Table {
     let mut groups: Vec<(Vec<String>, Vec<&Row>)> = Vec::new();
     for r in &table.rows {
@@ -309,6 +317,12 @@ pub fn aggregate_rmse(table: &Table, keys: &[String]) -> Table {
             {
                 row.set("rel_rmse", Value::Num(rmse / exact.abs()));
             }
+        }
+        if let (Some(v), Some(n)) = (rows[0].num("theory_variance"), rows[0].num("samples"))
+            && rows[0].text("points") == "independent"
+            && n > 0.0
+        {
+            row.set("theory_rmse", Value::Num((v / n).sqrt()));
         }
         let secs: Vec<f64> = rows.iter().filter_map(|r| r.num("seconds")).collect();
         if !secs.is_empty() {
@@ -453,8 +467,13 @@ mod tests {
             derive_columns(&mut r);
             t.push(r);
         }
+        for r in &mut t.rows {
+            r.set("points", Value::Text("independent".into()));
+            r.set("theory_variance", Value::Num(40.0));
+        }
         let a = aggregate_rmse(&t, &["samples".to_string()]);
         assert_eq!(a.rows.len(), 1);
+        assert_eq!(a.rows[0].num("theory_rmse"), Some(2.0));
         assert_eq!(a.rows[0].num("rmse"), Some(5f64.sqrt()));
         assert_eq!(a.rows[0].num("rel_rmse"), Some(5f64.sqrt() / 2.0));
     }
@@ -474,5 +493,10 @@ mod tests {
         assert_eq!(s.text("x"), "3e-11");
         assert_eq!(r.num("variance_ci_hi"), Some(0.2));
         assert!(r.get("params").is_none() && r.get("x").is_none());
+        let v: serde_json::Value =
+            serde_json::from_str(r#"{"reasons":["few hits","heavy tail"],"none":[]}"#).unwrap();
+        let r = Row::from_json(&v, false);
+        assert_eq!(r.text("reasons"), "few hits; heavy tail");
+        assert!(r.get("none").is_none());
     }
 }

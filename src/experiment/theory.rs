@@ -1,4 +1,6 @@
-//! Theory curves: exact relative variances per sample where closed forms exist.
+//! Theory curves: exact relative variances per sample, in closed form where one is known
+//! (below), by the quadrature of [`super::exact_variance`] for the other light estimators
+//! and placements, and for the 1D `uniform` and `ideal` estimators ([`line_rel_variance`]).
 //!
 //! The relative variance per sample of an estimator `Y` of `E` is `Var[Y]/E²`
 //! `= E[Y²]/E² − 1`; it is what a figure of variance against light size shows, free of the
@@ -51,8 +53,13 @@ use glam::DVec3;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Theory {
     /// `rel-variance`: the exact relative variance per sample of each row's estimator on
-    /// its case ([`rel_variance`]), where a closed form exists.
+    /// its case ([`rel_variance`], the `theory_rel_variance` column).
     RelVariance,
+    /// `exact`: the exact value of the figure's y column, read from the column
+    /// `theory_<y>` (`theory_rel_variance`, `theory_variance`; `theory_rmse`
+    /// `= √(theory_variance/N)` of independent points, which
+    /// [`super::theory_columns::annotate`] and the rmse aggregation provide).
+    Exact,
     /// `slope-minus-half`: `y ∝ x^(−1/2)` through a curve's first point, the Monte Carlo
     /// rate of an error against the sample count ([`slope_minus_half`]).
     SlopeMinusHalf,
@@ -60,13 +67,24 @@ pub enum Theory {
 
 impl Theory {
     /// Every theory curve, in the order the documentation lists them.
-    pub const ALL: [Theory; 2] = [Theory::RelVariance, Theory::SlopeMinusHalf];
+    pub const ALL: [Theory; 3] = [Theory::RelVariance, Theory::Exact, Theory::SlopeMinusHalf];
 
     /// The spec's name for the curve.
     pub fn name(self) -> &'static str {
         match self {
             Theory::RelVariance => "rel-variance",
+            Theory::Exact => "exact",
             Theory::SlopeMinusHalf => "slope-minus-half",
+        }
+    }
+
+    /// The column holding the exact value of a figure's `y`, for the curves read from a
+    /// column.
+    pub fn column(self, y: &str) -> Option<String> {
+        match self {
+            Theory::RelVariance => Some("theory_rel_variance".to_string()),
+            Theory::Exact => Some(format!("theory_{y}")),
+            Theory::SlopeMinusHalf => None,
         }
     }
 
@@ -93,8 +111,66 @@ pub fn slope_minus_half(points: &[(f64, f64)]) -> Option<Vec<(f64, f64)>> {
 }
 
 /// Exact relative variance per sample, `Var[Y]/E²`, of `estimator` on `case` with
-/// `params`, where a closed form is known (see the module documentation); `None` otherwise.
+/// `params`: the closed form where one is known ([`closed_form_rel_variance`]), else the
+/// deterministic quadrature of [`super::exact_variance`] (disk and sphere lights, every
+/// light estimator, any placement the case accepts), else the 1D forms of
+/// [`line_rel_variance`]; `None` where none applies. `+∞` is an infinite variance.
 pub fn rel_variance(case: &str, params: &[(String, ParamValue)], estimator: &str) -> Option<f64> {
+    if let Some(v) = closed_form_rel_variance(case, params, estimator) {
+        return Some(v);
+    }
+    let pairs: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let built =
+        crate::catalog::cases::build(case, &crate::params::Params::parse(&pairs).ok()?).ok()?;
+    match &built {
+        crate::catalog::cases::Case::Line(l) => line_rel_variance(l, estimator),
+        c => super::exact_variance::light_rel_variance(c, estimator),
+    }
+}
+
+/// Exact relative variance per sample of the 1D estimators `uniform` and `ideal`:
+/// `ideal` (`p ∝ f`) has none; `uniform` on `[a, b]` has
+/// `Var/I² = (b − a)∫f²/I² − 1`, in closed form `α²/(2α + 1)` for `xᵅ` (infinite for
+/// `α ≤ −½`), `π²/8 − 1` for `sin x` on `[0, π]`, `9/25` for the step, `4/5` for `x²` on
+/// `[0, 2]`, and by adaptive Gauss–Kronrod quadrature of `f²` for the bump (elementary
+/// integrals; the variance of a uniform estimator, Owen 2013, *Monte Carlo theory, methods
+/// and examples*, §2.1). `None` for the other estimators and for `exp` (infinite domain).
+pub fn line_rel_variance(line: &crate::case::Line1D, estimator: &str) -> Option<f64> {
+    use crate::case::Line1D;
+    match estimator {
+        "ideal" => Some(0.0),
+        "uniform" => Some(match *line {
+            Line1D::Power { a } if a <= -0.5 => f64::INFINITY,
+            Line1D::Power { a } => a * a / (2.0 * a + 1.0),
+            Line1D::Sine => std::f64::consts::PI * std::f64::consts::PI / 8.0 - 1.0,
+            Line1D::Step => 9.0 / 25.0,
+            Line1D::Square => 0.8,
+            Line1D::Exp => return None,
+            Line1D::Bump { .. } => {
+                let (a, b) = line.domain();
+                let q = crate::stats::quadrature::integrate_1d(
+                    |x| sqr(line.eval(x)),
+                    a,
+                    b,
+                    crate::stats::quadrature::Tolerance::default(),
+                );
+                if !q.converged {
+                    return None;
+                }
+                (b - a) * q.value / sqr(line.exact()) - 1.0
+            }
+        }),
+        _ => None,
+    }
+}
+
+/// Exact relative variance per sample, `Var[Y]/E²`, of `estimator` on `case` with
+/// `params`, where a closed form is known (see the module documentation); `None` otherwise.
+pub fn closed_form_rel_variance(
+    case: &str,
+    params: &[(String, ParamValue)],
+    estimator: &str,
+) -> Option<f64> {
     let get = |k: &str| params.iter().find(|(n, _)| n == k).map(|(_, v)| v);
     match (case, estimator) {
         ("cosine-power", "uniform-hemisphere") => {
@@ -255,12 +331,119 @@ mod tests {
         }
         let mut p = disk(0.1);
         p[0].1 = ParamValue::Text("0.5,0,2".into());
-        assert_eq!(rel_variance("disk", &p, "cosine-hemisphere"), None);
+        assert_eq!(
+            closed_form_rel_variance("disk", &p, "cosine-hemisphere"),
+            None
+        );
         let sphere = vec![
             ("center".into(), ParamValue::Text("0,0,1e6".into())),
             ("radius".into(), ParamValue::Num(1e-1)),
         ];
         let v = rel_variance("sphere", &sphere, "light-solid-angle").unwrap();
         assert!(v > 0.0 && v < 1e-20);
+    }
+
+    /// The closed forms (Howell B-12, B-39 and their second moments) against the quadrature
+    /// of `exact_variance`, coaxial disks and on-axis spheres from tiny to huge: `10⁻¹¹`
+    /// relative, `10⁻⁹` for the nearly perfect light techniques at radius `10⁻³`.
+    #[test]
+    fn quadrature_matches_the_closed_forms() {
+        use crate::catalog::cases::build;
+        use crate::experiment::exact_variance::light_rel_variance;
+        use crate::params::Params;
+        let case =
+            |name: &str, pairs: &[&str]| build(name, &Params::parse(pairs).unwrap()).unwrap();
+        for r in [1e-3, 0.01, 0.1, 0.5, 1.0, 3.0, 10.0] {
+            let rs = format!("radius={r}");
+            let disk = case("disk", &["center=0,0,1", "normal=0,0,-1", &rs]);
+            let p = vec![
+                ("center".to_string(), ParamValue::Text("0,0,1".into())),
+                ("normal".to_string(), ParamValue::Text("0,0,-1".into())),
+                ("radius".to_string(), ParamValue::Num(r)),
+            ];
+            for e in ["uniform-hemisphere", "cosine-hemisphere", "light-area"] {
+                let want = closed_form_rel_variance("disk", &p, e).unwrap();
+                let got = light_rel_variance(&disk, e).unwrap();
+                // light-area at r = 1e-3: Var/E² = 3e-13 from Z − μ ~ 1e-6 (rounding 2e-10).
+                let tol = if e == "light-area" && r <= 1e-3 {
+                    1e-9
+                } else {
+                    1e-11
+                };
+                assert!(
+                    (got / want - 1.0).abs() < tol,
+                    "disk {r} {e}: {got} vs {want}"
+                );
+            }
+            if r < 1.0 {
+                let sphere = case("sphere", &["center=0,0,1", &rs]);
+                let p = vec![
+                    ("center".to_string(), ParamValue::Text("0,0,1".into())),
+                    ("radius".to_string(), ParamValue::Num(r)),
+                ];
+                for e in [
+                    "uniform-hemisphere",
+                    "cosine-hemisphere",
+                    "light-solid-angle",
+                ] {
+                    let want = closed_form_rel_variance("sphere", &p, e).unwrap();
+                    let got = light_rel_variance(&sphere, e).unwrap();
+                    let tol = if e == "light-solid-angle" && r <= 1e-3 {
+                        1e-9
+                    } else {
+                        1e-11
+                    };
+                    assert!(
+                        (got / want - 1.0).abs() < tol,
+                        "sphere {r} {e}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The 1D closed forms against the quadrature of `(b − a)∫f²/I² − 1`.
+    #[test]
+    fn line_forms_match_quadrature() {
+        use crate::case::Line1D;
+        use crate::stats::quadrature::{Tolerance, integrate_1d};
+        let lines = [
+            Line1D::power(0.5).unwrap(),
+            Line1D::power(-0.4).unwrap(),
+            Line1D::power(2.0).unwrap(),
+            Line1D::Sine,
+            Line1D::Step,
+            Line1D::Square,
+        ];
+        for l in lines {
+            let (a, b) = l.domain();
+            let q = integrate_1d(|x| sqr(l.eval(x)), a, b, Tolerance::default());
+            let want = (b - a) * q.value / sqr(l.exact()) - 1.0;
+            let got = line_rel_variance(&l, "uniform").unwrap();
+            assert!((got / want - 1.0).abs() < 1e-11, "{l:?}: {got} vs {want}");
+        }
+        assert_eq!(
+            line_rel_variance(&Line1D::power(-0.75).unwrap(), "uniform"),
+            Some(f64::INFINITY)
+        );
+        assert_eq!(line_rel_variance(&Line1D::Sine, "ideal"), Some(0.0));
+        assert_eq!(line_rel_variance(&Line1D::Sine, "tent"), None);
+    }
+
+    /// Where no closed form exists the quadrature answers: MIS on the coaxial disk, and an
+    /// off-axis disk for every estimator.
+    #[test]
+    fn rel_variance_falls_back_to_quadrature() {
+        assert_eq!(
+            closed_form_rel_variance("disk", &disk(0.5), "mis-balance"),
+            None
+        );
+        let v = rel_variance("disk", &disk(0.5), "mis-balance").unwrap();
+        let cos = rel_variance("disk", &disk(0.5), "cosine-hemisphere").unwrap();
+        assert!(v > 0.0 && v < cos, "{v} {cos}");
+        let mut p = disk(0.1);
+        p[0].1 = ParamValue::Text("0.5,0,2".into());
+        assert!(rel_variance("disk", &p, "cosine-hemisphere").unwrap() > 0.0);
+        assert_eq!(rel_variance("disk", &p, "tent"), None);
     }
 }

@@ -131,10 +131,16 @@ pub struct EstimateRow {
     pub z: Option<f64>,
     /// The verdict.
     pub verdict: Option<Verdict>,
+    /// Why the verdict is not a plain z test (`; `-separated), where it says.
+    pub reasons: Option<String>,
     /// The per-sample variance.
     pub variance: Option<f64>,
     /// `variance/exact²`.
     pub rel_variance: Option<f64>,
+    /// The exact `Var[Y]/E²` (`theory_rel_variance`), where theory has one.
+    pub theory_rel_variance: Option<f64>,
+    /// Whether the row entered a figure's fit (`in_fit`).
+    pub in_fit: Option<bool>,
     /// Cost, nanoseconds per sample.
     pub ns_per_sample: Option<f64>,
     /// `1/(variance · seconds per sample)`.
@@ -423,8 +429,11 @@ fn read_row(c: &Cols<'_>, regions: &[String]) -> Result<ResultRow, RowsError> {
             rel_error: c.num("rel_error")?,
             z: c.num("z")?,
             verdict: c.verdict()?,
+            reasons: c.text("reasons"),
             variance: c.num("variance")?,
             rel_variance: c.num("rel_variance")?,
+            theory_rel_variance: c.num("theory_rel_variance")?,
+            in_fit: c.text("in_fit").map(|t| t == "true"),
             ns_per_sample: c.num("ns_per_sample")?,
             efficiency: c.num("efficiency")?,
             efficiency_lo: c.num("efficiency_ci_lo")?,

@@ -135,4 +135,16 @@ pub(super) struct FigureFile {
     pub(super) fit_x_min: Option<f64>,
     #[serde(default)]
     pub(super) fit_x_max: Option<f64>,
+    #[serde(default)]
+    pub(super) fit_regimes: Vec<RegimeFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RegimeFile {
+    pub(super) name: String,
+    #[serde(default)]
+    pub(super) x_min: Option<f64>,
+    #[serde(default)]
+    pub(super) x_max: Option<f64>,
 }

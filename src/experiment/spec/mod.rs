@@ -117,10 +117,69 @@ pub struct Figure {
     pub fit: bool,
     /// Keep only rows whose column equals the value (`case = "disk"`).
     pub filter: Vec<(String, String)>,
-    /// Fit only points with `fit_x_min ≤ x ≤ fit_x_max` (the asymptotic regime).
+    /// Fit only points with `fit_x_min ≤ x ≤ fit_x_max` (the asymptotic regime), compared
+    /// with a relative tolerance of [`WINDOW_TOLERANCE`].
     pub fit_x_min: Option<f64>,
     /// See `fit_x_min`.
     pub fit_x_max: Option<f64>,
+    /// Regimes fitted separately (`fit_regimes`), each with its own window; when given they
+    /// replace `fit_x_min`/`fit_x_max`, and a point on a shared edge belongs to both.
+    pub fit_regimes: Vec<Regime>,
+}
+
+/// A fit window: the points with `x_min ≤ x ≤ x_max` (each bound optional), compared with a
+/// relative tolerance of [`WINDOW_TOLERANCE`] so that a swept value such as
+/// `0.10000000000000006` counts as `0.1`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Regime {
+    /// What the regime is (shown in the legend and on the page).
+    pub name: String,
+    /// The lower bound.
+    pub x_min: Option<f64>,
+    /// The upper bound.
+    pub x_max: Option<f64>,
+}
+
+/// The relative tolerance of a fit window's bounds.
+pub const WINDOW_TOLERANCE: f64 = 1e-9;
+
+impl Regime {
+    /// Whether `x` lies in the window (bounds widened by [`WINDOW_TOLERANCE`] relative).
+    pub fn contains(&self, x: f64) -> bool {
+        let lo = self
+            .x_min
+            .is_none_or(|lo| x >= lo - WINDOW_TOLERANCE * lo.abs());
+        let hi = self
+            .x_max
+            .is_none_or(|hi| x <= hi + WINDOW_TOLERANCE * hi.abs());
+        lo && hi
+    }
+
+    /// The window in words: `x ≤ 0.1`, `64 ≤ x ≤ 4096`, `all x`.
+    pub fn window_text(&self, x: &str) -> String {
+        let n = |v: f64| crate::plot::short_number(v);
+        match (self.x_min, self.x_max) {
+            (None, None) => format!("all {x}"),
+            (Some(lo), None) => format!("{x} ≥ {}", n(lo)),
+            (None, Some(hi)) => format!("{x} ≤ {}", n(hi)),
+            (Some(lo), Some(hi)) => format!("{} ≤ {x} ≤ {}", n(lo), n(hi)),
+        }
+    }
+}
+
+impl Figure {
+    /// The regimes fitted: `fit_regimes`, or the one window `fit_x_min`–`fit_x_max`.
+    pub fn regimes(&self) -> Vec<Regime> {
+        if self.fit_regimes.is_empty() {
+            vec![Regime {
+                name: String::new(),
+                x_min: self.fit_x_min,
+                x_max: self.fit_x_max,
+            }]
+        } else {
+            self.fit_regimes.clone()
+        }
+    }
 }
 
 /// A validated experiment spec.

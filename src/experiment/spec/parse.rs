@@ -306,7 +306,32 @@ fn validate_figure(g: FigureFile) -> Result<Figure, ParamError> {
             crate::error::finite(key, v)?;
         }
     }
+    if !g.fit_regimes.is_empty() && (g.fit_x_min.is_some() || g.fit_x_max.is_some()) {
+        return Err(ParamError::new(
+            "fit_regimes",
+            "either fit_regimes or fit_x_min/fit_x_max, not both",
+            "both",
+        ));
+    }
+    let mut fit_regimes = Vec::new();
+    for (i, r) in g.fit_regimes.into_iter().enumerate() {
+        let at = |e: ParamError| e.within(&format!("fit_regimes[{i}]."));
+        for (key, v) in [("x_min", r.x_min), ("x_max", r.x_max)] {
+            if let Some(v) = v {
+                crate::error::finite(key, v).map_err(at)?;
+            }
+        }
+        if r.name.trim().is_empty() {
+            return Err(at(ParamError::new("name", "a non-empty text", "\"\"")));
+        }
+        fit_regimes.push(super::Regime {
+            name: r.name,
+            x_min: r.x_min,
+            x_max: r.x_max,
+        });
+    }
     Ok(Figure {
+        fit_regimes,
         fit_x_min: g.fit_x_min,
         fit_x_max: g.fit_x_max,
         title: g.title.unwrap_or_else(|| format!("{} vs {}", g.y, g.x)),

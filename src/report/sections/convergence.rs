@@ -1,11 +1,35 @@
 //! Section 6, convergence (`convergence`): the fitted rate of the RMSE in N for independent,
-//! stratified and Sobol points, against the Monte Carlo rate `N^(−1/2)`.
+//! stratified and Sobol points, in each regime of the sample loop, beside the rate theory
+//! gives.
+//!
+//! The sample loop cuts a run into batches of [`ESTIMATOR_BATCH`] samples, each its own
+//! stratified grid or independently scrambled Sobol net. Up to one batch the whole run is
+//! one point set and converges at the point set's rate; beyond it the run is the mean of
+//! `N/4096` independent point sets, whose error falls as `N^(−1/2)` again (with the
+//! smaller constant of one set of 4096). The figures fit the two regimes separately
+//! (`fit_regimes` in `experiments/convergence.toml`), so no slope mixes them.
+//!
+//! The theoretical rates of the RMSE of one point set of `N` points on `[0,1)^d` (Owen
+//! 2013, *Monte Carlo theory, methods and examples*, §10.4 for jittered sampling; Owen 1997,
+//! "Scrambled net variance for integrals of smooth functions", Ann. Statist. 25(4), for
+//! scrambled nets):
+//!
+//! - independent points: `N^(−1/2)` for any square-integrable integrand;
+//! - jittered (stratified) points, one per cell of side `N^(−1/d)`: `N^(−1/2−1/d)` for a
+//!   Lipschitz integrand (`Var ≤ L² diam²/N` summed over `N` cells), so `−3/2` in 1D (the
+//!   smooth `sin x`) and `−1` in 2D (the disk light, whose concentric map has kinks but
+//!   is Lipschitz);
+//! - scrambled Sobol nets: `N^(−3/2)` (up to `log N` factors) for smooth integrands, the
+//!   1D `sin x` among them; for the disk's kinked integrand smoothness fails, and the
+//!   Koksma–Hlawka bound with bounded variation gives only about `N^(−1)` (an upper bound,
+//!   up to `log N`).
 
 use super::experiment::Experiment;
-use crate::experiment::figure::fit_text;
+use crate::estimator::run::ESTIMATOR_BATCH;
+use crate::experiment::figure::{CurveFit, fit_text};
 use crate::experiment::results::PowerFit;
 use crate::report::Runs;
-use crate::report::page::Section;
+use crate::report::page::{Section, table};
 
 /// The experiment.
 pub const NAME: &str = "convergence";
@@ -13,45 +37,87 @@ pub const NAME: &str = "convergence";
 /// The Monte Carlo rate's exponent: RMSE ∝ N^(−1/2).
 pub const MONTE_CARLO_RATE: f64 = -0.5;
 
-/// A fitted rate against [`MONTE_CARLO_RATE`].
+/// The theory's rate for one curve in one regime.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TheoryRate {
+    /// The exponent of `N`.
+    pub rate: f64,
+    /// `true` when it is the asymptotic rate, `false` when only a bound (the measured
+    /// slope may be steeper).
+    pub exact: bool,
+    /// Where it comes from, in a few words.
+    pub why: &'static str,
+}
+
+/// The rate theory gives for point set `points` on the figure `figure` (`sine` or `disk`)
+/// in the regime whose window starts at `x_min` (`None`: from the smallest `N`).
+pub fn theory_rate(figure: &str, points: &str, x_min: Option<f64>) -> Option<TheoryRate> {
+    let batched = x_min.is_some_and(|lo| lo >= ESTIMATOR_BATCH as f64);
+    let rate = |rate, exact, why| Some(TheoryRate { rate, exact, why });
+    match (points, batched, figure) {
+        ("independent", _, _) => rate(-0.5, true, "independent points"),
+        (_, true, _) => rate(
+            -0.5,
+            true,
+            "the mean of N/4096 independent point sets of 4096",
+        ),
+        ("stratified", false, "sine") => rate(-1.5, true, "jittered 1D, Lipschitz integrand"),
+        ("stratified", false, "disk") => rate(-1.0, true, "jittered 2D, Lipschitz integrand"),
+        ("sobol", false, "sine") => rate(-1.5, true, "scrambled net, smooth integrand"),
+        ("sobol", false, "disk") => rate(
+            -1.0,
+            false,
+            "scrambled net, kinked integrand: bounded variation only",
+        ),
+        _ => None,
+    }
+}
+
+/// A fitted rate against its theory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Rate {
-    /// The interval holds −1/2.
-    MonteCarlo,
-    /// The interval lies below −1/2.
+    /// The interval holds the theory's rate.
+    AsTheory,
+    /// The interval lies below it (steeper).
     Steeper,
-    /// The interval lies above −1/2.
+    /// The interval lies above it (shallower).
     Shallower,
-    /// No interval (two points).
+    /// No interval (two points), or no theory.
     Unknown,
 }
 
 impl Rate {
-    /// The rate of a fit.
-    pub fn of(fit: &PowerFit) -> Rate {
-        match fit.slope_ci {
-            Some((lo, hi)) if lo <= MONTE_CARLO_RATE && MONTE_CARLO_RATE <= hi => Rate::MonteCarlo,
-            Some((_, hi)) if hi < MONTE_CARLO_RATE => Rate::Steeper,
-            Some(_) => Rate::Shallower,
-            None => Rate::Unknown,
+    /// The rate of a fit against `theory`.
+    pub fn of(fit: &PowerFit, theory: Option<f64>) -> Rate {
+        match (fit.slope_ci, theory) {
+            (Some((lo, hi)), Some(t)) if lo <= t && t <= hi => Rate::AsTheory,
+            (Some((_, hi)), Some(t)) if hi < t => Rate::Steeper,
+            (Some(_), Some(_)) => Rate::Shallower,
+            _ => Rate::Unknown,
         }
     }
 }
 
-/// One fitted curve.
+/// One fitted curve in one regime.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fitted {
     /// The figure's name.
     pub figure: String,
-    /// The curve's label.
+    /// The curve's label (the point set).
     pub group: String,
-    /// The fit.
-    pub fit: PowerFit,
-    /// Its rate.
+    /// The regime's name and window.
+    pub regime: String,
+    /// The fit (`None`: fewer than two usable points in the regime).
+    pub fit: Option<PowerFit>,
+    /// Points fitted.
+    pub points: usize,
+    /// The theory's rate.
+    pub theory: Option<TheoryRate>,
+    /// The fit against it.
     pub rate: Rate,
 }
 
-/// What the section shows: every fitted curve of every figure.
+/// What the section shows: every curve of every figure in every regime.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Findings {
     /// In figure order.
@@ -59,18 +125,25 @@ pub struct Findings {
 }
 
 /// The findings from the figures' fits (figure name, fits).
-pub fn findings<'a>(
-    figures: impl IntoIterator<Item = (&'a str, &'a [(String, PowerFit)])>,
-) -> Findings {
+pub fn findings<'a>(figures: impl IntoIterator<Item = (&'a str, &'a [CurveFit])>) -> Findings {
     Findings {
         fits: figures
             .into_iter()
             .flat_map(|(figure, fits)| {
-                fits.iter().map(move |(group, fit)| Fitted {
-                    figure: figure.to_string(),
-                    group: group.clone(),
-                    fit: *fit,
-                    rate: Rate::of(fit),
+                fits.iter().map(move |f| {
+                    let theory = theory_rate(figure, &f.group, f.regime.x_min);
+                    Fitted {
+                        figure: figure.to_string(),
+                        group: f.group.clone(),
+                        regime: format!("{} ({})", f.regime.name, f.regime.window_text("N")),
+                        fit: f.fit,
+                        points: f.used.len(),
+                        theory,
+                        rate: f
+                            .fit
+                            .map(|fit| Rate::of(&fit, theory.map(|t| t.rate)))
+                            .unwrap_or(Rate::Unknown),
+                    }
                 })
             })
             .collect(),
@@ -102,26 +175,68 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
         return sec;
     }
     let Some(f) = f else { return sec };
-    let lines: Vec<String> = f
+    sec.para(&format!(
+        "Two regimes, fitted separately. The sample loop draws its points in batches of \
+         {ESTIMATOR_BATCH}, each batch its own stratified grid or independently scrambled \
+         Sobol net: up to N = {ESTIMATOR_BATCH} a run is one point set and converges at \
+         that point set's rate; beyond it a run is the mean of N/{ESTIMATOR_BATCH} \
+         independent point sets, so its error falls as N^(−1/2) again, from the lower level \
+         one set of {ESTIMATOR_BATCH} reached. N = {ESTIMATOR_BATCH} belongs to both fits. \
+         The independent curve's exact RMSE, √(Var[Y]/N), is drawn dashed."
+    ));
+    let rows: Vec<Vec<String>> = f
         .fits
         .iter()
         .map(|c| {
-            let rate = match c.rate {
-                Rate::MonteCarlo => ", consistent with N^(−1/2)",
-                Rate::Steeper => ", steeper than N^(−1/2)",
-                Rate::Shallower => ", shallower than N^(−1/2)",
-                Rate::Unknown => "",
-            };
-            format!(
-                "{} — {}: RMSE ∝ N^s, {}{rate}",
-                c.figure,
-                c.group,
-                fit_text(&c.fit)
-            )
+            vec![
+                c.figure.clone(),
+                c.group.clone(),
+                c.regime.clone(),
+                c.points.to_string(),
+                c.fit
+                    .as_ref()
+                    .map(fit_text)
+                    .unwrap_or_else(|| "not fitted: fewer than 2 points".into()),
+                match c.theory {
+                    Some(t) => format!(
+                        "{}{:.2} ({})",
+                        if t.exact { "" } else { "at most " },
+                        t.rate,
+                        t.why
+                    ),
+                    None => "none".into(),
+                },
+                match c.rate {
+                    Rate::AsTheory => "holds it",
+                    Rate::Steeper => "steeper",
+                    Rate::Shallower => "shallower",
+                    Rate::Unknown => "—",
+                }
+                .to_string(),
+            ]
         })
         .collect();
-    if !lines.is_empty() {
-        sec.answer(&format!("Measured (95 % intervals): {}.", lines.join("; ")));
+    sec.html(&table(
+        &[
+            "figure".into(),
+            "points".into(),
+            "regime".into(),
+            "N fitted".into(),
+            "RMSE ∝ N^s (95 % interval)".into(),
+            "theory's rate".into(),
+            "interval vs theory".into(),
+        ],
+        &rows,
+    ));
+    let held = f.fits.iter().filter(|c| c.rate == Rate::AsTheory).count();
+    let judged = f.fits.iter().filter(|c| c.rate != Rate::Unknown).count();
+    if judged > 0 {
+        sec.answer(&format!(
+            "In {held} of {judged} fits with an interval the measured 95 % interval holds \
+             the theory's rate. Within one point set, stratified and Sobol points converge \
+             faster than N^(−1/2) (N^(−3/2) in 1D for a smooth integrand); across batches \
+             every point set is back to N^(−1/2), with a smaller constant."
+        ));
     }
     sec
 }
@@ -129,32 +244,52 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::spec::Regime;
+
+    fn curve(group: &str, x_min: Option<f64>, ci: Option<(f64, f64)>) -> CurveFit {
+        CurveFit {
+            group: group.into(),
+            regime: Regime {
+                name: "r".into(),
+                x_min,
+                x_max: None,
+            },
+            fit: Some(PowerFit {
+                slope: -0.5,
+                slope_ci: ci,
+                intercept: 0.0,
+                n: 4,
+            }),
+            theory: None,
+            used: vec![1.0; 4],
+            left_out: vec![],
+        }
+    }
 
     #[test]
-    fn rates_are_read_from_the_slope_intervals() {
-        let fit = |ci| PowerFit {
-            slope: -0.5,
-            slope_ci: ci,
-            intercept: 0.0,
-            n: 4,
-        };
+    fn rates_are_read_against_the_theory_of_each_regime() {
         let fits = vec![
-            ("independent".to_string(), fit(Some((-0.6, -0.4)))),
-            ("sobol".to_string(), fit(Some((-1.1, -0.9)))),
-            ("stratified".to_string(), fit(Some((-0.45, -0.3)))),
-            ("two points".to_string(), fit(None)),
+            curve("independent", None, Some((-0.6, -0.4))),
+            curve("sobol", None, Some((-1.1, -0.9))),
+            curve("stratified", None, Some((-1.6, -1.4))),
+            curve("stratified", Some(4096.0), Some((-0.45, -0.3))),
+            curve("two points", None, None),
         ];
-        let f = findings([("rmse", fits.as_slice())]);
+        let f = findings([("sine", fits.as_slice())]);
         let rates: Vec<Rate> = f.fits.iter().map(|c| c.rate).collect();
         assert_eq!(
             rates,
             [
-                Rate::MonteCarlo,
-                Rate::Steeper,
+                Rate::AsTheory,
+                Rate::Shallower,
+                Rate::AsTheory,
                 Rate::Shallower,
                 Rate::Unknown
             ]
         );
-        assert_eq!(f.fits[1].figure, "rmse");
+        assert_eq!(f.fits[1].theory.unwrap().rate, -1.5);
+        assert_eq!(f.fits[3].theory.unwrap().rate, -0.5);
+        assert_eq!(theory_rate("disk", "stratified", None).unwrap().rate, -1.0);
+        assert!(!theory_rate("disk", "sobol", None).unwrap().exact);
     }
 }

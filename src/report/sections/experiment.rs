@@ -3,8 +3,7 @@
 //! fitted power laws, and a link to its `results.csv`.
 
 use crate::experiment::Outcome;
-use crate::experiment::figure::fit_text;
-use crate::experiment::results::PowerFit;
+use crate::experiment::figure::{CurveFit, fit_text};
 use crate::experiment::spec::CellKind;
 use crate::plot::escape;
 use crate::report::page::{Section, table};
@@ -117,7 +116,9 @@ impl<'a> Experiment<'a> {
             }
             sec.figure(&format!("{name}/{}", f.file), &f.title);
             if !f.fits.is_empty() {
-                sec.html(&fits_table(&f.title, &f.fits));
+                let fig = d.outcome.spec.figures.iter().find(|g| g.name == f.name);
+                let x = fig.map(|g| g.x.as_str()).unwrap_or("x");
+                sec.html(&fits_table(&f.title, x, &f.fits));
             }
         }
         sec.html(&format!(
@@ -150,16 +151,59 @@ fn failed(sec: &mut Section, what: &str, why: &str) {
     ));
 }
 
-fn fits_table(title: &str, fits: &[(String, PowerFit)]) -> String {
+/// The figure's fits: curve, regime and window, points used and left out (why), the
+/// measured slope with its interval, the theory's slope on the same points and whether the
+/// interval holds it.
+pub fn fits_table(title: &str, x: &str, fits: &[CurveFit]) -> String {
     let rows: Vec<Vec<String>> = fits
         .iter()
-        .map(|(g, fit)| vec![g.clone(), fit_text(fit), fit.n.to_string()])
+        .map(|f| {
+            let window = f.regime.window_text(x);
+            let left_out = if f.left_out.is_empty() {
+                "none".to_string()
+            } else {
+                let mut whys: Vec<String> = Vec::new();
+                for l in &f.left_out {
+                    let w = l.why.split(": ").next().unwrap_or(&l.why).to_string();
+                    if !whys.contains(&w) {
+                        whys.push(w);
+                    }
+                }
+                format!("{} ({})", f.left_out.len(), whys.join("; "))
+            };
+            vec![
+                f.group.clone(),
+                if f.regime.name.is_empty() {
+                    window
+                } else {
+                    format!("{} ({window})", f.regime.name)
+                },
+                f.used.len().to_string(),
+                left_out,
+                match &f.fit {
+                    Some(fit) => fit_text(fit),
+                    None => "not fitted: fewer than 2 usable points".to_string(),
+                },
+                f.theory
+                    .map(|t| format!("{:.3}", t.slope))
+                    .unwrap_or_else(|| "no theory".to_string()),
+                match f.agrees_with_theory() {
+                    Some(true) => "yes".to_string(),
+                    Some(false) => "no".to_string(),
+                    None => "—".to_string(),
+                },
+            ]
+        })
         .collect();
     table(
         &[
             format!("{title}: curve"),
+            "fit window".into(),
+            "points fitted".into(),
+            "left out (why)".into(),
             "fitted power law (95 % interval)".into(),
-            "points".into(),
+            "theory's slope on the same points".into(),
+            "interval holds it".into(),
         ],
         &rows,
     )

@@ -4,10 +4,12 @@
 //! scene's geometric region counts.
 
 use super::experiment::Experiment;
+use crate::experiment::figure::CurveFit;
 use crate::experiment::results::{PowerFit, Value};
 use crate::report::Runs;
 use crate::report::page::{Section, num, table};
 use crate::report::rows::{Rows, ShadowPixels};
+use crate::stats::mean_test::Verdict;
 
 /// The experiment.
 pub const NAME: &str = "variance-vs-light-size";
@@ -24,6 +26,8 @@ pub struct Slope {
     pub figure: String,
     /// The fit.
     pub fit: PowerFit,
+    /// The theory's slope fitted on the same points, where theory exists.
+    pub theory: Option<f64>,
 }
 
 /// A curve (estimator or region) and its slopes over the figures.
@@ -48,13 +52,14 @@ pub struct Growth {
 
 impl Growth {
     /// Classifies every fit of `figures` (name, fits): a curve seen in several figures is
-    /// listed once per class it falls in, with its slopes there.
-    pub fn classify<'a>(
-        figures: impl IntoIterator<Item = (&'a str, &'a [(String, PowerFit)])>,
-    ) -> Growth {
+    /// listed once per class it falls in, with its slopes there. Curves not fitted (fewer
+    /// than two usable points) are left out.
+    pub fn classify<'a>(figures: impl IntoIterator<Item = (&'a str, &'a [CurveFit])>) -> Growth {
         let mut g = Growth::default();
         for (figure, fits) in figures {
-            for (group, fit) in fits {
+            for f in fits {
+                let Some(fit) = &f.fit else { continue };
+                let group = &f.group;
                 let list = match fit.slope_ci {
                     Some((_, hi)) if hi < GROWTH_SLOPE => &mut g.grows,
                     Some((lo, _)) if lo > GROWTH_SLOPE => &mut g.bounded,
@@ -63,6 +68,7 @@ impl Growth {
                 let slope = Slope {
                     figure: figure.to_string(),
                     fit: *fit,
+                    theory: f.theory.map(|t| t.slope),
                 };
                 match list.iter_mut().find(|c| &c.group == group) {
                     Some(c) => c.slopes.push(slope),
@@ -115,6 +121,27 @@ pub struct RegionCounts {
     pub counts: ShadowPixels,
 }
 
+/// An estimate whose verdict is `unreliable`: drawn hollow, never fitted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unreliable {
+    /// The case.
+    pub case: String,
+    /// The estimator.
+    pub estimator: String,
+    /// The light's radius.
+    pub radius: Option<f64>,
+    /// Samples.
+    pub samples: u64,
+    /// The measured `Var/E²`.
+    pub rel_variance: Option<f64>,
+    /// The exact `Var/E²`.
+    pub theory: Option<f64>,
+    /// Whether it entered a fit (it must not).
+    pub in_fit: Option<bool>,
+    /// The verdict's reasons.
+    pub reasons: String,
+}
+
 /// What the section shows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Findings {
@@ -124,12 +151,16 @@ pub struct Findings {
     pub growth: Growth,
     /// Estimates with zero relative variance (not on a log axis).
     pub zero_variance: usize,
+    /// The estimates whose verdict is `unreliable`, in row order.
+    pub unreliable: Vec<Unreliable>,
+    /// Fits with a theory slope: how many, and in how many the measured interval holds it.
+    pub theory_agreement: (usize, usize),
 }
 
 /// The findings from the run's rows and its figures' fits.
 pub fn findings<'a>(
     rows: &Rows,
-    figures: impl IntoIterator<Item = (&'a str, &'a [(String, PowerFit)])>,
+    figures: impl IntoIterator<Item = (&'a str, &'a [CurveFit])> + Clone,
 ) -> Findings {
     let text = |v: &Option<Value>| v.as_ref().map(Value::text).unwrap_or_default();
     let mut seen: Vec<(ViewKind, String)> = Vec::new();
@@ -155,6 +186,15 @@ pub fn findings<'a>(
             counts,
         });
     }
+    let mut agreement = (0, 0);
+    for (_, fits) in figures.clone() {
+        for f in fits {
+            if let Some(ok) = f.agrees_with_theory() {
+                agreement.0 += 1;
+                agreement.1 += usize::from(ok);
+            }
+        }
+    }
     Findings {
         regions,
         growth: Growth::classify(figures),
@@ -162,6 +202,21 @@ pub fn findings<'a>(
             .estimates()
             .filter(|e| e.rel_variance == Some(0.0))
             .count(),
+        unreliable: rows
+            .estimates()
+            .filter(|e| e.verdict == Some(Verdict::Unreliable))
+            .map(|e| Unreliable {
+                case: e.case.clone(),
+                estimator: e.estimator.clone(),
+                radius: e.params.radius.as_ref().and_then(Value::as_f64),
+                samples: e.samples,
+                rel_variance: e.rel_variance,
+                theory: e.theory_rel_variance,
+                in_fit: e.in_fit,
+                reasons: e.reasons.clone().unwrap_or_default(),
+            })
+            .collect(),
+        theory_agreement: agreement,
     }
 }
 
@@ -214,15 +269,121 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
             curves_text(&f.growth.unclear)
         ));
     }
+    let (with_theory, agree) = f.theory_agreement;
+    if with_theory > 0 {
+        sec.para(&format!(
+            "Against theory: the exact relative variance of every estimator is drawn dashed \
+             (closed forms where known, deterministic quadrature for MIS and off-axis lights, \
+             see experiment::exact_variance); the same power law fitted to the exact values at \
+             the fitted points gives the theory's slope beside each measured one. In {agree} \
+             of {with_theory} fits the measured 95 % interval holds the theory's slope."
+        ));
+    }
     if f.zero_variance > 0 {
         sec.para(&format!(
             "{} estimate(s) had zero sample variance (no sample found the light, or a \
-             zero-variance estimator); a log axis cannot show them, and the exact curves \
-             (dashed) show where they belong.",
+             zero-variance estimator); they are drawn as ▽ on the bottom edge, and the exact \
+             curves (dashed) show where they belong.",
             f.zero_variance
         ));
     }
+    unreliable_table(&mut sec, &f.unreliable);
     sec
+}
+
+/// The estimates whose verdict is `unreliable`, one row per case and estimator: the
+/// radii, the measured value against the exact one, and the verdict's first reason.
+fn unreliable_table(sec: &mut Section, u: &[Unreliable]) {
+    if u.is_empty() {
+        sec.para("No estimate's verdict is unreliable.");
+        return;
+    }
+    let fitted = u.iter().filter(|x| x.in_fit == Some(true)).count();
+    sec.para(&format!(
+        "{} estimate(s) have the verdict unreliable: they are drawn hollow, without an \
+         interval, and left out of every fit ({fitted} of them in a fit). Where the rare \
+         large values of a rare-hit estimator were not drawn, its measured relative \
+         variance lies below the exact curve, which continues where the points stop. Per \
+         case and estimator (measured / exact over the radii listed; the first reason \
+         given, with the number of estimates that gave it):",
+        u.len()
+    ));
+    let mut groups: Vec<(String, String, Vec<&Unreliable>)> = Vec::new();
+    for x in u {
+        match groups
+            .iter_mut()
+            .find(|g| g.0 == x.case && g.1 == x.estimator)
+        {
+            Some(g) => g.2.push(x),
+            None => groups.push((x.case.clone(), x.estimator.clone(), vec![x])),
+        }
+    }
+    let rows: Vec<Vec<String>> = groups
+        .iter()
+        .map(|(case, estimator, xs)| {
+            let radii: Vec<f64> = xs.iter().filter_map(|x| x.radius).collect();
+            let lo = radii.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = radii.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let ratios: Vec<f64> = xs
+                .iter()
+                .filter_map(|x| match (x.rel_variance, x.theory) {
+                    (Some(m), Some(t)) if t > 0.0 => Some(m / t),
+                    _ => None,
+                })
+                .collect();
+            let rlo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+            let rhi = ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // Reasons alike up to their numbers count as one (the first one's text shown).
+            let shape = |r: &str| -> String {
+                r.chars()
+                    .filter(|c| !c.is_ascii_digit() && *c != '.' && *c != 'e')
+                    .collect()
+            };
+            let mut reasons: Vec<(String, String, usize)> = Vec::new();
+            for x in xs {
+                let first = x.reasons.split("; ").next().unwrap_or("").to_string();
+                let key = shape(&first);
+                match reasons.iter_mut().find(|r| r.1 == key) {
+                    Some(r) => r.2 += 1,
+                    None => reasons.push((first, key, 1)),
+                }
+            }
+            vec![
+                case.clone(),
+                estimator.clone(),
+                xs.len().to_string(),
+                if radii.is_empty() {
+                    "—".into()
+                } else {
+                    format!("{} – {}", num(Some(lo)), num(Some(hi)))
+                },
+                if ratios.is_empty() {
+                    "—".into()
+                } else {
+                    format!("{} – {}", num(Some(rlo)), num(Some(rhi)))
+                },
+                reasons
+                    .iter()
+                    .map(|(r, _, k)| match k {
+                        1 => r.clone(),
+                        k => format!("{r} (and {} alike)", k - 1),
+                    })
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            ]
+        })
+        .collect();
+    sec.html(&table(
+        &[
+            "case".into(),
+            "estimator".into(),
+            "estimates".into(),
+            "radii".into(),
+            "measured / exact Var/E²".into(),
+            "why unreliable (first reason)".into(),
+        ],
+        &rows,
+    ));
 }
 
 fn curves_text(curves: &[Curve]) -> String {
@@ -240,6 +401,9 @@ fn curves_text(curves: &[Curve]) -> String {
                         format!("{} {:.2} [{:.2}, {:.2}]", s.figure, s.fit.slope, lo, hi)
                     }
                     None => format!("{} {:.2}, {} points", s.figure, s.fit.slope, s.fit.n),
+                } + &match s.theory {
+                    Some(t) => format!(", theory {t:.2}"),
+                    None => String::new(),
                 })
                 .collect();
             format!("{} ({})", c.group, slopes.join("; "))
@@ -300,26 +464,34 @@ mod tests {
     use super::*;
     use crate::report::rows::{EstimateRow, RenderRow, ResultRow, View};
 
-    fn fit(slope: f64, ci: Option<(f64, f64)>) -> PowerFit {
-        PowerFit {
-            slope,
-            slope_ci: ci,
-            intercept: 0.0,
-            n: 5,
+    fn fit(group: &str, slope: f64, ci: Option<(f64, f64)>) -> CurveFit {
+        CurveFit {
+            group: group.to_string(),
+            regime: crate::experiment::spec::Regime {
+                name: String::new(),
+                x_min: None,
+                x_max: None,
+            },
+            fit: Some(PowerFit {
+                slope,
+                slope_ci: ci,
+                intercept: 0.0,
+                n: 5,
+            }),
+            theory: None,
+            used: vec![],
+            left_out: vec![],
         }
     }
 
     #[test]
     fn slopes_are_classified_against_minus_one_half() {
         let a = vec![
-            (
-                "uniform-hemisphere".to_string(),
-                fit(-2.0, Some((-2.2, -1.8))),
-            ),
-            ("light-area".to_string(), fit(0.1, Some((-0.2, 0.4)))),
-            ("mis-balance".to_string(), fit(-0.5, Some((-0.9, -0.1)))),
+            fit("uniform-hemisphere", -2.0, Some((-2.2, -1.8))),
+            fit("light-area", 0.1, Some((-0.2, 0.4))),
+            fit("mis-balance", -0.5, Some((-0.9, -0.1))),
         ];
-        let b = vec![("uniform-hemisphere".to_string(), fit(-1.9, None))];
+        let b = vec![fit("uniform-hemisphere", -1.9, None)];
         let g = Growth::classify([("lit", a.as_slice()), ("penumbra", b.as_slice())]);
         let names = |c: &[Curve]| c.iter().map(|c| c.group.clone()).collect::<Vec<_>>();
         assert_eq!(names(&g.grows), ["uniform-hemisphere"]);
@@ -365,7 +537,7 @@ mod tests {
             ],
             non_finite: 0,
         };
-        let f = findings(&rows, []);
+        let f = findings(&rows, std::iter::empty());
         let got: Vec<(ViewKind, Option<f64>, u64)> = f
             .regions
             .iter()
