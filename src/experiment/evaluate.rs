@@ -27,11 +27,29 @@ pub trait Evaluate: Sync {
     fn available(&self, kind: CellKind) -> bool;
     /// Evaluates one cell; files (renders) go under `dir`.
     fn evaluate(&self, cell: &Cell, dir: &Path) -> Result<Vec<Row>, ParamError>;
+    /// What identifies the code that evaluates (a cache of results made by other code must
+    /// not be reused): empty when unknown.
+    fn code_id(&self) -> String {
+        String::new()
+    }
 }
 
 impl Evaluate for CliEvaluator {
     fn available(&self, kind: CellKind) -> bool {
         CliEvaluator::available(self, kind)
+    }
+    /// The FNV-1a hash of the executable's bytes, in hex (empty if it cannot be read).
+    fn code_id(&self) -> String {
+        std::fs::read(&self.exe)
+            .map(|bytes| {
+                let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+                for b in bytes {
+                    h ^= b as u64;
+                    h = h.wrapping_mul(0x0000_0100_0000_01b3);
+                }
+                format!("{h:016x}")
+            })
+            .unwrap_or_default()
     }
     fn evaluate(&self, cell: &Cell, dir: &Path) -> Result<Vec<Row>, ParamError> {
         CliEvaluator::evaluate(self, cell, dir)

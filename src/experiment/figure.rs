@@ -101,6 +101,17 @@ impl CurveFit {
     }
 }
 
+/// A row of a curve that is not drawn as a point, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hidden {
+    /// The curve's label.
+    pub group: String,
+    /// Its `x`, where it has one.
+    pub x: Option<f64>,
+    /// Why it is not drawn.
+    pub why: String,
+}
+
 /// A drawn figure: the chart, each curve's fits, and the rows that entered a fit.
 #[derive(Debug, Clone)]
 pub struct DrawnFigure {
@@ -112,6 +123,8 @@ pub struct DrawnFigure {
     pub table: Table,
     /// The plotted rows whose point entered a fit.
     pub fitted: Vec<Row>,
+    /// The rows of the curves that are not drawn as points, with why.
+    pub hidden: Vec<Hidden>,
 }
 
 /// The columns identifying a cell up to its repetition: the aggregation keys for `rmse`.
@@ -209,6 +222,7 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
     let mut series = Vec::new();
     let mut fits = Vec::new();
     let mut fitted = Vec::new();
+    let mut hidden = Vec::new();
     let mut theory_drawn = false;
     for (gi, g) in groups.iter().enumerate() {
         let colour = palette_index(g, gi);
@@ -222,8 +236,23 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
         let mut points: Vec<(f64, f64, &Row, Mark)> = Vec::new();
         for r in &rows {
             let (Some(x), Some(y)) = (r.num(&fig.x), r.num(&fig.y)) else {
+                hidden.push(Hidden {
+                    group: g.clone(),
+                    x: r.num(&fig.x),
+                    why: format!("no value of {}", fig.y),
+                });
                 continue;
             };
+            let on_axis = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
+            if !on_axis(x, fig.x_log)
+                || !(on_axis(y, fig.y_log) || (fig.y_log && (y == 0.0 || y == f64::INFINITY)))
+            {
+                hidden.push(Hidden {
+                    group: g.clone(),
+                    x: Some(x),
+                    why: format!("{} = {y} cannot be drawn on this axis", fig.y),
+                });
+            }
             let mark = if unreliable(r) {
                 Mark::Hollow
             } else {
@@ -385,6 +414,7 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
         fits,
         table: t,
         fitted,
+        hidden,
     }
 }
 

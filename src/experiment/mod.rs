@@ -94,6 +94,8 @@ pub struct FigureOutput {
     pub fits: Vec<CurveFit>,
     /// The rows plotted (after filtering and aggregation).
     pub table: Table,
+    /// The rows of its curves not drawn as points, with why.
+    pub hidden: Vec<figure::Hidden>,
 }
 
 /// A completed run.
@@ -193,6 +195,7 @@ pub fn run_experiment_where(
             file,
             fits: drawn.fits,
             table: drawn.table,
+            hidden: drawn.hidden,
         });
     }
     mark_in_fit(spec, &mut table, &fitted);

@@ -17,14 +17,17 @@
 //! there. Experiments whose subcommand this build lacks (`estimate`, `render`) are shown
 //! as "not yet measured", never with made-up numbers.
 
+pub mod against;
 pub mod equal_time;
 pub mod figures;
 pub mod manifest;
 pub mod page;
+pub mod references;
 pub mod regions;
 pub mod rows;
 pub mod sampler_health;
 pub mod sections;
+pub mod traced_theory;
 pub mod variance_images;
 pub mod warp_speed;
 
@@ -131,6 +134,8 @@ pub struct Runs {
     pub equal_time: Option<equal_time::Plan>,
     /// Chi-square verdicts of every warp and the mutants (or why they could not run).
     pub health: Result<sampler_health::SamplerHealth, String>,
+    /// The reference renders, by view key ([`rows::RenderRow::view_key`]).
+    pub references: Vec<(String, Result<references::Reference, String>)>,
 }
 
 /// The seed of the sampler-health section.
@@ -144,6 +149,64 @@ impl Runs {
     pub fn get(&self, name: &str) -> Option<&Run> {
         self.runs.iter().find(|r| r.name == name)
     }
+
+    /// The reference of view `view_key`: the direct-only one, or the full-transport one.
+    pub fn reference(&self, view_key: &str, direct_only: bool) -> Option<&references::Reference> {
+        self.references.iter().find_map(|(k, r)| match r {
+            Ok(r) if k == view_key && r.direct_only() == direct_only => Some(r),
+            _ => None,
+        })
+    }
+}
+
+/// The experiments whose renders are compared with references, and which of their renders
+/// (the light-size sweep's whole view only: its zoomed views are for the curves).
+const REFERENCED: [&str; 4] = [
+    "shadow-images",
+    "variance-vs-light-size",
+    "limitations",
+    equal_time::NAME,
+];
+
+/// The references the finished `runs` need: one full-transport and one direct-only render
+/// per distinct view of their renders, at [`references::reference_spp`].
+fn wanted_references(runs: &[Run]) -> Vec<(String, references::Wanted)> {
+    let mut views: Vec<(String, rows::RenderRow, u64)> = Vec::new();
+    for run in runs
+        .iter()
+        .filter(|r| REFERENCED.contains(&r.name.as_str()))
+    {
+        let Status::Done { rows: Ok(rows), .. } = &run.status else {
+            continue;
+        };
+        for r in rows.renders() {
+            if r.overrides.iter().any(|(k, _)| k == "camera.fov_deg") {
+                continue;
+            }
+            let k = r.view_key();
+            match views.iter_mut().find(|v| v.0 == k) {
+                Some(v) => v.2 = v.2.max(r.spp),
+                None => views.push((k, r.clone(), r.spp)),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (k, r, spp) in views {
+        let spp = references::reference_spp(spp, r.pixels.unwrap_or(1 << 14));
+        for integrator in [references::FULL, references::DIRECT] {
+            out.push((
+                k.clone(),
+                references::Wanted {
+                    scene: r.scene.clone(),
+                    params: r.overrides.clone(),
+                    integrator: integrator.to_string(),
+                    spp,
+                    seed: references::REFERENCE_SEED,
+                },
+            ));
+        }
+    }
+    out
 }
 
 /// Report options.
@@ -235,7 +298,21 @@ pub fn build_report_with(
             equal_plan = Some(p);
         }
     }
+    let wanted = wanted_references(&runs);
+    let wanted_only: Vec<references::Wanted> = wanted.iter().map(|(_, w)| w.clone()).collect();
+    let made = references::render_all(&wanted_only, evaluator, &opts.out, staging.path());
+    for (w, r) in wanted_only.iter().zip(&made) {
+        if let Err(e) = r {
+            eprintln!(
+                "mclab report: reference {} ({}) failed: {e}",
+                w.scene, w.integrator
+            );
+        }
+    }
+    let references: Vec<(String, Result<references::Reference, String>)> =
+        wanted.into_iter().map(|(k, _)| k).zip(made).collect();
     let mut data = Runs {
+        references,
         runs,
         size: opts.size,
         machine: manifest::Machine::detect(),

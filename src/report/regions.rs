@@ -60,6 +60,10 @@ use crate::tracer::shape::Shape;
 use glam::{DVec2, DVec3};
 use std::path::Path;
 
+/// The column of the `light` integrator's exact relative variance over the lit pixels
+/// ([`super::traced_theory`]).
+pub const THEORY_LIT: &str = "theory_lit_rel_variance";
+
 /// Lattice subdivisions per pixel side: `(LATTICE + 1)²` test points per pixel.
 pub const LATTICE: u32 = 4;
 
@@ -380,6 +384,12 @@ pub fn annotate(cell: &Cell, dir: &Path, rows: &mut [Row]) -> Result<(), ParamEr
             ));
         }
         let classes = classes.get_or_insert_with(|| pixel_classes(&scene, &geometry, ground));
+        if cell.estimator == "light" {
+            let lit: Vec<bool> = classes.iter().map(|c| *c == Some(Class::Lit)).collect();
+            if let Some(t) = super::traced_theory::lit_rel_variance(&scene, ground, &lit) {
+                row.set(THEORY_LIT, Value::Num(t));
+            }
+        }
         for class in Class::ALL {
             let s = class_stats(classes, class, &mean, &var, cell.samples);
             let mut set = |q: RegionColumn, x: f64| {

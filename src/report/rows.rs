@@ -213,9 +213,23 @@ pub struct RenderRow {
     pub shadow: Option<ShadowPixels>,
     /// The spec's pixel rectangles, in the spec's order.
     pub regions: Vec<RectRegion>,
+    /// The cell's scene overrides (`--set`: the columns whose name holds a `.`), by name.
+    pub overrides: Vec<(String, String)>,
+    /// `width × height` of the render.
+    pub pixels: Option<u64>,
 }
 
 impl RenderRow {
+    /// What identifies the view rendered (scene and overrides), whatever the integrator and
+    /// spp: renders with one view key share a reference.
+    pub fn view_key(&self) -> String {
+        let mut k = self.scene.clone();
+        for (n, v) in &self.overrides {
+            k.push_str(&format!(" {n}={v}"));
+        }
+        k
+    }
+
     /// The mean pixel variance: mean per-sample variance / spp.
     pub fn pixel_variance(&self) -> Option<f64> {
         match self.mean_sample_variance {
@@ -485,6 +499,20 @@ fn read_row(c: &Cols<'_>, regions: &[String]) -> Result<ResultRow, RowsError> {
         variance_image: c.text("variance_image"),
         shadow,
         regions,
+        overrides: {
+            let mut o: Vec<(String, String)> = c
+                .row
+                .columns()
+                .filter(|(n, _)| n.contains('.'))
+                .map(|(n, v)| (n.clone(), v.text()))
+                .collect();
+            o.sort();
+            o
+        },
+        pixels: match (c.count("width")?, c.count("height")?) {
+            (Some(w), Some(h)) => Some(w * h),
+            _ => None,
+        },
     }))
 }
 

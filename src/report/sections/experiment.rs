@@ -115,10 +115,30 @@ impl<'a> Experiment<'a> {
                 continue; // its sweeps did not run (said above)
             }
             sec.figure(&format!("{name}/{}", f.file), &f.title);
+            let spec_fig = d.outcome.spec.figures.iter().find(|g| g.name == f.name);
+            let x_name = spec_fig.map(|g| g.x.as_str()).unwrap_or("x");
+            if !f.hidden.is_empty() {
+                let items: Vec<String> = f
+                    .hidden
+                    .iter()
+                    .map(|h| match h.x {
+                        Some(x) => format!(
+                            "{} at {x_name} = {}: {}",
+                            h.group,
+                            crate::plot::short_number(x),
+                            h.why
+                        ),
+                        None => format!("{}: {}", h.group, h.why),
+                    })
+                    .collect();
+                sec.para(&format!(
+                    "Not drawn in this figure: {} point(s): {}.",
+                    f.hidden.len(),
+                    items.join("; ")
+                ));
+            }
             if !f.fits.is_empty() {
-                let fig = d.outcome.spec.figures.iter().find(|g| g.name == f.name);
-                let x = fig.map(|g| g.x.as_str()).unwrap_or("x");
-                sec.html(&fits_table(&f.title, x, &f.fits));
+                sec.html(&fits_table(&f.title, x_name, &f.fits));
             }
         }
         sec.html(&format!(

@@ -4,12 +4,16 @@
 //! scene's geometric region counts.
 
 use super::experiment::Experiment;
+use super::versus::{self, Versus};
+use crate::experiment::evaluate::read_pfm;
 use crate::experiment::figure::CurveFit;
 use crate::experiment::results::{PowerFit, Value};
 use crate::report::Runs;
-use crate::report::page::{Section, num, table};
-use crate::report::rows::{Rows, ShadowPixels};
+use crate::report::page::{Section, figure_html, num, table};
+use crate::report::rows::{RenderRow, Rows, ShadowPixels};
 use crate::stats::mean_test::Verdict;
+use crate::tracer::image_io::png_bytes;
+use std::path::Path;
 
 /// The experiment.
 pub const NAME: &str = "variance-vs-light-size";
@@ -142,9 +146,29 @@ pub struct Unreliable {
     pub reasons: String,
 }
 
+/// The radius the strip's exposure is normalised to: the shipped shadow scene's light.
+pub const STRIP_RADIUS: f64 = 0.5;
+
+/// One render of the strip: the whole view at one radius by one integrator, its image at
+/// the exposure of a light of radius [`STRIP_RADIUS`] and equal emitted power, and its
+/// comparison with the reference at that radius.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StripImage {
+    /// The light's radius.
+    pub radius: f64,
+    /// The exposure the image was scaled by, `(0.5/r)²`.
+    pub exposure: f64,
+    /// The exposure-normalised PNG, relative to the page.
+    pub image: Option<String>,
+    /// The render against its reference.
+    pub versus: Versus,
+}
+
 /// What the section shows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Findings {
+    /// The lecture's picture: the whole view's renders as the light shrinks.
+    pub strip: Vec<StripImage>,
     /// One row per view and radius (first render of each).
     pub regions: Vec<RegionCounts>,
     /// The fitted slopes, classified.
@@ -155,6 +179,42 @@ pub struct Findings {
     pub unreliable: Vec<Unreliable>,
     /// Fits with a theory slope: how many, and in how many the measured interval holds it.
     pub theory_agreement: (usize, usize),
+}
+
+/// The strip: every whole-view render of the shadow scene (no zoom), its PNG rescaled by
+/// `(0.5/r)²` from its PFM into `dir/NAME/renders/STEM.exposed.png`, against the
+/// reference at its radius.
+pub fn strip(runs: &Runs, rows: &Rows, dir: &Path) -> Vec<StripImage> {
+    let whole: Vec<&RenderRow> = rows
+        .renders()
+        .filter(|r| r.view.fov_deg.is_none() && r.view.light_radius.is_some())
+        .collect();
+    let vs = versus::versus(runs, dir, NAME, &whole, &[]);
+    whole
+        .iter()
+        .zip(vs)
+        .filter_map(|(r, v)| {
+            let radius = r.view.light_radius.as_ref()?.as_f64()?;
+            let exposure = (STRIP_RADIUS / radius).powi(2);
+            let stem = r.image.strip_suffix(".png")?;
+            let folder = dir.join(NAME);
+            let image = read_pfm(&folder.join(format!("{stem}.pfm")))
+                .ok()
+                .and_then(|img| {
+                    let data: Vec<f64> = img.data.iter().map(|&v| v as f64 * exposure).collect();
+                    let png = png_bytes(img.width as u32, img.height as u32, &data).ok()?;
+                    let rel = format!("{stem}.exposed.png");
+                    std::fs::write(folder.join(&rel), png).ok()?;
+                    Some(format!("{NAME}/{rel}"))
+                });
+            Some(StripImage {
+                radius,
+                exposure,
+                image,
+                versus: v,
+            })
+        })
+        .collect()
 }
 
 /// The findings from the run's rows and its figures' fits.
@@ -196,6 +256,7 @@ pub fn findings<'a>(
         }
     }
     Findings {
+        strip: Vec::new(),
         regions,
         growth: Growth::classify(figures),
         zero_variance: rows
@@ -220,19 +281,82 @@ pub fn findings<'a>(
     }
 }
 
-/// The section.
-pub fn section(runs: &Runs) -> Section {
+/// The section; writes the strip's images in `dir`.
+pub fn section(runs: &Runs, dir: &Path) -> Section {
     let exp = Experiment::of(runs, NAME);
     let f = exp.done().zip(exp.rows()).map(|(d, rows)| {
-        findings(
+        let mut f = findings(
             rows,
             d.outcome
                 .figures
                 .iter()
                 .map(|f| (f.name.as_str(), f.fits.as_slice())),
-        )
+        );
+        f.strip = strip(runs, rows, dir);
+        f
     });
     render(&exp, f.as_ref())
+}
+
+/// The strip: one row of images per integrator, the radius falling to the right; each
+/// image's caption has its block test against the reference.
+fn strip_html(sec: &mut Section, strip: &[StripImage]) {
+    if strip.iter().all(|s| s.image.is_none()) {
+        return;
+    }
+    let mut integrators: Vec<String> = Vec::new();
+    for s in strip {
+        if !integrators.contains(&s.versus.render.integrator) {
+            integrators.push(s.versus.render.integrator.clone());
+        }
+    }
+    sec.para(
+        "The lecture's picture: the shadow scene as the light shrinks, every image scaled \
+         to the exposure of the shipped light (radius 0.5) of equal emitted power, (0.5/r)², \
+         so that only the noise changes along a row. Hemisphere sampling gets noisier and \
+         noisier as the light shrinks; light sampling does not (its noise stays in the \
+         penumbra, which narrows); mis follows light sampling. Under each image: its test \
+         against the reference of its radius.",
+    );
+    for integrator in &integrators {
+        let mut row: Vec<&StripImage> = strip
+            .iter()
+            .filter(|s| &s.versus.render.integrator == integrator)
+            .collect();
+        row.sort_by(|a, b| b.radius.total_cmp(&a.radius));
+        let mut html = String::from("<div class=\"images\">\n");
+        for s in row {
+            let Some(img) = &s.image else { continue };
+            let verdict = match &s.versus.against {
+                Ok(a) if !a.block_test_trusted() => "block test not trusted (too few spp)".into(),
+                Ok(a) if a.comparison.same => format!(
+                    "same as reference ({} blocks), relMSE {}",
+                    a.comparison.blocks,
+                    num(Some(a.comparison.rel_mse))
+                ),
+                Ok(a) => format!(
+                    "differs in {} of {} blocks, relMSE {}",
+                    a.comparison.rejected_blocks,
+                    a.comparison.blocks,
+                    num(Some(a.comparison.rel_mse))
+                ),
+                Err(e) => e.clone(),
+            };
+            html.push_str(&figure_html(
+                img,
+                &format!(
+                    "{integrator} · r = {} · {} spp · exposure ×{} · {verdict}",
+                    num(Some(s.radius)),
+                    s.versus.render.spp,
+                    num(Some(s.exposure))
+                ),
+            ));
+        }
+        html.push_str("</div>\n");
+        sec.html(&html);
+    }
+    let rows: Vec<Versus> = strip.iter().map(|s| s.versus.clone()).collect();
+    versus::render(sec, &rows);
 }
 
 /// The section's HTML from the experiment's state and, where it ran, its findings.
@@ -247,6 +371,17 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
         return sec;
     }
     let Some(f) = f else { return sec };
+    strip_html(&mut sec, &f.strip);
+    sec.para(
+        "Theory of the traced curves: over the fully lit pixels the direct-only light \
+         integrator has an exact per-sample variance (report/traced_theory.rs): the spread \
+         of the irradiance over each pixel's footprint, which does not depend on the light's \
+         radius, plus the light sample's, which grows as r⁴ — the floor at small radii is \
+         the pixel footprint, not the light. It is drawn dashed. Hemisphere and mis also \
+         carry light after a bounce (from the blocker and the ground), and the penumbra \
+         depends on the visible part of the light; no closed form covers those, so they have \
+         no theory curve, and the lit figure fits no single power law.",
+    );
     region_counts(&mut sec, &f.regions);
     if f.growth.is_empty() {
         sec.para("No fitted slopes: the figures had too few positive points to fit.");

@@ -11,7 +11,8 @@
 //!   [`limitations`] 9, [`manifest`] 10;
 //! - shared parts: [`experiment`] (an experiment's state, figures, fits and data link),
 //!   [`gallery`] (renders beside their variance images), [`columns`] (tables of typed
-//!   rows), [`ranking`] (renders ordered by a value).
+//!   rows), [`ranking`] (renders ordered by a value), [`versus`] (renders against their
+//!   references).
 
 pub mod columns;
 pub mod convergence;
@@ -27,6 +28,7 @@ pub mod ranking;
 pub mod sampler_health;
 pub mod shadow_images;
 pub mod speed;
+pub mod versus;
 
 use crate::report::Runs;
 use crate::report::page::page;
@@ -36,7 +38,7 @@ use std::path::Path;
 pub fn render_page(runs: &Runs, dir: &Path) -> String {
     let sections = vec![
         shadow_images::section(runs, dir),
-        light_size::section(runs),
+        light_size::section(runs, dir),
         importance_1d::section(runs),
         hemisphere::section(runs, dir),
         speed::section(runs),

@@ -5,6 +5,7 @@
 use super::experiment::Experiment;
 use super::gallery::Gallery;
 use super::ranking::{Ranked, rank, ranking_text};
+use super::versus::{self, Versus, direct_only};
 use crate::report::Runs;
 use crate::report::equal_time::{self, Plan};
 use crate::report::page::{Section, num, table};
@@ -43,8 +44,11 @@ pub struct Renders {
     pub gallery: Gallery,
     /// The renders (a table row each).
     pub rows: Vec<RenderRow>,
-    /// Mean pixel variance, lowest first.
+    /// Mean pixel variance of the full-transport renders, lowest first (`light` is
+    /// direct-only and is not ranked against them).
     pub ranking: Vec<Ranked>,
+    /// Each render against its reference.
+    pub versus: Vec<Versus>,
 }
 
 /// One equal-time render against the plan and its equal-samples pilot.
@@ -79,8 +83,10 @@ pub struct EqualTime {
     pub slowest: f64,
     /// Mean of the finite render times, seconds.
     pub mean_seconds: f64,
-    /// Mean pixel variance, lowest first.
+    /// Mean pixel variance of the full-transport renders, lowest first.
     pub ranking: Vec<Ranked>,
+    /// Each render against its reference.
+    pub versus: Vec<Versus>,
 }
 
 /// The section's findings from the runs; writes the galleries' shared-scale images in `dir`.
@@ -97,18 +103,24 @@ pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
     let renders = Renders {
         gallery: Gallery::build(dir, EQUAL_SAMPLES, &pilots),
         rows: pilots.iter().map(|r| (*r).clone()).collect(),
-        ranking: rank(pilots.iter().copied(), RenderRow::pixel_variance),
+        ranking: rank(
+            pilots.iter().copied().filter(|r| !direct_only(r)),
+            RenderRow::pixel_variance,
+        ),
+        versus: versus::versus(runs, dir, EQUAL_SAMPLES, &pilots, &[]),
     };
     let equal_time = runs.equal_time.as_ref().map(|plan| {
         let experiment = Experiment::of(runs, equal_time::NAME);
         let renders = experiment.rows().map(|rows| {
             let renders: Vec<&RenderRow> = rows.renders().collect();
-            equal_time_findings(
+            let mut eq = equal_time_findings(
                 plan,
                 &pilots,
                 &renders,
                 Gallery::build(dir, equal_time::NAME, &renders),
-            )
+            );
+            eq.versus = versus::versus(runs, dir, equal_time::NAME, &renders, &[]);
+            eq
         });
         Planned {
             plan,
@@ -168,7 +180,11 @@ pub fn equal_time_findings(
         fastest: times.iter().copied().fold(f64::INFINITY, f64::min),
         slowest: times.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         mean_seconds: finite.iter().sum::<f64>() / finite.len().max(1) as f64,
-        ranking: rank(renders.iter().copied(), RenderRow::pixel_variance),
+        ranking: rank(
+            renders.iter().copied().filter(|r| !direct_only(r)),
+            RenderRow::pixel_variance,
+        ),
+        versus: Vec::new(),
     }
 }
 
@@ -216,8 +232,13 @@ pub fn render(f: &Findings<'_>) -> Section {
         ],
         &rows,
     ));
+    versus::render(&mut sec, &r.versus);
     sec.answer(&format!(
-        "Mean pixel variance at the renders' sample counts, lowest first: {}.",
+        "Mean pixel variance of the full-transport integrators at the renders' sample \
+         counts, lowest first: {}. light computes direct illumination only (no light \
+         arriving after a bounce), so its lower variance is not comparable with theirs: it \
+         is compared above with a direct-only reference instead, and left out of this \
+         ranking.",
         ranking_text(&r.ranking)
     ));
     sec.html("<h3>At equal time</h3>\n");
@@ -281,11 +302,12 @@ pub fn render(f: &Findings<'_>) -> Section {
         "<p>Plan: <a href=\"{n}/plan.csv\">{n}/plan.csv</a>.</p>\n",
         n = equal_time::NAME
     ));
+    versus::render(&mut sec, &eq.versus);
     sec.answer(&format!(
         "At equal time (target {} s; measured render times {}–{} s, within ±{:.0} % of their \
          mean {} s, which is {:+.0} % off the target: a change of the machine's load between \
-         the pilot renders and these shifts all times alike), mean pixel variance, lowest \
-         first: {}.",
+         the pilot renders and these shifts all times alike), mean pixel variance of the \
+         full-transport integrators, lowest first (light, direct-only, left out): {}.",
         num(Some(plan.target_seconds)),
         num(Some(eq.fastest)),
         num(Some(eq.slowest)),

@@ -1,0 +1,177 @@
+//! Renders against their references, as a section shows them: one row per render (its
+//! image mean ± standard error, the reference's, the relative MSE and the reference's
+//! share of it, the block test's verdict, the efficiency), the references' images and the
+//! error maps; renders of `light` are compared with the direct-only reference and say so.
+
+use crate::report::Runs;
+use crate::report::against::{ALPHA, Against, against};
+use crate::report::page::{Section, figure_html, num, table};
+use crate::report::references::{DIRECT, Reference};
+use crate::report::rows::RenderRow;
+use std::path::Path;
+
+/// One render and, where its reference exists, the comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Versus {
+    /// The render.
+    pub render: RenderRow,
+    /// Against its reference (or why not).
+    pub against: Result<Against, String>,
+    /// The reference's spp and image, where it exists.
+    pub reference: Option<(u64, String, bool)>,
+}
+
+/// Whether a render is compared with the direct-only reference.
+pub fn direct_only(r: &RenderRow) -> bool {
+    r.integrator == DIRECT
+}
+
+/// Each of `renders` (files in `dir/exp/`) against its reference in `runs`, with the named
+/// pixel rectangles `regions`.
+pub fn versus(
+    runs: &Runs,
+    dir: &Path,
+    exp: &str,
+    renders: &[&RenderRow],
+    regions: &[(String, [u32; 4])],
+) -> Vec<Versus> {
+    renders
+        .iter()
+        .map(|r| {
+            let reference: Option<&Reference> = runs.reference(&r.view_key(), direct_only(r));
+            Versus {
+                render: (*r).clone(),
+                against: match reference {
+                    Some(rf) => against(dir, exp, r, rf, regions),
+                    None => Err("no reference render for this view".to_string()),
+                },
+                reference: reference.map(|rf| (rf.wanted.spp, rf.image.clone(), rf.direct_only())),
+            }
+        })
+        .collect()
+}
+
+/// The table of `rows`, then the references' images and the error maps.
+pub fn render(sec: &mut Section, rows: &[Versus]) {
+    if rows.is_empty() {
+        return;
+    }
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .map(|v| {
+            let r = &v.render;
+            let reference = match &v.reference {
+                Some((spp, _, true)) => format!("direct-only ({DIRECT}, {spp} spp)"),
+                Some((spp, _, false)) => format!("full transport (mis, {spp} spp)"),
+                None => "none".into(),
+            };
+            match &v.against {
+                Ok(a) => vec![
+                    r.integrator.clone(),
+                    r.spp.to_string(),
+                    num(r.seconds),
+                    a.test.text(),
+                    reference,
+                    a.reference.text(),
+                    format!(
+                        "{} ({:.0} % the reference's)",
+                        num(Some(a.comparison.rel_mse)),
+                        100.0 * a.reference_share.min(1.0)
+                    ),
+                    if !a.block_test_trusted() {
+                        format!(
+                            "not trusted: {:.0} % of the lit pixels have no variance estimate \
+                             (too few spp)",
+                            100.0 * a.unestimated
+                        )
+                    } else if a.comparison.same {
+                        format!("same (0 of {} blocks)", a.comparison.blocks)
+                    } else {
+                        format!(
+                            "different ({} of {} blocks, p = {})",
+                            a.comparison.rejected_blocks,
+                            a.comparison.blocks,
+                            num(Some(a.comparison.p_value))
+                        )
+                    },
+                    num(a.efficiency),
+                ],
+                Err(e) => vec![
+                    r.integrator.clone(),
+                    r.spp.to_string(),
+                    num(r.seconds),
+                    "—".into(),
+                    reference,
+                    "—".into(),
+                    "—".into(),
+                    e.clone(),
+                    "—".into(),
+                ],
+            }
+        })
+        .collect();
+    sec.html(&table(
+        &[
+            "integrator".into(),
+            "spp".into(),
+            "time (s)".into(),
+            "image mean ± s.e.".into(),
+            "reference".into(),
+            "reference mean ± s.e.".into(),
+            "relative MSE vs reference".into(),
+            format!("block test (8×8, Šidák, α = {ALPHA})"),
+            "efficiency 1/(relMSE × s)".into(),
+        ],
+        &body,
+    ));
+    sec.para(
+        "Each render is compared with a reference of the same view, rendered once at many \
+         more samples per pixel and cached between reports (report/references.rs): the \
+         full-transport integrators with mis, the direct-only light integrator with a \
+         direct-only reference (light at high spp), so light is never judged against light \
+         it does not compute. The block test asks, per 8×8 block, whether the two images' \
+         expected values differ (a z test on the block means with both images' variances, \
+         Šidák-corrected over the blocks); it needs each pixel's variance estimated, so it \
+         is not trusted where more than 10 % of the pixels the reference lights have zero \
+         sample variance (a rare-hit integrator at few spp: no hit in the pixel yet). The \
+         relative MSE mean((t − r)²/(r² + 0.01)) includes the reference's own noise, whose \
+         share is given.",
+    );
+    let mut refs: Vec<(String, String)> = Vec::new();
+    for v in rows {
+        if let Some((spp, img, direct)) = &v.reference
+            && !refs.iter().any(|(i, _)| i == img)
+        {
+            refs.push((
+                img.clone(),
+                format!(
+                    "reference · {} · {spp} spp",
+                    if *direct {
+                        "direct-only (light)"
+                    } else {
+                        "full transport (mis)"
+                    }
+                ),
+            ));
+        }
+    }
+    let mut html = String::from("<div class=\"images\">\n");
+    for (img, caption) in &refs {
+        html.push_str(&figure_html(img, caption));
+    }
+    for v in rows {
+        if let Ok(a) = &v.against
+            && let Some(m) = &a.map
+        {
+            html.push_str(&figure_html(
+                m,
+                &format!(
+                    "{} ({} spp) | reference | per-block z",
+                    v.render.integrator, v.render.spp
+                ),
+            ));
+        }
+    }
+    html.push_str("</div>\n");
+    sec.html(&html);
+}
