@@ -373,10 +373,25 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
     let mut notes = Vec::new();
     if theory_drawn {
         notes.push(
-            "dashed: the exact value of each curve (theory), in its colour; measured points \
-             with 95 % intervals on top"
+            "dashed: the exact value (theory), in the colour of its curve, for the curves that \
+             have one; measured points with 95 % intervals on top"
                 .to_string(),
         );
+    }
+    let missing: Vec<String> = hidden
+        .iter()
+        .filter(|h| h.why.starts_with("no value"))
+        .map(|h| match h.x {
+            Some(x) => format!("{} at {} = {}", h.group, fig.x, short_number(x)),
+            None => h.group.clone(),
+        })
+        .collect();
+    if !missing.is_empty() {
+        notes.push(format!(
+            "not drawn, no value of {}: {}",
+            fig.y,
+            missing.join(", ")
+        ));
     }
     if fig.fit {
         let windows: Vec<String> = regimes
