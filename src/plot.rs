@@ -242,13 +242,21 @@ impl Chart {
             ));
         }
         let notes = wrap_notes(&notes, width);
-        let legend_series: Vec<&Series> = self
+        let hollow_entry = {
+            let mut e = Series::new("verdict unreliable: hollow, no interval, not fitted", 6);
+            e.marks.push(Mark::Hollow);
+            e
+        };
+        let mut legend_series: Vec<&Series> = self
             .series
             .iter()
             .zip(&shown)
             .filter(|(s, shown)| **shown && s.legend)
             .map(|(s, _)| s)
             .collect();
+        if hollow > 0 {
+            legend_series.push(&hollow_entry);
+        }
         let root = SVGBackend::with_string(buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         // The legend goes below the plot, outside the data area, in as many columns as its
@@ -494,6 +502,9 @@ impl LegendLayout {
                         ))?;
                     }
                 }
+                Style::Measured if s.points.is_empty() && s.mark(0) == Mark::Hollow => {
+                    area.draw(&Circle::new((x + 10, y), 4, c.stroke_width(2)))?;
+                }
                 Style::Measured => {
                     area.draw(&PathElement::new(
                         vec![(x, y), (x + 20, y)],
@@ -643,6 +654,10 @@ mod tests {
         assert!(svg.contains("1 value(s) exactly zero"));
         assert!(svg.contains("1 infinite value(s)"));
         assert!(svg.contains("1 value(s) whose verdict is unreliable"));
+        assert!(
+            svg.contains("verdict unreliable: hollow"),
+            "the legend explains the mark"
+        );
         assert!(svg.contains("fit window: x ≤ 10"));
         assert!(!svg.contains("no data here"), "a legend entry without data");
         assert!(!svg.contains("NaN"));
