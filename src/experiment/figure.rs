@@ -5,6 +5,8 @@
 //! without an error bar, and never enters a fit; so does a point that is not positive and
 //! finite (which a power law cannot fit). Each curve is fitted separately in each of the
 //! figure's regimes ([`Figure::regimes`]), the window compared with a relative tolerance;
+//! a fit whose points all have intervals is weighted by them
+//! ([`super::results::fit_power_law_weighted`]), else it is ordinary least squares;
 //! the fit is drawn as a dotted line over the points it used, stated in the figure's notes
 //! and returned as a [`CurveFit`] with the points left out and why, and with the same fit
 //! of the theory curve at the same `x` where every used point has one. The rows that
@@ -48,7 +50,7 @@
 //! assert_eq!(out.fitted.len(), 2);
 //! ```
 
-use super::results::{PowerFit, Row, Table, aggregate_rmse, fit_power_law};
+use super::results::{PowerFit, Row, Table, aggregate_rmse, fit_power_law, fit_power_law_weighted};
 use super::spec::{Figure, Regime, Spec};
 use super::theory::{Theory, slope_minus_half};
 use crate::plot::{Chart, Mark, PALETTE_LEN, Series, Style, short_number};
@@ -300,7 +302,21 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
                 }
                 let xs: Vec<f64> = used.iter().map(|p| p.0).collect();
                 let ys: Vec<f64> = used.iter().map(|p| p.1).collect();
-                let fit = fit_power_law(&xs, &ys);
+                // With every point's 95 % interval known, the fit is weighted by it and its
+                // interval comes from those errors; otherwise ordinary least squares.
+                let sigmas: Option<Vec<f64>> = used
+                    .iter()
+                    .map(|p| {
+                        let lo = p.2.num(&format!("{}_lo", fig.y))?;
+                        let hi = p.2.num(&format!("{}_hi", fig.y))?;
+                        (fig.error_bars && lo > 0.0 && hi > lo)
+                            .then(|| (hi.ln() - lo.ln()) / (2.0 * 1.959_963_984_540_054))
+                    })
+                    .collect();
+                let fit = match &sigmas {
+                    Some(sg) => fit_power_law_weighted(&xs, &ys, sg),
+                    None => fit_power_law(&xs, &ys),
+                };
                 let theory_ys: Option<Vec<f64>> =
                     used.iter().map(|p| theory_of(p.2)).collect::<Option<_>>();
                 let theory = theory_ys
@@ -406,8 +422,9 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
             })
             .collect();
         notes.push(format!(
-            "dotted: least-squares power law fitted over {}{}; hollow and non-positive points \
-             left out",
+            "dotted: least-squares power law fitted over {}{}, weighted by the points' \
+             intervals where every fitted point has one; hollow and non-positive points left \
+             out",
             windows.join(" and, separately, "),
             if regimes.len() > 1 {
                 ", each regime on its own"

@@ -395,6 +395,62 @@ pub fn fit_power_law(xs: &[f64], ys: &[f64]) -> Option<PowerFit> {
     })
 }
 
+/// Fits `y = C·x^slope` by weighted least squares on `(ln x, ln y)` with the standard
+/// error `σᵢ` of each `ln yᵢ` known (from the points' intervals), using only points with
+/// positive finite coordinates and `σᵢ > 0`; `None` with fewer than two such points or
+/// constant `x`.
+///
+/// The slope interval is `slope ± 1.96·√(1/Sxx_w)·max(1, √(χ²/(n − 2)))` with
+/// `Sxx_w = Σ wᵢ(ln xᵢ − x̄_w)²`, `wᵢ = 1/σᵢ²`: the interval the points' own errors give,
+/// widened by the Birge ratio when the residuals scatter more than those errors say
+/// (Bevington and Robinson 2003, *Data Reduction and Error Analysis*, §6.4). Unlike the
+/// OLS interval of [`fit_power_law`] it does not shrink when a few noisy points happen to
+/// lie on a line.
+pub fn fit_power_law_weighted(xs: &[f64], ys: &[f64], sigmas: &[f64]) -> Option<PowerFit> {
+    let pts: Vec<(f64, f64, f64)> = xs
+        .iter()
+        .zip(ys)
+        .zip(sigmas)
+        .filter(|((x, y), s)| {
+            x.is_finite() && y.is_finite() && **x > 0.0 && **y > 0.0 && s.is_finite() && **s > 0.0
+        })
+        .map(|((x, y), s)| (x.ln(), y.ln(), 1.0 / (s * s)))
+        .collect();
+    let n = pts.len();
+    if n < 2 {
+        return None;
+    }
+    let sw: f64 = pts.iter().map(|p| p.2).sum();
+    let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
+    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / sw;
+    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.0 - mx)).sum();
+    if sxx.is_nan() || sxx <= 0.0 {
+        return None;
+    }
+    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let chi2: f64 = pts
+        .iter()
+        .map(|p| {
+            let r = p.1 - intercept - slope * p.0;
+            p.2 * r * r
+        })
+        .sum();
+    let birge = if n > 2 {
+        (chi2 / (n - 2) as f64).sqrt().max(1.0)
+    } else {
+        1.0
+    };
+    let half = 1.959_963_984_540_054 * birge / sxx.sqrt();
+    Some(PowerFit {
+        slope,
+        slope_ci: Some((slope - half, slope + half)),
+        intercept,
+        n,
+    })
+}
+
 fn t_quantile_975(dof: f64) -> f64 {
     use statrs::distribution::{ContinuousCDF, StudentsT};
     StudentsT::new(0.0, 1.0, dof)
@@ -444,6 +500,33 @@ mod tests {
         let (lo, hi) = f.slope_ci.unwrap();
         assert!(lo < 0.5 && 0.5 < hi, "{lo} {hi}");
         assert!(hi - lo < 0.3);
+    }
+
+    /// The weighted interval comes from the points' errors: exact points on a line with
+    /// 10 % errors give ±1.96·σ/√Sxx, however well they happen to line up; scatter beyond
+    /// the errors widens it by the Birge ratio.
+    #[test]
+    fn weighted_fit_interval_follows_the_points_errors() {
+        let xs = [1.0, std::f64::consts::E, std::f64::consts::E.powi(2)];
+        let ys: Vec<f64> = xs.iter().map(|x| 2.0 * x * x).collect();
+        let f = fit_power_law_weighted(&xs, &ys, &[0.1; 3]).unwrap();
+        assert!((f.slope - 2.0).abs() < 1e-12);
+        // ln x = 0, 1, 2: Sxx_w = 2/0.01 = 200.
+        let (lo, hi) = f.slope_ci.unwrap();
+        assert!((hi - lo - 2.0 * 1.959_963_984_540_054 / 200f64.sqrt()).abs() < 1e-12);
+        let two = fit_power_law_weighted(&xs[..2], &ys[..2], &[0.1; 2]).unwrap();
+        assert!(
+            two.slope_ci.is_some(),
+            "two points with known errors have an interval"
+        );
+        let bent = [ys[0], ys[1] * 1.5, ys[2]];
+        let w = fit_power_law_weighted(&xs, &bent, &[0.1; 3]).unwrap();
+        let (lo2, hi2) = w.slope_ci.unwrap();
+        assert!(
+            hi2 - lo2 > hi - lo,
+            "scatter beyond the errors widens the interval"
+        );
+        assert!(fit_power_law_weighted(&xs, &ys, &[0.0; 3]).is_none());
     }
 
     #[test]

@@ -147,12 +147,16 @@ pub fn region_mean(mean: &Image, var: &Image, rect: [u32; 4]) -> Option<MeanSe> 
 
 /// Compares render `r` (its files in `dir/exp/`) with `reference`, writing the error map
 /// beside the render (`renders/STEM.against.png`); `regions` are named pixel rectangles.
+/// Both images are first multiplied by `exposure` (their variances by its square): the
+/// block test does not change, the relative MSE is then that of the images at that
+/// exposure (its `+ 0.01` is in displayed units).
 pub fn against(
     dir: &Path,
     exp: &str,
     r: &RenderRow,
     reference: &Reference,
     regions: &[(String, [u32; 4])],
+    exposure: f64,
 ) -> Result<Against, String> {
     let stem = r
         .image
@@ -161,8 +165,18 @@ pub fn against(
     let folder = dir.join(exp);
     let mean = read_pfm(&folder.join(format!("{stem}.pfm"))).map_err(|e| e.to_string())?;
     let var = read_pfm(&folder.join(format!("{stem}.variance.pfm"))).map_err(|e| e.to_string())?;
-    let t = side("test", &mean, &var)?;
-    let rf = side("reference", &reference.mean, &reference.variance)?;
+    let scaled = |img: &Image, k: f64| Image {
+        width: img.width,
+        height: img.height,
+        data: img.data.iter().map(|v| v * k as f32).collect(),
+    };
+    let e2 = exposure * exposure;
+    let t = side("test", &scaled(&mean, exposure), &scaled(&var, e2))?;
+    let rf = side(
+        "reference",
+        &scaled(&reference.mean, exposure),
+        &scaled(&reference.variance, e2),
+    )?;
     let c = compare(
         &t,
         &rf,
@@ -180,6 +194,7 @@ pub fn against(
     });
     let (tm, ts) = t.image_mean();
     let (rm, rs) = rf.image_mean();
+    let (tm, ts, rm, rs) = (tm / exposure, ts / exposure, rm / exposure, rs / exposure);
     let ref_part: f64 = rf
         .mean
         .iter()

@@ -189,7 +189,13 @@ pub fn strip(runs: &Runs, rows: &Rows, dir: &Path) -> Vec<StripImage> {
         .renders()
         .filter(|r| r.view.fov_deg.is_none() && r.view.light_radius.is_some())
         .collect();
-    let vs = versus::versus(runs, dir, NAME, &whole, &[]);
+    let vs = versus::versus(runs, dir, NAME, &whole, &[], &|r| {
+        r.view
+            .light_radius
+            .as_ref()
+            .and_then(Value::as_f64)
+            .map_or(1.0, |radius| (STRIP_RADIUS / radius).powi(2))
+    });
     whole
         .iter()
         .zip(vs)
@@ -316,7 +322,7 @@ fn strip_html(sec: &mut Section, strip: &[StripImage]) {
          so that only the noise changes along a row. Hemisphere sampling gets noisier and \
          noisier as the light shrinks; light sampling does not (its noise stays in the \
          penumbra, which narrows); mis follows light sampling. Under each image: its test \
-         against the reference of its radius.",
+         against the reference of its radius (the relative MSE at this exposure).",
     );
     for integrator in &integrators {
         let mut row: Vec<&StripImage> = strip
@@ -328,7 +334,12 @@ fn strip_html(sec: &mut Section, strip: &[StripImage]) {
         for s in row {
             let Some(img) = &s.image else { continue };
             let verdict = match &s.versus.against {
-                Ok(a) if !a.block_test_trusted() => "block test not trusted (too few spp)".into(),
+                Ok(a) if !a.block_test_trusted() => format!(
+                    "relMSE {}; block test not trusted ({:.0} % of lit pixels without a \
+                     variance estimate at this spp)",
+                    num(Some(a.comparison.rel_mse)),
+                    100.0 * a.unestimated
+                ),
                 Ok(a) if a.comparison.same => format!(
                     "same as reference ({} blocks), relMSE {}",
                     a.comparison.blocks,

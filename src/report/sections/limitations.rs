@@ -125,7 +125,7 @@ pub fn findings(
                     .filter(|(s, _, _)| *s == scene)
                     .map(|(_, n, rect)| (n.clone(), *rect))
                     .collect();
-                let versus = versus::versus(runs, dir, NAME, &mine, &regions);
+                let versus = versus::versus(runs, dir, NAME, &mine, &regions, &|_| 1.0);
                 let (region_rows, region_alpha) = region_rows(&versus);
                 SceneFindings {
                     gallery: Gallery::build(dir, NAME, &mine),

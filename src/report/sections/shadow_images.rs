@@ -107,7 +107,7 @@ pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
             pilots.iter().copied().filter(|r| !direct_only(r)),
             RenderRow::pixel_variance,
         ),
-        versus: versus::versus(runs, dir, EQUAL_SAMPLES, &pilots, &[]),
+        versus: versus::versus(runs, dir, EQUAL_SAMPLES, &pilots, &[], &|_| 1.0),
     };
     let equal_time = runs.equal_time.as_ref().map(|plan| {
         let experiment = Experiment::of(runs, equal_time::NAME);
@@ -119,7 +119,7 @@ pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
                 &renders,
                 Gallery::build(dir, equal_time::NAME, &renders),
             );
-            eq.versus = versus::versus(runs, dir, equal_time::NAME, &renders, &[]);
+            eq.versus = versus::versus(runs, dir, equal_time::NAME, &renders, &[], &|_| 1.0);
             eq
         });
         Planned {

@@ -27,13 +27,14 @@ pub fn direct_only(r: &RenderRow) -> bool {
 }
 
 /// Each of `renders` (files in `dir/exp/`) against its reference in `runs`, with the named
-/// pixel rectangles `regions`.
+/// pixel rectangles `regions`, at the exposure `exposure` gives each render.
 pub fn versus(
     runs: &Runs,
     dir: &Path,
     exp: &str,
     renders: &[&RenderRow],
     regions: &[(String, [u32; 4])],
+    exposure: &dyn Fn(&RenderRow) -> f64,
 ) -> Vec<Versus> {
     renders
         .iter()
@@ -42,7 +43,7 @@ pub fn versus(
             Versus {
                 render: (*r).clone(),
                 against: match reference {
-                    Some(rf) => against(dir, exp, r, rf, regions),
+                    Some(rf) => against(dir, exp, r, rf, regions, exposure(r)),
                     None => Err("no reference render for this view".to_string()),
                 },
                 reference: reference.map(|rf| (rf.wanted.spp, rf.image.clone(), rf.direct_only())),
