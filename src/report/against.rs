@@ -93,9 +93,11 @@ pub struct Against {
     pub regions: Vec<RegionAgainst>,
     /// Whether the reference is the direct-only one.
     pub direct_only: bool,
-    /// The share of the pixels the reference lights (mean > 0) whose test variance is
-    /// zero: a test image with too few samples for its variance image (no hit in a pixel
-    /// yet), on which the block test is not to be trusted.
+    /// The share of the pixels where the reference has a non-zero variance but the test
+    /// has none: a test image with too few samples for its variance image (no hit in a
+    /// pixel yet), on which the block test is not to be trusted. Pixels whose value is
+    /// exactly constant (zero variance in both, such as an environment seen directly
+    /// within one texel) do not count.
     pub unestimated: f64,
 }
 
@@ -103,7 +105,7 @@ pub struct Against {
 pub const MAX_UNESTIMATED: f64 = 0.1;
 
 impl Against {
-    /// Whether the block test can be trusted: every pixel the reference lights has a
+    /// Whether the block test can be trusted: every pixel where the reference varies has a
     /// variance estimate in the test image, but for at most [`MAX_UNESTIMATED`] of them.
     pub fn block_test_trusted(&self) -> bool {
         self.unestimated <= MAX_UNESTIMATED
@@ -225,9 +227,11 @@ pub fn against(
         test: MeanSe { mean: tm, se: ts },
         reference: MeanSe { mean: rm, se: rs },
         unestimated: {
-            let lit: Vec<usize> = (0..rf.mean.len()).filter(|&i| rf.mean[i] > 0.0).collect();
-            let zero = lit.iter().filter(|&&i| var.data[i] == 0.0).count();
-            zero as f64 / lit.len().max(1) as f64
+            let noisy: Vec<usize> = (0..rf.mean.len())
+                .filter(|&i| reference.variance.data[i] > 0.0)
+                .collect();
+            let zero = noisy.iter().filter(|&&i| var.data[i] == 0.0).count();
+            zero as f64 / noisy.len().max(1) as f64
         },
         comparison: c,
         map,

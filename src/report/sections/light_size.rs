@@ -335,8 +335,8 @@ fn strip_html(sec: &mut Section, strip: &[StripImage]) {
             let Some(img) = &s.image else { continue };
             let verdict = match &s.versus.against {
                 Ok(a) if !a.block_test_trusted() => format!(
-                    "relMSE {}; block test not trusted ({:.0} % of lit pixels without a \
-                     variance estimate at this spp)",
+                    "relMSE {}; block test not trusted ({:.0} % of the noisy pixels without \
+                     a variance estimate at this spp)",
                     num(Some(a.comparison.rel_mse)),
                     100.0 * a.unestimated
                 ),

@@ -81,7 +81,7 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
                     ),
                     if !a.block_test_trusted() {
                         format!(
-                            "not trusted: {:.0} % of the lit pixels have no variance estimate \
+                            "not trusted: {:.0} % of the noisy pixels have no variance estimate \
                              (too few spp)",
                             100.0 * a.unestimated
                         )
@@ -133,8 +133,9 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
          it does not compute. The block test asks, per 8×8 block, whether the two images' \
          expected values differ (a z test on the block means with both images' variances, \
          Šidák-corrected over the blocks); it needs each pixel's variance estimated, so it \
-         is not trusted where more than 10 % of the pixels the reference lights have zero \
-         sample variance (a rare-hit integrator at few spp: no hit in the pixel yet). The \
+         is not trusted where more than 10 % of the pixels whose reference varies have zero \
+         sample variance in the render (a rare-hit integrator at few spp: no hit in the \
+         pixel yet). The \
          relative MSE mean((t − r)²/(r² + 0.01)) includes the reference's own noise, whose \
          share is given.",
     );
