@@ -1,6 +1,9 @@
 //! A render against its reference ([`super::references`]): the per-block z test of
 //! `mclab compare` ([`crate::harness::compare::compare`], 8 × 8 blocks, Šidák over the
-//! blocks at family-wise `α = 0.01`, chosen before the run), the relative MSE, the image
+//! blocks at family-wise `α = 0.01`, chosen before the run; a block holding a pixel whose
+//! variance the render could not estimate — zero where the reference's is not, a rare-hit
+//! pixel with no hit yet — is not tested, since its z would divide by a variance that is
+//! missing, not small), the relative MSE, the image
 //! means with their standard errors, named regions' means with theirs, the error map, and
 //! the efficiency `1/(relMSE × time)`.
 //!
@@ -99,12 +102,23 @@ pub struct Against {
     /// exactly constant (zero variance in both, such as an environment seen directly
     /// within one texel) do not count.
     pub unestimated: f64,
+    /// Blocks holding a pixel without a variance estimate (the test's variance zero where
+    /// the reference's is not): not tested.
+    pub untested_blocks: usize,
+    /// The tested blocks whose p-value is below the per-block Šidák level.
+    pub rejected_tested: usize,
 }
 
 /// The largest [`Against::unestimated`] share at which the block test is trusted.
 pub const MAX_UNESTIMATED: f64 = 0.1;
 
 impl Against {
+    /// Whether no tested block rejects (the images are the same as far as the block test
+    /// can tell).
+    pub fn same(&self) -> bool {
+        self.rejected_tested == 0
+    }
+
     /// Whether the block test can be trusted: every pixel where the reference varies has a
     /// variance estimate in the test image, but for at most [`MAX_UNESTIMATED`] of them.
     pub fn block_test_trusted(&self) -> bool {
@@ -214,7 +228,23 @@ pub fn against(
             })
         })
         .collect();
+    let unestimated_at = |i: usize| var.data[i] == 0.0 && reference.variance.data[i] > 0.0;
+    let k = c.block;
+    let (mut untested_blocks, mut rejected_tested) = (0, 0);
+    for b in 0..c.blocks {
+        let (bx, by) = (b % c.columns, b / c.columns);
+        let untested = (by * k..((by + 1) * k).min(c.height)).any(|y| {
+            (bx * k..((bx + 1) * k).min(c.width)).any(|x| unestimated_at(y * c.width + x))
+        });
+        if untested {
+            untested_blocks += 1;
+        } else if c.block_p[b] < c.block_alpha {
+            rejected_tested += 1;
+        }
+    }
     Ok(Against {
+        untested_blocks,
+        rejected_tested,
         efficiency: match r.seconds {
             Some(s) if s > 0.0 && c.rel_mse > 0.0 => Some(1.0 / (c.rel_mse * s)),
             _ => None,
@@ -230,7 +260,7 @@ pub fn against(
             let noisy: Vec<usize> = (0..rf.mean.len())
                 .filter(|&i| reference.variance.data[i] > 0.0)
                 .collect();
-            let zero = noisy.iter().filter(|&&i| var.data[i] == 0.0).count();
+            let zero = noisy.iter().filter(|&&i| unestimated_at(i)).count();
             zero as f64 / noisy.len().max(1) as f64
         },
         comparison: c,

@@ -340,14 +340,14 @@ fn strip_html(sec: &mut Section, strip: &[StripImage]) {
                     num(Some(a.comparison.rel_mse)),
                     100.0 * a.unestimated
                 ),
-                Ok(a) if a.comparison.same => format!(
+                Ok(a) if a.same() => format!(
                     "same as reference ({} blocks), relMSE {}",
                     a.comparison.blocks,
                     num(Some(a.comparison.rel_mse))
                 ),
                 Ok(a) => format!(
                     "differs in {} of {} blocks, relMSE {}",
-                    a.comparison.rejected_blocks,
+                    a.rejected_tested,
                     a.comparison.blocks,
                     num(Some(a.comparison.rel_mse))
                 ),

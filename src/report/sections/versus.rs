@@ -85,15 +85,20 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
                              (too few spp)",
                             100.0 * a.unestimated
                         )
-                    } else if a.comparison.same {
-                        format!("same (0 of {} blocks)", a.comparison.blocks)
                     } else {
-                        format!(
-                            "different ({} of {} blocks, p = {})",
-                            a.comparison.rejected_blocks,
-                            a.comparison.blocks,
-                            num(Some(a.comparison.p_value))
-                        )
+                        let untested = if a.untested_blocks > 0 {
+                            format!(", {} untested", a.untested_blocks)
+                        } else {
+                            String::new()
+                        };
+                        if a.same() {
+                            format!("same (0 of {} blocks{untested})", a.comparison.blocks)
+                        } else {
+                            format!(
+                                "different ({} of {} blocks{untested})",
+                                a.rejected_tested, a.comparison.blocks
+                            )
+                        }
                     },
                     num(a.efficiency),
                 ],
@@ -132,10 +137,11 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
          direct-only reference (light at high spp), so light is never judged against light \
          it does not compute. The block test asks, per 8×8 block, whether the two images' \
          expected values differ (a z test on the block means with both images' variances, \
-         Šidák-corrected over the blocks); it needs each pixel's variance estimated, so it \
-         is not trusted where more than 10 % of the pixels whose reference varies have zero \
-         sample variance in the render (a rare-hit integrator at few spp: no hit in the \
-         pixel yet). The \
+         Šidák-corrected over the blocks); a block with a pixel whose variance the render \
+         could not estimate (zero where the reference's is not) is left untested, and the \
+         whole test is not trusted where more than 10 % of the pixels whose reference \
+         varies have zero sample variance in the render (a rare-hit integrator at few spp: \
+         no hit in the pixel yet). The \
          relative MSE mean((t − r)²/(r² + 0.01)) includes the reference's own noise, whose \
          share is given.",
     );
