@@ -91,7 +91,8 @@ impl Row {
     }
 
     /// A row from a JSON object (such as `estimate --json`'s): numbers and strings become
-    /// columns, a two-number array `k` becomes `k_lo` and `k_hi`, `null` is skipped, and
+    /// columns, a two-number array `k` becomes `k_lo` and `k_hi`, a non-empty array of
+    /// strings one text joined by `"; "` (a verdict's `reasons`), `null` is skipped, and
     /// nested objects are skipped unless `prefix_objects` (then `k.sub`).
     pub fn from_json(v: &serde_json::Value, prefix_objects: bool) -> Row {
         let mut row = Row::default();
@@ -123,6 +124,11 @@ fn add_json(row: &mut Row, k: &str, v: &serde_json::Value, prefix_objects: bool)
                 &format!("{k}_hi"),
                 Value::Num(a[1].as_f64().unwrap_or(f64::NAN)),
             );
+        }
+        // A list of texts (a verdict's `reasons`) becomes one column, joined by "; ".
+        J::Array(a) if !a.is_empty() && a.iter().all(J::is_string) => {
+            let parts: Vec<&str> = a.iter().filter_map(J::as_str).collect();
+            row.set(k, Value::Text(parts.join("; ")))
         }
         J::Object(m) if prefix_objects => {
             for (k2, v2) in m {
@@ -272,7 +278,9 @@ pub fn derive_columns(row: &mut Row) {
 /// Aggregates rows over repetitions: rows agreeing on every column of `keys` form a group
 /// (groups in first-seen order); each output row carries the keys, `repetitions`, `rmse`
 /// `= √(mean sq_error)` with `rmse_lo/hi` (± 1.96 standard errors by the delta method,
-/// `se(rmse) = se(mse)/(2 rmse)`), the mean of `seconds`, and `rel_rmse = rmse/|exact|`.
+/// `se(rmse) = se(mse)/(2 rmse)`), the mean of `seconds`, `rel_rmse = rmse/|exact|`, and
+/// for independent points with a `theory_variance` the exact `theory_rmse =
+/// √(theory_variance/samples)` (the RMSE of the mean of `N` independent samples).
 pub fn aggregate_rmse(table: &Table, keys: &[String]) -> Table {
     let mut groups: Vec<(Vec<String>, Vec<&Row>)> = Vec::new();
     for r in &table.rows {
@@ -309,6 +317,12 @@ pub fn aggregate_rmse(table: &Table, keys: &[String]) -> Table {
             {
                 row.set("rel_rmse", Value::Num(rmse / exact.abs()));
             }
+        }
+        if let (Some(v), Some(n)) = (rows[0].num("theory_variance"), rows[0].num("samples"))
+            && rows[0].text("points") == "independent"
+            && n > 0.0
+        {
+            row.set("theory_rmse", Value::Num((v / n).sqrt()));
         }
         let secs: Vec<f64> = rows.iter().filter_map(|r| r.num("seconds")).collect();
         if !secs.is_empty() {
@@ -381,6 +395,62 @@ pub fn fit_power_law(xs: &[f64], ys: &[f64]) -> Option<PowerFit> {
     })
 }
 
+/// Fits `y = C·x^slope` by weighted least squares on `(ln x, ln y)` with the standard
+/// error `σᵢ` of each `ln yᵢ` known (from the points' intervals), using only points with
+/// positive finite coordinates and `σᵢ > 0`; `None` with fewer than two such points or
+/// constant `x`.
+///
+/// The slope interval is `slope ± 1.96·√(1/Sxx_w)·max(1, √(χ²/(n − 2)))` with
+/// `Sxx_w = Σ wᵢ(ln xᵢ − x̄_w)²`, `wᵢ = 1/σᵢ²`: the interval the points' own errors give,
+/// widened by the Birge ratio when the residuals scatter more than those errors say
+/// (Bevington and Robinson 2003, *Data Reduction and Error Analysis*, §6.4). Unlike the
+/// OLS interval of [`fit_power_law`] it does not shrink when a few noisy points happen to
+/// lie on a line.
+pub fn fit_power_law_weighted(xs: &[f64], ys: &[f64], sigmas: &[f64]) -> Option<PowerFit> {
+    let pts: Vec<(f64, f64, f64)> = xs
+        .iter()
+        .zip(ys)
+        .zip(sigmas)
+        .filter(|((x, y), s)| {
+            x.is_finite() && y.is_finite() && **x > 0.0 && **y > 0.0 && s.is_finite() && **s > 0.0
+        })
+        .map(|((x, y), s)| (x.ln(), y.ln(), 1.0 / (s * s)))
+        .collect();
+    let n = pts.len();
+    if n < 2 {
+        return None;
+    }
+    let sw: f64 = pts.iter().map(|p| p.2).sum();
+    let mx = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
+    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / sw;
+    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.0 - mx)).sum();
+    if sxx.is_nan() || sxx <= 0.0 {
+        return None;
+    }
+    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mx) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let chi2: f64 = pts
+        .iter()
+        .map(|p| {
+            let r = p.1 - intercept - slope * p.0;
+            p.2 * r * r
+        })
+        .sum();
+    let birge = if n > 2 {
+        (chi2 / (n - 2) as f64).sqrt().max(1.0)
+    } else {
+        1.0
+    };
+    let half = 1.959_963_984_540_054 * birge / sxx.sqrt();
+    Some(PowerFit {
+        slope,
+        slope_ci: Some((slope - half, slope + half)),
+        intercept,
+        n,
+    })
+}
+
 fn t_quantile_975(dof: f64) -> f64 {
     use statrs::distribution::{ContinuousCDF, StudentsT};
     StudentsT::new(0.0, 1.0, dof)
@@ -432,6 +502,33 @@ mod tests {
         assert!(hi - lo < 0.3);
     }
 
+    /// The weighted interval comes from the points' errors: exact points on a line with
+    /// 10 % errors give ±1.96·σ/√Sxx, however well they happen to line up; scatter beyond
+    /// the errors widens it by the Birge ratio.
+    #[test]
+    fn weighted_fit_interval_follows_the_points_errors() {
+        let xs = [1.0, std::f64::consts::E, std::f64::consts::E.powi(2)];
+        let ys: Vec<f64> = xs.iter().map(|x| 2.0 * x * x).collect();
+        let f = fit_power_law_weighted(&xs, &ys, &[0.1; 3]).unwrap();
+        assert!((f.slope - 2.0).abs() < 1e-12);
+        // ln x = 0, 1, 2: Sxx_w = 2/0.01 = 200.
+        let (lo, hi) = f.slope_ci.unwrap();
+        assert!((hi - lo - 2.0 * 1.959_963_984_540_054 / 200f64.sqrt()).abs() < 1e-12);
+        let two = fit_power_law_weighted(&xs[..2], &ys[..2], &[0.1; 2]).unwrap();
+        assert!(
+            two.slope_ci.is_some(),
+            "two points with known errors have an interval"
+        );
+        let bent = [ys[0], ys[1] * 1.5, ys[2]];
+        let w = fit_power_law_weighted(&xs, &bent, &[0.1; 3]).unwrap();
+        let (lo2, hi2) = w.slope_ci.unwrap();
+        assert!(
+            hi2 - lo2 > hi - lo,
+            "scatter beyond the errors widens the interval"
+        );
+        assert!(fit_power_law_weighted(&xs, &ys, &[0.0; 3]).is_none());
+    }
+
     #[test]
     fn fit_skips_non_positive_points_and_needs_two() {
         assert!(fit_power_law(&[1.0, 0.0], &[1.0, 1.0]).is_none());
@@ -453,8 +550,13 @@ mod tests {
             derive_columns(&mut r);
             t.push(r);
         }
+        for r in &mut t.rows {
+            r.set("points", Value::Text("independent".into()));
+            r.set("theory_variance", Value::Num(40.0));
+        }
         let a = aggregate_rmse(&t, &["samples".to_string()]);
         assert_eq!(a.rows.len(), 1);
+        assert_eq!(a.rows[0].num("theory_rmse"), Some(2.0));
         assert_eq!(a.rows[0].num("rmse"), Some(5f64.sqrt()));
         assert_eq!(a.rows[0].num("rel_rmse"), Some(5f64.sqrt() / 2.0));
     }
@@ -474,5 +576,10 @@ mod tests {
         assert_eq!(s.text("x"), "3e-11");
         assert_eq!(r.num("variance_ci_hi"), Some(0.2));
         assert!(r.get("params").is_none() && r.get("x").is_none());
+        let v: serde_json::Value =
+            serde_json::from_str(r#"{"reasons":["few hits","heavy tail"],"none":[]}"#).unwrap();
+        let r = Row::from_json(&v, false);
+        assert_eq!(r.text("reasons"), "few hits; heavy tail");
+        assert!(r.get("none").is_none());
     }
 }

@@ -131,10 +131,16 @@ pub struct EstimateRow {
     pub z: Option<f64>,
     /// The verdict.
     pub verdict: Option<Verdict>,
+    /// Why the verdict is not a plain z test (`; `-separated), where it says.
+    pub reasons: Option<String>,
     /// The per-sample variance.
     pub variance: Option<f64>,
     /// `variance/exact²`.
     pub rel_variance: Option<f64>,
+    /// The exact `Var[Y]/E²` (`theory_rel_variance`), where theory has one.
+    pub theory_rel_variance: Option<f64>,
+    /// Whether the row entered a figure's fit (`in_fit`).
+    pub in_fit: Option<bool>,
     /// Cost, nanoseconds per sample.
     pub ns_per_sample: Option<f64>,
     /// `1/(variance · seconds per sample)`.
@@ -207,9 +213,23 @@ pub struct RenderRow {
     pub shadow: Option<ShadowPixels>,
     /// The spec's pixel rectangles, in the spec's order.
     pub regions: Vec<RectRegion>,
+    /// The cell's scene overrides (`--set`: the columns whose name holds a `.`), by name.
+    pub overrides: Vec<(String, String)>,
+    /// `width × height` of the render.
+    pub pixels: Option<u64>,
 }
 
 impl RenderRow {
+    /// What identifies the view rendered (scene and overrides), whatever the integrator and
+    /// spp: renders with one view key share a reference.
+    pub fn view_key(&self) -> String {
+        let mut k = self.scene.clone();
+        for (n, v) in &self.overrides {
+            k.push_str(&format!(" {n}={v}"));
+        }
+        k
+    }
+
     /// The mean pixel variance: mean per-sample variance / spp.
     pub fn pixel_variance(&self) -> Option<f64> {
         match self.mean_sample_variance {
@@ -423,8 +443,11 @@ fn read_row(c: &Cols<'_>, regions: &[String]) -> Result<ResultRow, RowsError> {
             rel_error: c.num("rel_error")?,
             z: c.num("z")?,
             verdict: c.verdict()?,
+            reasons: c.text("reasons"),
             variance: c.num("variance")?,
             rel_variance: c.num("rel_variance")?,
+            theory_rel_variance: c.num("theory_rel_variance")?,
+            in_fit: c.text("in_fit").map(|t| t == "true"),
             ns_per_sample: c.num("ns_per_sample")?,
             efficiency: c.num("efficiency")?,
             efficiency_lo: c.num("efficiency_ci_lo")?,
@@ -476,6 +499,20 @@ fn read_row(c: &Cols<'_>, regions: &[String]) -> Result<ResultRow, RowsError> {
         variance_image: c.text("variance_image"),
         shadow,
         regions,
+        overrides: {
+            let mut o: Vec<(String, String)> = c
+                .row
+                .columns()
+                .filter(|(n, _)| n.contains('.'))
+                .map(|(n, v)| (n.clone(), v.text()))
+                .collect();
+            o.sort();
+            o
+        },
+        pixels: match (c.count("width")?, c.count("height")?) {
+            (Some(w), Some(h)) => Some(w * h),
+            _ => None,
+        },
     }))
 }
 
