@@ -265,6 +265,14 @@ mod tests {
         assert!((r.statistic - 0.5).abs() < 1e-15 && (r.p_value - 1.0).abs() < 1e-14);
         let r = ks_uniform(&[0.1, 0.2, 0.9]);
         assert!((r.statistic - (2.0 / 3.0 - 0.2)).abs() < 1e-15);
+        // The reflection x → 1 − x reflects the empirical CDF, so D is unchanged: here the
+        // largest gap is above the diagonal, x₍₂₎ − 1/3.
+        let r = ks_uniform(&[0.9, 0.8, 0.1]);
+        assert!(
+            (r.statistic - (0.8 - 1.0 / 3.0)).abs() < 1e-15,
+            "{}",
+            r.statistic
+        );
         let r = ks_uniform(&[f64::NAN; 5]);
         assert!(r.statistic == 1.0 && r.p_value == 0.0);
         let r = ks_two_sample(&[0.0, 0.1, 0.2], &[0.5, 0.6, 0.7]);

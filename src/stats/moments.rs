@@ -668,6 +668,63 @@ mod tests {
         );
     }
 
+    /// `from_batch` (two passes, 16 partial sums, the binomial correction by `c = S₁/n`)
+    /// gives the moments `push` gives, field by field, on batches of 1, 2, 15, 16, 17 and
+    /// 4099 values with zeros among them: offset by `10¹⁵` (ulp `0.125`), where the first
+    /// pass's mean is off by a sizeable part of the spread and the corrections carry the
+    /// result, against the same values shifted back to `0` exactly (Sterbenz) and pushed.
+    #[test]
+    fn from_batch_equals_pushing_the_values() {
+        use crate::points::stream::{batch_rng, uniform};
+        const SEED: u64 = 0x5eed_3131;
+        let offset = 1e15;
+        let mut rng = batch_rng(SEED, 0);
+        for len in [1usize, 2, 15, 16, 17, 4099] {
+            // Multiples of 1/8 in [−1, 3), skewed (u² puts more of them low).
+            let shifted: Vec<f64> = (0..len)
+                .map(|_| {
+                    let u = uniform(&mut rng);
+                    ((32.0 * u * u).floor() - 8.0) / 8.0
+                })
+                .collect();
+            let xs: Vec<f64> = shifted.iter().map(|d| offset + d).collect();
+            assert!(xs.iter().zip(&shifted).all(|(x, d)| x - offset == *d));
+            let (batch, reference) = (Moments::from_batch(&xs), Moments::from_slice(&shifted));
+            let near_zero = Moments::from_batch(&shifted);
+            let largest = shifted.iter().fold(f64::MIN, |a, &b| a.max(b));
+            assert_eq!((batch.count(), batch.nonzero()), (len as u64, len as u64));
+            assert_eq!(batch.max_abs(), offset + largest);
+            assert_eq!(near_zero.nonzero(), reference.nonzero(), "{len}");
+            assert_eq!(near_zero.max_abs(), reference.max_abs(), "{len}");
+            assert!(
+                (batch.mean() - (offset + reference.mean())).abs() <= 0.125,
+                "{len}"
+            );
+            let n = len as f64;
+            let (m2, sd) = (reference.m2(), (reference.m2() / n).sqrt());
+            for (m, what) in [(batch, "offset"), (near_zero, "near zero")] {
+                assert!(
+                    (m.m2() - m2).abs() <= 1e-12 * m2,
+                    "{len} {what}: M₂ {} vs {m2}",
+                    m.m2()
+                );
+                let m3_scale = n * sd * sd * sd;
+                assert!(
+                    (m.m3() - reference.m3()).abs() <= 1e-12 * m3_scale,
+                    "{len} {what}: M₃ {} vs {}",
+                    m.m3(),
+                    reference.m3()
+                );
+                let m4 = reference.m4();
+                assert!(
+                    (m.m4() - m4).abs() <= 1e-12 * m4,
+                    "{len} {what}: M₄ {} vs {m4}",
+                    m.m4()
+                );
+            }
+        }
+    }
+
     /// Values whose fourth powers overflow (`±1e103`: `Σ(x − x̄)⁴ = 2e412`) give a
     /// non-finite `M₄` from `from_batch`, as from `push`, never a finite stand-in such as `0`
     /// (which would read as kurtosis `0` and pass every check downstream).
