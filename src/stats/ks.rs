@@ -277,5 +277,19 @@ mod tests {
         assert!(r.statistic == 1.0 && r.p_value == 0.0);
         let r = ks_two_sample(&[0.0, 0.1, 0.2], &[0.5, 0.6, 0.7]);
         assert_eq!(r.statistic, 1.0);
+        // Swapping the samples (so the second one runs out first) changes nothing.
+        assert_eq!(ks_two_sample(&[0.5, 0.6, 0.7], &[0.0, 0.1, 0.2]), r);
+        let (a, b) = ([0.1, 0.4, 0.45, 0.9], [0.3, 0.35, 0.5]);
+        // F − G after each value: ¼, ¼ − ⅓, ¼ − ⅔, ½ − ⅔, ¾ − ⅔, ¾ − 1: D = 5/12.
+        let r = ks_two_sample(&a, &b);
+        assert!((r.statistic - 5.0 / 12.0).abs() < 1e-15, "{}", r.statistic);
+        assert_eq!(ks_two_sample(&b, &a), r);
+        // An empty sample: nothing to compare.
+        let nothing = KsResult {
+            statistic: 0.0,
+            p_value: 1.0,
+        };
+        assert_eq!(ks_two_sample(&[], &[0.5]), nothing);
+        assert_eq!(ks_two_sample(&[0.5], &[]), nothing);
     }
 }

@@ -498,6 +498,9 @@ mod tests {
         assert!(close(m.kurtosis(), (356.0 / 8.0) / 16.0, 1e-14));
         assert!(close(m.excess_kurtosis(), 356.0 / 128.0 - 3.0, 1e-13));
         assert!(close(m.sum_sq(), 232.0, 1e-15));
+        assert!(close(m.sum(), 40.0, 1e-15));
+        assert!(close(m.fourth_central_moment(), 356.0 / 8.0, 1e-14));
+        assert!(close(m.max_share(), 81.0 / 232.0, 1e-15));
         assert!(close(m.std_error(), (32.0f64 / 7.0 / 8.0).sqrt(), 1e-15));
     }
 
@@ -518,6 +521,47 @@ mod tests {
         assert!(close(merged.m2(), all.m2(), 1e-13));
         assert!(close(merged.m3(), all.m3(), 1e-11));
         assert!(close(merged.m4(), all.m4(), 1e-12));
+    }
+
+    /// Merging summaries whose means are far apart (`0` and `100`, spread about `1`) and
+    /// whose sizes differ (7 and 13 values): the cross terms in `δ = 100` dominate every
+    /// central sum, and the merge equals pushing all 20 values, in either order.
+    #[test]
+    fn merge_of_summaries_far_apart_equals_push() {
+        let a: Vec<f64> = (0..7).map(|i| (i as f64 - 2.0) * 0.5).collect();
+        let b: Vec<f64> = (0..13)
+            .map(|i| 100.0 + ((i * i) % 5) as f64 * 0.25)
+            .collect();
+        for (first, second) in [(&a, &b), (&b, &a)] {
+            let mut merged = Moments::from_slice(first);
+            merged.merge(&Moments::from_slice(second));
+            let all: Vec<f64> = first.iter().chain(second.iter()).copied().collect();
+            let pushed = Moments::from_slice(&all);
+            assert_eq!(merged.count(), 20);
+            assert!(close(merged.mean(), pushed.mean(), 1e-15));
+            assert!(close(merged.m2(), pushed.m2(), 1e-13));
+            assert!(
+                close(merged.m3(), pushed.m3(), 1e-12),
+                "{} {}",
+                merged.m3(),
+                pushed.m3()
+            );
+            assert!(
+                close(merged.m4(), pushed.m4(), 1e-12),
+                "{} {}",
+                merged.m4(),
+                pushed.m4()
+            );
+        }
+    }
+
+    /// The largest value's share of `Σx²` is 1 when `Σx²` overflows (here 200 values of
+    /// `10¹⁵⁴`, each square finite): nothing can be said of a variance that did not fit.
+    #[test]
+    fn max_share_is_one_when_the_sum_of_squares_overflows() {
+        let m = Moments::repeated(1e154, 200);
+        assert!(!m.sum_sq().is_finite() && (m.max_abs() * m.max_abs()).is_finite());
+        assert_eq!(m.max_share(), 1.0);
     }
 
     #[test]
