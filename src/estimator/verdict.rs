@@ -83,8 +83,7 @@ pub struct EstimateReport {
     pub efficiency: Option<f64>,
     /// The efficiency interval from the variance interval `[lo, hi]`.
     pub efficiency_ci: Option<[f64; 2]>,
-    /// Seconds to a relative standard error of 1% of the exact value (`null` when exact is
-    /// 0, or with fewer than two samples: no variance estimate).
+    /// Seconds to a relative standard error of 1% of exact (`null` if exact is 0 or N < 2).
     pub time_to_1pct: Option<f64>,
 }
 
@@ -216,9 +215,9 @@ pub fn report_from_run(
         efficiency_ci: match (ci_lo, ci_hi) {
             _ if zero_variance || no_hits => None,
             (Some(lo), Some(hi)) => {
+                // efficiency_ci's ends are finite whenever it gives them.
                 efficiency_ci(crate::stats::variance_ci::Interval { lo, hi }, t)
                     .map(|i| [i.lo, i.hi])
-                    .filter(|i| i[0].is_finite() && i[1].is_finite())
             }
             _ => None,
         },
@@ -512,6 +511,7 @@ mod tests {
         assert_eq!(r.verdict, Verdict::Unreliable);
         assert_eq!(r.reasons.len(), 1, "{:?}", r.reasons);
         assert!(r.reasons[0].starts_with("no non-zero samples in 5000"));
+        assert_eq!((r.efficiency, r.time_to_1pct), (None, None));
     }
 
     /// Runs of 0 and 1 samples have no variance estimate: `unreliable` for that reason (not
