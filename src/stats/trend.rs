@@ -142,6 +142,40 @@ mod tests {
         assert_eq!(trend_test(&[5, 0], &[1.0, 0.0], &[0.0, 1.0]), None);
     }
 
+    /// The test depends on the probabilities only through their ratios (they are
+    /// normalised by their sum), and its p-value is that of a χ²₁ at `Z²`, the two-sided
+    /// normal tail of `Z`.
+    #[test]
+    fn probabilities_are_normalised_and_p_is_the_chi2_1_tail() {
+        let (counts, scores) = ([30u64, 25, 45], [0.0, 1.0, 2.0]);
+        let p = [0.2, 0.3, 0.5];
+        let r = trend_test(&counts, &p, &scores).unwrap();
+        for k in [3.0, 0.25] {
+            let scaled: Vec<f64> = p.iter().map(|x| k * x).collect();
+            let s = trend_test(&counts, &scaled, &scores).unwrap();
+            assert!(
+                (s.z - r.z).abs() < 1e-12 * r.z.abs(),
+                "×{k}: {} vs {}",
+                s.z,
+                r.z
+            );
+        }
+        // c̄ = 1.3, Var[T] = 100·Σ(c − c̄)²p = 61, T − E[T] = 115 − 130: Z = −15/√61.
+        assert!((r.z + 15.0 / 61f64.sqrt()).abs() < 1e-12, "{}", r.z);
+        assert_eq!(r.statistic, r.z * r.z);
+        let normal_tail = crate::stats::mean_test::two_sided_p(r.z);
+        assert!(
+            (r.p_value - normal_tail).abs() < 1e-9 * normal_tail,
+            "{}",
+            r.p_value
+        );
+        // An infinite probability leaves no distribution to test.
+        assert_eq!(
+            trend_test(&counts, &[0.2, f64::INFINITY, 0.5], &scores),
+            None
+        );
+    }
+
     #[test]
     fn exact_counts_give_zero_and_p_one() {
         let r = trend_test(&[10, 30, 60], &[0.1, 0.3, 0.6], &[0.0, 1.0, 2.0]).unwrap();
