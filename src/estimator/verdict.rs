@@ -340,11 +340,17 @@ mod tests {
         )
     }
 
-    /// The report of a run on `points` whose values have moments `m` (with mean `exact`)
-    /// and whose full batches have means `b`.
+    /// The report of a run on `points` of `samples` values `exact ± 1` whose full batches
+    /// have means `b`.
     fn report_replicates(points: PointSet, samples: u64, b: Moments, exact: f64) -> EstimateReport {
         let mut m = Moments::repeated(exact + 1.0, samples / 2);
         m.merge(&Moments::repeated(exact - 1.0, samples - samples / 2));
+        report_points(points, m, b, exact)
+    }
+
+    /// The report of a run on `points` whose values have moments `m` and whose full
+    /// batches have means `b`.
+    fn report_points(points: PointSet, m: Moments, b: Moments, exact: f64) -> EstimateReport {
         let r = RunResult {
             moments: m,
             batch_means: b,
@@ -418,6 +424,22 @@ mod tests {
             assert!((r.z - t).abs() < 1e-9, "{}", r.z);
             assert_eq!(r.verdict, verdict, "t = {t}: p = {}", r.p_value);
         }
+    }
+
+    /// A zero-variance run on Sobol points is judged by the zero-variance rule alone (exact
+    /// or wrong): its replicates add no test and no reason.
+    #[test]
+    fn zero_variance_on_sobol_points_needs_no_replicates() {
+        let n = 32 * ESTIMATOR_BATCH;
+        let r = report_points(
+            PointSet::Sobol,
+            Moments::repeated(0.25, n),
+            Moments::repeated(0.25, 32),
+            0.25,
+        );
+        assert_eq!((r.verdict, r.z, r.p_value), (Verdict::Consistent, 0.0, 1.0));
+        assert_eq!(r.reasons.len(), 1, "{:?}", r.reasons);
+        assert!(r.reasons[0].starts_with("zero variance"), "{:?}", r.reasons);
     }
 
     /// Replicates equal to rounding (relative to their size, here `10⁶`) are exact or
