@@ -498,6 +498,9 @@ mod tests {
         assert!(close(m.kurtosis(), (356.0 / 8.0) / 16.0, 1e-14));
         assert!(close(m.excess_kurtosis(), 356.0 / 128.0 - 3.0, 1e-13));
         assert!(close(m.sum_sq(), 232.0, 1e-15));
+        assert!(close(m.sum(), 40.0, 1e-15));
+        assert!(close(m.fourth_central_moment(), 356.0 / 8.0, 1e-14));
+        assert!(close(m.max_share(), 81.0 / 232.0, 1e-15));
         assert!(close(m.std_error(), (32.0f64 / 7.0 / 8.0).sqrt(), 1e-15));
     }
 
@@ -518,6 +521,47 @@ mod tests {
         assert!(close(merged.m2(), all.m2(), 1e-13));
         assert!(close(merged.m3(), all.m3(), 1e-11));
         assert!(close(merged.m4(), all.m4(), 1e-12));
+    }
+
+    /// Merging summaries whose means are far apart (`0` and `100`, spread about `1`) and
+    /// whose sizes differ (7 and 13 values): the cross terms in `δ = 100` dominate every
+    /// central sum, and the merge equals pushing all 20 values, in either order.
+    #[test]
+    fn merge_of_summaries_far_apart_equals_push() {
+        let a: Vec<f64> = (0..7).map(|i| (i as f64 - 2.0) * 0.5).collect();
+        let b: Vec<f64> = (0..13)
+            .map(|i| 100.0 + ((i * i) % 5) as f64 * 0.25)
+            .collect();
+        for (first, second) in [(&a, &b), (&b, &a)] {
+            let mut merged = Moments::from_slice(first);
+            merged.merge(&Moments::from_slice(second));
+            let all: Vec<f64> = first.iter().chain(second.iter()).copied().collect();
+            let pushed = Moments::from_slice(&all);
+            assert_eq!(merged.count(), 20);
+            assert!(close(merged.mean(), pushed.mean(), 1e-15));
+            assert!(close(merged.m2(), pushed.m2(), 1e-13));
+            assert!(
+                close(merged.m3(), pushed.m3(), 1e-12),
+                "{} {}",
+                merged.m3(),
+                pushed.m3()
+            );
+            assert!(
+                close(merged.m4(), pushed.m4(), 1e-12),
+                "{} {}",
+                merged.m4(),
+                pushed.m4()
+            );
+        }
+    }
+
+    /// The largest value's share of `Σx²` is 1 when `Σx²` overflows (here 200 values of
+    /// `10¹⁵⁴`, each square finite): nothing can be said of a variance that did not fit.
+    #[test]
+    fn max_share_is_one_when_the_sum_of_squares_overflows() {
+        let m = Moments::repeated(1e154, 200);
+        assert!(!m.sum_sq().is_finite() && (m.max_abs() * m.max_abs()).is_finite());
+        assert_eq!(m.max_share(), 1.0);
     }
 
     #[test]
@@ -666,6 +710,63 @@ mod tests {
             (naive_var - reference_var).abs() > 0.01 * reference_var,
             "the naive formula cancels catastrophically (got {naive_var})"
         );
+    }
+
+    /// `from_batch` (two passes, 16 partial sums, the binomial correction by `c = S₁/n`)
+    /// gives the moments `push` gives, field by field, on batches of 1, 2, 15, 16, 17 and
+    /// 4099 values with zeros among them: offset by `10¹⁵` (ulp `0.125`), where the first
+    /// pass's mean is off by a sizeable part of the spread and the corrections carry the
+    /// result, against the same values shifted back to `0` exactly (Sterbenz) and pushed.
+    #[test]
+    fn from_batch_equals_pushing_the_values() {
+        use crate::points::stream::{batch_rng, uniform};
+        const SEED: u64 = 0x5eed_3131;
+        let offset = 1e15;
+        let mut rng = batch_rng(SEED, 0);
+        for len in [1usize, 2, 15, 16, 17, 4099] {
+            // Multiples of 1/8 in [−1, 3), skewed (u² puts more of them low).
+            let shifted: Vec<f64> = (0..len)
+                .map(|_| {
+                    let u = uniform(&mut rng);
+                    ((32.0 * u * u).floor() - 8.0) / 8.0
+                })
+                .collect();
+            let xs: Vec<f64> = shifted.iter().map(|d| offset + d).collect();
+            assert!(xs.iter().zip(&shifted).all(|(x, d)| x - offset == *d));
+            let (batch, reference) = (Moments::from_batch(&xs), Moments::from_slice(&shifted));
+            let near_zero = Moments::from_batch(&shifted);
+            let largest = shifted.iter().fold(f64::MIN, |a, &b| a.max(b));
+            assert_eq!((batch.count(), batch.nonzero()), (len as u64, len as u64));
+            assert_eq!(batch.max_abs(), offset + largest);
+            assert_eq!(near_zero.nonzero(), reference.nonzero(), "{len}");
+            assert_eq!(near_zero.max_abs(), reference.max_abs(), "{len}");
+            assert!(
+                (batch.mean() - (offset + reference.mean())).abs() <= 0.125,
+                "{len}"
+            );
+            let n = len as f64;
+            let (m2, sd) = (reference.m2(), (reference.m2() / n).sqrt());
+            for (m, what) in [(batch, "offset"), (near_zero, "near zero")] {
+                assert!(
+                    (m.m2() - m2).abs() <= 1e-12 * m2,
+                    "{len} {what}: M₂ {} vs {m2}",
+                    m.m2()
+                );
+                let m3_scale = n * sd * sd * sd;
+                assert!(
+                    (m.m3() - reference.m3()).abs() <= 1e-12 * m3_scale,
+                    "{len} {what}: M₃ {} vs {}",
+                    m.m3(),
+                    reference.m3()
+                );
+                let m4 = reference.m4();
+                assert!(
+                    (m.m4() - m4).abs() <= 1e-12 * m4,
+                    "{len} {what}: M₄ {} vs {m4}",
+                    m.m4()
+                );
+            }
+        }
     }
 
     /// Values whose fourth powers overflow (`±1e103`: `Σ(x − x̄)⁴ = 2e412`) give a
