@@ -70,15 +70,17 @@ impl Provenance {
     /// report's output folder) and its staging siblings (`.NAME.tmp-PID`).
     pub fn detect(out: &std::path::Path) -> Provenance {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        // A registered child, so an interrupted report ends it rather than leaving it.
         let run = |args: &[&str]| {
-            std::process::Command::new("git")
-                .arg("-C")
-                .arg(root)
-                .args(args)
-                .output()
-                .ok()
-                .filter(|o| o.status.success())
-                .map(|o| String::from_utf8_lossy(&o.stdout).to_string())
+            crate::output::children::output(
+                std::process::Command::new("git")
+                    .arg("-C")
+                    .arg(root)
+                    .args(args),
+            )
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).to_string())
         };
         let commit = run(&["rev-parse", "HEAD"])
             .map(|c| c.trim().to_string())

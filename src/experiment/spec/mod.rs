@@ -131,7 +131,7 @@ pub struct Figure {
 /// A fit window: the points with `x_min ≤ x ≤ x_max` (each bound optional), compared with a
 /// relative tolerance of [`WINDOW_TOLERANCE`] so that a swept value such as
 /// `0.10000000000000006` counts as `0.1`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Regime {
     /// What the regime is (shown in the legend and on the page).
     pub name: String,
