@@ -248,16 +248,26 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (End, End)) 
     // between the outermost node and the end (an iterated integral that falls to zero over
     // a sliver beside a located edge, where a step test sees no zero). What the rule cannot
     // see is the strip of `(1 − x₇)/2` of the length beyond each outermost node; the bound
-    // keeps the piece in line for refinement toward the end.
+    // keeps the piece in line for refinement toward the end. Only where the outermost node
+    // does not itself lead toward the end value: an integrand that grows toward the end (an
+    // integrable singularity, its edge value the float beside it) shows that growth in its
+    // nodes, and the Kronrod–Gauss estimate refines toward it as QUADPACK's does; its end
+    // value would bound nothing useful (and may be infinite).
     let (lo, hi) = nodes[1..16]
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, v)| {
             (lo.min(v), hi.max(v))
         });
     let strip = 0.5 * (1.0 - XGK[0]) * (b - a).abs();
-    for v in [va, vb].into_iter().flatten() {
+    for (v, outer) in [(va, nodes[1].1), (vb, nodes[15].1)] {
+        let Some(v) = v.filter(|v| v.is_finite()) else {
+            continue;
+        };
         let excess = (v - hi).max(lo - v);
-        if excess > 2.0 * (hi - lo) {
+        // Growth is seen when the interior values differ and the outermost is their
+        // extreme on the end value's side (a flat interior shows no growth).
+        let seen = hi > lo && if v > hi { outer == hi } else { outer == lo };
+        if excess > 2.0 * (hi - lo) && !seen {
             error = error.max(excess * strip);
         }
     }
@@ -823,6 +833,24 @@ mod tests {
                 "δ {delta}: {} vs {exact}",
                 q.value
             );
+        }
+    }
+
+    /// Integrable singularities at an end, `∫₀¹ x^p dx = 1/(1 + p)`, with the end's value
+    /// infinite (`powf`) or set to zero (a support edge at the singular end): finite,
+    /// converged and within 1e-11; an end value beside the singularity bounds nothing.
+    #[test]
+    fn end_singularities_converge() {
+        for p in [-0.8f64, -0.5, -0.2] {
+            let exact = 1.0 / (1.0 + p);
+            let at_zero = |x: f64| if x == 0.0 { 0.0 } else { x.powf(p) };
+            for q in [
+                integrate_1d(|x: f64| x.powf(p), 0.0, 1.0, Tolerance::default()),
+                integrate_1d(at_zero, 0.0, 1.0, Tolerance::default()),
+            ] {
+                assert!(q.converged, "x^{p}: {q:?}");
+                assert!(rel(q.value, exact) < 1e-11, "x^{p}: {q:?} vs {exact}");
+            }
         }
     }
 
