@@ -3,6 +3,7 @@
 //! [`param`]) and its builder.
 
 pub mod cases;
+pub mod dyn_warp;
 pub mod estimate;
 pub mod estimators;
 pub mod param;
