@@ -305,8 +305,10 @@ pub fn write_variance_png(var: &Image, path: &Path) -> Result<(), ParamError> {
         .map_err(|e| ParamError::new(path.display().to_string(), "a writable PNG path", e))
 }
 
-/// The mean of `mean` and of `var × spp` over the pixel rectangle (clipped to the image).
-pub fn region_stats(mean: &Image, var: &Image, rect: [u32; 4], spp: u64) -> (f64, f64) {
+/// The sums of `mean` and of `var × scale` over the pixel rectangle `[x0, y0, x1, y1)`
+/// (clipped to the image), and the number of pixels in it (a missing variance counts as
+/// NaN).
+pub fn region_sums(mean: &Image, var: &Image, rect: [u32; 4], scale: f64) -> (f64, f64, usize) {
     let x1 = (rect[2] as usize).min(mean.width);
     let y1 = (rect[3] as usize).min(mean.height);
     let (mut m, mut v, mut n) = (0.0, 0.0, 0usize);
@@ -314,10 +316,16 @@ pub fn region_stats(mean: &Image, var: &Image, rect: [u32; 4], spp: u64) -> (f64
         for x in (rect[0] as usize)..x1 {
             let i = y * mean.width + x;
             m += mean.data[i] as f64;
-            v += var.data.get(i).copied().unwrap_or(f32::NAN) as f64 * spp as f64;
+            v += var.data.get(i).copied().unwrap_or(f32::NAN) as f64 * scale;
             n += 1;
         }
     }
+    (m, v, n)
+}
+
+/// The mean of `mean` and of `var × spp` over the pixel rectangle (clipped to the image).
+pub fn region_stats(mean: &Image, var: &Image, rect: [u32; 4], spp: u64) -> (f64, f64) {
+    let (m, v, n) = region_sums(mean, var, rect, spp as f64);
     if n == 0 {
         (f64::NAN, f64::NAN)
     } else {

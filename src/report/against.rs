@@ -12,7 +12,7 @@
 //! each divided by `r² + 0.01`); [`Against::reference_share`] is the reference's part, so a
 //! reader sees how much of the number is the reference's.
 
-use crate::experiment::evaluate::{Image, read_pfm};
+use crate::experiment::evaluate::{Image, read_pfm, region_sums};
 use crate::harness::compare::{Comparison, Options, Side, compare};
 use crate::harness::compare_map::map_png;
 use crate::harness::images::Plane;
@@ -144,17 +144,7 @@ fn side(name: &str, mean: &Image, var: &Image) -> Result<Side, String> {
 /// The mean over the pixel rectangle `[x0, y0, x1, y1)` (clipped) and its standard error
 /// `√(Σ vᵢ)/n` from the variance of each pixel's mean.
 pub fn region_mean(mean: &Image, var: &Image, rect: [u32; 4]) -> Option<MeanSe> {
-    let x1 = (rect[2] as usize).min(mean.width);
-    let y1 = (rect[3] as usize).min(mean.height);
-    let (mut m, mut v, mut n) = (0.0, 0.0, 0usize);
-    for y in (rect[1] as usize)..y1 {
-        for x in (rect[0] as usize)..x1 {
-            let i = y * mean.width + x;
-            m += mean.data[i] as f64;
-            v += var.data.get(i).copied().unwrap_or(f32::NAN) as f64;
-            n += 1;
-        }
-    }
+    let (m, v, n) = region_sums(mean, var, rect, 1.0);
     (n > 0).then(|| MeanSe {
         mean: m / n as f64,
         se: v.sqrt() / n as f64,
