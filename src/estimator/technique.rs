@@ -179,7 +179,7 @@ impl Technique {
 
     /// Draws a direction from `u ∈ [0,1)²`; `light` supplies `L(wi)` for the hemisphere
     /// techniques.
-    #[inline]
+    #[inline(always)]
     pub fn sample<C: LightCase + ?Sized>(&self, light: &C, u: DVec2) -> DirSample {
         match self {
             Technique::UniformHemisphere(frame) => {
@@ -266,7 +266,7 @@ impl Technique {
     /// techniques it is evaluated as `Y = L·(n·p)·(−m·p)/(pdf_A·|p|⁴)` (the direction's
     /// `n·wi = n·p/d`, `cos θ′ = −m·p/d` and `pdf_ω = pdf_A·d²/cos θ′` multiplied out), one
     /// division and no square root.
-    #[inline]
+    #[inline(always)]
     pub fn estimate<C: LightCase + ?Sized>(&self, light: &C, u: DVec2) -> f64 {
         if let Technique::Area { surface, radiance } = self {
             let (p, pdf_a, normal) = match surface {
