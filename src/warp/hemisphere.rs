@@ -74,7 +74,7 @@ impl Warp for UniformHemisphere {
 /// Cosine-weighted directions on the upper hemisphere by **Malley's method**[^malley]: uniform points
 /// on the disk (concentric map) lifted vertically onto the hemisphere.
 ///
-/// This is the lecture's "very nice geometrical approach": the projection of the solid-angle
+/// The Path tracing lecture calls it a "very nice geometrical approach": the projection of the solid-angle
 /// element onto the disk is `cos θ dω`, so a uniform density on the disk becomes `cos θ/π`
 /// on the hemisphere.
 ///
