@@ -1,6 +1,7 @@
 //! Multiple importance sampling of two techniques (Veach 1997, ch. 9): multi-sample with the
 //! balance or power heuristic, and one-sample with the balance heuristic.
 
+use super::rare_branch::{BranchBound, Coupling};
 use super::technique::Technique;
 use super::{Estimator, ratio};
 use crate::case::LightCase;
@@ -28,6 +29,31 @@ impl Heuristic {
             Heuristic::Balance => 1.0 / (1.0 + r),
             Heuristic::Power => 1.0 / (1.0 + r * r),
         }
+    }
+
+    /// An upper bound on the weighted term `w_s·f/p_s` of a sample drawn by technique `s`,
+    /// from `f ≤ f_max` and the density bounds `p_s ∈ [lo_s, hi_s]`, `p_o ≥ lo_o`
+    /// ([`Technique::pdf_bounds`]); `None` when it is unbounded.
+    ///
+    /// # Formula
+    ///
+    /// Balance: `w_s f/p_s = f/(p_s + p_o) ≤ f_max/(lo_s + lo_o)`. Power (β = 2):
+    /// `w_s f/p_s = f·p_s/(p_s² + p_o²) ≤ f_max·g(p_s)` with `g(x) = x/(x² + lo_o²)`, which
+    /// rises on `[0, lo_o]` and falls after, so its largest value on `[lo_s, hi_s]` is at
+    /// `x = clamp(lo_o, lo_s, hi_s)`; for `lo_o = 0`, `g(x) = 1/x ≤ 1/lo_s` (Veach 1997,
+    /// §9.2.2 and §9.2.4 for the weights).
+    pub fn term_bound(self, f_max: f64, own: [f64; 2], other: [f64; 2]) -> Option<f64> {
+        let ([lo_s, hi_s], lo_o) = (own, other[0]);
+        let g = match self {
+            Heuristic::Balance => 1.0 / (lo_s + lo_o),
+            Heuristic::Power if lo_o > 0.0 => {
+                let x = lo_o.clamp(lo_s, hi_s.max(lo_s));
+                x / (x * x + lo_o * lo_o)
+            }
+            Heuristic::Power => 1.0 / lo_s,
+        };
+        let m = f_max * g;
+        (m.is_finite() && m >= 0.0).then_some(m)
     }
 }
 
@@ -115,6 +141,25 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
         hits[0] += u64::from(ya != 0.0);
         hits[1] += u64::from(yb != 0.0);
         ya + yb
+    }
+
+    /// Each branch's term `w_t f/p_t` is at most [`Heuristic::term_bound`] with
+    /// `f ≤ L` (the integrand `L·max(0, n·ω)`) and the techniques' density bounds; the two
+    /// terms come from separate uniform numbers, so they are independent.
+    fn branch_bounds(&self) -> [Option<BranchBound>; 2] {
+        let l = self.light.radiance_value();
+        let (pa, pb) = (
+            self.a.pdf_bounds(&self.light),
+            self.b.pdf_bounds(&self.light),
+        );
+        [(pa, pb), (pb, pa)].map(|(own, other)| {
+            self.heuristic
+                .term_bound(l, own, other)
+                .map(|max_term| BranchBound {
+                    max_term,
+                    coupling: Coupling::Independent,
+                })
+        })
     }
 }
 
@@ -204,5 +249,22 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
         let y = ratio(s.value, 0.5 * (s.pdf + other));
         hits[branch] += u64::from(y != 0.0);
         y
+    }
+
+    /// Either branch's value is `f/(½p_a + ½p_b) ≤ 2L/(lo_a + lo_b)` (`f ≤ L`, the
+    /// techniques' density bounds), and only one branch is drawn per sample, so the terms
+    /// are exclusive.
+    fn branch_bounds(&self) -> [Option<BranchBound>; 2] {
+        let l = self.light.radiance_value();
+        let (pa, pb) = (
+            self.a.pdf_bounds(&self.light),
+            self.b.pdf_bounds(&self.light),
+        );
+        let m = 2.0 * l / (pa[0] + pb[0]);
+        let b = (m.is_finite() && m >= 0.0).then_some(BranchBound {
+            max_term: m,
+            coupling: Coupling::Exclusive,
+        });
+        [b, b]
     }
 }

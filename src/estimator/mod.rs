@@ -7,6 +7,8 @@
 //! - [`mis`]: multiple importance sampling of two techniques (Veach 1997, ch. 9):
 //!   multi-sample with the balance or power heuristic, and one-sample balance.
 //! - [`line`](mod@line): one-dimensional estimators of the [`crate::case::Line1D`] integrals.
+//! - [`rare_branch`]: what a rarely seen MIS branch can still contribute to the mean and
+//!   the variance, from its bounded term and its hit count.
 //! - [`run`]: the batched, parallel, deterministic sample loop.
 //! - [`verdict`]: the [`EstimateReport`] of a finished run (its verdict, variance interval,
 //!   cost); [`crate::catalog::estimate()`] looks a case and an estimator up by name and runs them.
@@ -14,6 +16,7 @@
 pub mod line;
 pub mod lobe;
 pub mod mis;
+pub mod rare_branch;
 pub mod run;
 pub mod single;
 pub mod technique;
@@ -34,6 +37,15 @@ pub trait Estimator: Send + Sync {
     /// for single-technique estimators, whose hits are the non-zero samples.
     fn branches(&self) -> &'static [&'static str] {
         &[]
+    }
+
+    /// For each branch of [`Estimator::branches`], a bound on the term it adds to a sample
+    /// where it contributes (from the estimator's weights and its techniques' densities),
+    /// used by the verdict to tell a rare branch that cannot matter from one that may
+    /// ([`rare_branch`]). `None` where no bound is known: the verdict then flags a rarely
+    /// seen branch whatever its size.
+    fn branch_bounds(&self) -> [Option<rare_branch::BranchBound>; 2] {
+        [None, None]
     }
 
     /// [`Estimator::eval`], also counting in `hits[i]` whether branch `i` contributed a
@@ -72,6 +84,9 @@ impl<E: Estimator + ?Sized> Estimator for Box<E> {
     }
     fn eval_counting(&self, u: &[f64], hits: &mut [u64; 2]) -> f64 {
         (**self).eval_counting(u, hits)
+    }
+    fn branch_bounds(&self) -> [Option<rare_branch::BranchBound>; 2] {
+        (**self).branch_bounds()
     }
     fn accumulate(&self, points: &[f64], t: &mut Tally) {
         (**self).accumulate(points, t)

@@ -1,6 +1,7 @@
 //! The sample loop: fixed-size batches, each from its own stream, run in parallel and merged
 //! in batch order, so the result depends on the seed alone.
 
+use super::rare_branch::BranchBound;
 use super::{Estimator, Tally};
 use crate::points::{PointSet, SOBOL_MAX_BATCH, lanes::LANES};
 use crate::stats::moments::Moments;
@@ -27,6 +28,8 @@ pub struct RunResult {
     pub branches: &'static [&'static str],
     /// Non-zero contributions per branch.
     pub branch_hits: [u64; 2],
+    /// The estimator's bounds on each branch's term ([`Estimator::branch_bounds`]).
+    pub branch_bounds: [Option<BranchBound>; 2],
     /// Wall-clock seconds of the loop (`std::time::Instant`).
     pub seconds: f64,
 }
@@ -132,6 +135,7 @@ pub fn run<E: Estimator + ?Sized>(est: &E, points: PointSet, samples: u64, seed:
         moments: total.moments,
         branches: est.branches(),
         branch_hits: total.branch_hits,
+        branch_bounds: est.branch_bounds(),
         batch_means: total.batch_means,
         seconds: start.elapsed().as_secs_f64(),
     }

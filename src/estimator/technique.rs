@@ -3,7 +3,7 @@
 
 use crate::case::{DiskLight, LightCase, PolygonLight, SphereLight};
 use crate::error::ParamError;
-use crate::math::{Frame, area_to_solid_angle};
+use crate::math::{Frame, area_to_solid_angle, sqr};
 use crate::warp::Warp;
 use crate::warp::alias::AliasTable;
 use crate::warp::disk::DiskArea;
@@ -374,6 +374,72 @@ impl Technique {
                 }
             }
         }
+    }
+
+    /// Bounds `[lo, hi]` on a technique's solid-angle density over the directions where the
+    /// case's integrand is non-zero: `lo ≤ pdf(ω) ≤ hi` for every `ω` with `f(ω) > 0` that the
+    /// technique can draw or be evaluated at. `hi` may be `+∞`, `lo` may be `0`; both are
+    /// valid bounds, not always the tightest.
+    ///
+    /// # Formula
+    ///
+    /// - Uniform hemisphere: `1/(2π)` on its hemisphere; `lo = 1/(2π)` when that hemisphere
+    ///   is the receiver's (where `f > 0`), else `0`.
+    /// - Cosine hemisphere: `cos θ/π ≤ 1/π`; `lo = 0` (a light may reach the horizon).
+    /// - Cosine-power lobe: `(e + 1)cosᵉθ/(2π) ≤ (e + 1)/(2π)`; `lo = 0`.
+    /// - Area sampling: `p_ω = p_A·d²/cos θ′` (pbrt-v4 §4.2.3) with `cos θ′ ≤ 1`, so
+    ///   `p_ω ≥ p_A·d_min²`: a plane at distance `h` from the origin has `d ≥ h`; a sphere of
+    ///   radius `R` centred at distance `D` has `d ≥ D − R` and `p_A = 1/(4πR²)`; triangles
+    ///   chosen by area have `p_A = 1/A_total`. `hi = +∞` (`cos θ′ → 0` at a grazing point).
+    /// - Cone, spherical rectangle, spherical triangles chosen by solid angle: the constant
+    ///   `1/Ω` (Ω the total solid angle sampled).
+    pub fn pdf_bounds<C: LightCase + ?Sized>(&self, light: &C) -> [f64; 2] {
+        use crate::math::{INV_PI, TWO_PI};
+        match self {
+            Technique::UniformHemisphere(frame) => {
+                let p = 1.0 / TWO_PI;
+                [
+                    if frame.z == light.receiver_normal() {
+                        p
+                    } else {
+                        0.0
+                    },
+                    p,
+                ]
+            }
+            Technique::CosineHemisphere(_) => [0.0, INV_PI],
+            Technique::Lobe(lobe) => [0.0, (lobe.exponent() + 1.0) / TWO_PI],
+            Technique::Area { surface, .. } => {
+                let lo = match surface {
+                    Surface::Disk(d) => sqr(d.normal().dot(d.center())) / d.area(),
+                    Surface::Sphere(s) => {
+                        sqr((s.center().length() - s.radius()).max(0.0)) / s.area()
+                    }
+                    Surface::Parallelogram(r) => sqr(r.normal().dot(r.center())) / r.area(),
+                    Surface::Triangles(tris, _) => {
+                        let total: f64 = tris.iter().map(UniformTriangle::area).sum();
+                        sqr(tris[0].normal().dot(tris[0].vertices()[0])) / total
+                    }
+                };
+                [finite_or_zero(lo), f64::INFINITY]
+            }
+            Technique::Cone(cone, _) => constant(cone.solid_angle()),
+            Technique::SphericalRectangle(rect, _) => constant(rect.solid_angle()),
+            Technique::SphericalTriangles(tris, _, _) => {
+                constant(tris.iter().map(SphericalTriangle::solid_angle).sum())
+            }
+        }
+    }
+}
+
+/// The bounds `[1/Ω, 1/Ω]` of a constant density over a solid angle `Ω` (`[0, ∞]` for a
+/// degenerate `Ω`).
+fn constant(omega: f64) -> [f64; 2] {
+    let p = 1.0 / omega;
+    if p.is_finite() && p > 0.0 {
+        [p, p]
+    } else {
+        [0.0, f64::INFINITY]
     }
 }
 

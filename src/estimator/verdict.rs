@@ -1,5 +1,6 @@
 //! The verdict on a finished run (unbiasedness, variance interval, cost, efficiency): [`EstimateReport`].
 
+use crate::estimator::rare_branch::rare_branch_reason;
 use crate::estimator::run::{ESTIMATOR_BATCH, RunResult};
 
 use crate::error::ParamError;
@@ -153,15 +154,19 @@ pub fn report_from_run(
         }
     }
     // A MIS branch that rarely contributes carries a share of E the z test cannot see (the
-    // other branch keeps Y non-zero): the same MIN_HITS rule, per branch.
+    // other branch keeps Y non-zero). With fewer than MIN_HITS hits it makes the verdict
+    // unreliable unless the estimator bounds its term and that bound, with the hit count,
+    // shows its whole share below a tenth of the stated precision (rare_branch).
+    let ci = variance_ci(m, CI_LEVEL);
     if exact != 0.0 && !no_hits {
-        for (name, &hits) in r.branches.iter().zip(&r.branch_hits) {
-            if hits < MIN_HITS {
+        let half_width = 0.5 * (ci.hi - ci.lo);
+        let se = finite(m.std_error()).unwrap_or(0.0);
+        for ((name, &hits), &bound) in r.branches.iter().zip(&r.branch_hits).zip(&r.branch_bounds) {
+            if let Some(reason) =
+                rare_branch_reason(name, hits, m.count(), bound, exact, se, half_width)
+            {
                 v.verdict = Verdict::Unreliable;
-                v.reasons.push(format!(
-                    "MIS branch {name} contributed in only {hits} samples (need {MIN_HITS}): \
-                     its share of the estimate is not yet seen"
-                ));
+                v.reasons.push(reason);
             }
         }
     }
@@ -179,7 +184,6 @@ pub fn report_from_run(
         std_error = se;
     }
     let variance = m.variance().max(0.0);
-    let ci = variance_ci(m, CI_LEVEL);
     let samples = m.count();
     let t = r.seconds / samples.max(1) as f64;
     // Rounding-level spread (the zero-variance rule of `mean_verdict`): efficiency is
@@ -326,6 +330,7 @@ mod tests {
             batch_means: Moments::new(),
             branches,
             branch_hits: hits,
+            branch_bounds: [None, None],
             seconds: 1e-3,
         };
         let params = Params::default();
@@ -356,6 +361,7 @@ mod tests {
             batch_means: b,
             branches: &[],
             branch_hits: [0, 0],
+            branch_bounds: [None, None],
             seconds: 1e-3,
         };
         let params = Params::default();

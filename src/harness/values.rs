@@ -250,6 +250,7 @@ pub fn check_values(m: &Moments, exact: Option<f64>) -> ValuesReport {
         batch_means: Moments::new(),
         branches: &[],
         branch_hits: [0, 0],
+        branch_bounds: [None, None],
         seconds: 0.0,
     };
     // Without an exact value the test is run against the mean itself (z = 0): what is kept

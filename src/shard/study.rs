@@ -692,6 +692,7 @@ fn merge_cell(
                     moments: total.moments,
                     branches: est.branches(),
                     branch_hits: total.branch_hits,
+                    branch_bounds: est.branch_bounds(),
                     batch_means: total.batch_means,
                     seconds,
                 });
