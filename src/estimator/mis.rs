@@ -57,6 +57,17 @@ impl Heuristic {
     }
 }
 
+/// `min(1, p_max·Ω)`: the probability that draws of density at most `p_max` land in a set
+/// of solid angle `Ω`; `1` when either is unbounded.
+fn hit_probability(p_max: f64, omega: f64) -> f64 {
+    let p = p_max * omega;
+    if p.is_finite() && p >= 0.0 {
+        p.min(1.0)
+    } else {
+        1.0
+    }
+}
+
 /// Multi-sample MIS: one sample of each technique per sample,
 /// `Y = w_a(x_a) f(x_a)/p_a(x_a) + w_b(x_b) f(x_b)/p_b(x_b)`.
 ///
@@ -144,10 +155,12 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
     }
 
     /// Each branch's term `w_t f/p_t` is at most [`Heuristic::term_bound`] with
-    /// `f ≤ L` (the integrand `L·max(0, n·ω)`) and the techniques' density bounds; the two
+    /// `f ≤ L` (the integrand `L·max(0, n·ω)`) and the techniques' density bounds, and is
+    /// non-zero with probability at most `sup p_t·Ω` (`Ω` the light's solid angle); the two
     /// terms come from separate uniform numbers, so they are independent.
     fn branch_bounds(&self) -> [Option<BranchBound>; 2] {
         let l = self.light.radiance_value();
+        let omega = self.light.solid_angle();
         let (pa, pb) = (
             self.a.pdf_bounds(&self.light),
             self.b.pdf_bounds(&self.light),
@@ -157,6 +170,7 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
                 .term_bound(l, own, other)
                 .map(|max_term| BranchBound {
                     max_term,
+                    hit_probability: hit_probability(own[1], omega),
                     coupling: Coupling::Independent,
                 })
         })
@@ -252,8 +266,8 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
     }
 
     /// Either branch's value is `f/(½p_a + ½p_b) ≤ 2L/(lo_a + lo_b)` (`f ≤ L`, the
-    /// techniques' density bounds), and only one branch is drawn per sample, so the terms
-    /// are exclusive.
+    /// techniques' density bounds), non-zero with probability at most `½ sup p_t·Ω`; only one
+    /// branch is drawn per sample, so the terms are exclusive.
     fn branch_bounds(&self) -> [Option<BranchBound>; 2] {
         let l = self.light.radiance_value();
         let (pa, pb) = (
@@ -261,10 +275,13 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
             self.b.pdf_bounds(&self.light),
         );
         let m = 2.0 * l / (pa[0] + pb[0]);
-        let b = (m.is_finite() && m >= 0.0).then_some(BranchBound {
-            max_term: m,
-            coupling: Coupling::Exclusive,
-        });
-        [b, b]
+        let omega = self.light.solid_angle();
+        [pa, pb].map(|own| {
+            (m.is_finite() && m >= 0.0).then_some(BranchBound {
+                max_term: m,
+                hit_probability: hit_probability(0.5 * own[1], omega),
+                coupling: Coupling::Exclusive,
+            })
+        })
     }
 }

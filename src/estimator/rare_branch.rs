@@ -11,17 +11,20 @@
 //! variance interval cannot see is how far the branch's part of the sample, seen in `k` of
 //! `n` samples, lies from its expectation. With `γ` = [`HIT_BOUND_LEVEL`]:
 //!
-//! - `P ≤ P⁺`, the one-sided Clopper–Pearson upper limit from `k` and `n` at level `γ`
-//!   (`P(Bin(n, P⁺) ≤ k) = γ`; for `k = 0` it is `1 − γ^{1/n} ≈ −ln γ/n`, the "rule of
-//!   three" at `γ = 0.05`); then `|E[Y_A]| ≤ P⁺M`, `Var[Y_A] ≤ E[Y_A²] ≤ P⁺M²` and
+//! - `P ≤ P⁺`, the smaller of the one-sided Clopper–Pearson upper limit from `k` and `n`
+//!   at level `γ` (`P(Bin(n, P⁺) ≤ k) = γ`; for `k = 0` it is `1 − γ^{1/n} ≈ −ln γ/n`, the
+//!   "rule of three" at `γ = 0.05`) and the estimator's own bound known before the run
+//!   ([`BranchBound::hit_probability`]: a branch drawn with density `p_A ≤ sup p_A` hits a
+//!   light of solid angle `Ω` with probability `≤ sup p_A·Ω`); then `|E[Y_A]| ≤ P⁺M`, `Var[Y_A] ≤ E[Y_A²] ≤ P⁺M²` and
 //!   `E[Y_A⁴] ≤ P⁺M⁴`.
 //! - The mean: `Ȳ_A = Σ Y_A,i/n` has `|Ȳ_A| ≤ (k/n)·M` whatever the hits were, so
 //!   `|Ȳ_A − E[Y_A]| ≤ (k/n + P⁺)·M` surely; and by Bernstein's inequality (`|Y_A − E Y_A|
 //!   ≤ 2M`, variance `≤ P⁺M²`), with probability `≥ 1 − γ`,
 //!   `|Ȳ_A − E[Y_A]| ≤ (2M·λ/3 + √((2M·λ/3)² + 2n·P⁺M²·λ))/n`, `λ = ln(2/γ)`.
 //!   `B_μ` is the smaller of the two.
-//! - The variance: the branch's part of the raw second moment, `Σ Y_A,i²/n`, lies from
-//!   `E[Y_A²]` by at most `B₂`, the same two bounds for `Y_A² ∈ [0, M²]` (variance
+//! - The variance: the branch's part of the raw second moment, `Σ Y_A,i²/n ∈ [0, (k/n)M²]`,
+//!   lies from `E[Y_A²] ∈ [0, P⁺M²]` by at most `B₂`, the smaller of `max(k/n, P⁺)·M²`
+//!   (both are non-negative) and Bernstein's bound for `Y_A² ∈ [0, M²]` (variance
 //!   `≤ P⁺M⁴`). The cross term depends on how the branch enters `Y`:
 //!   [`Coupling::Independent`] (multi-sample MIS: `Y_A` from its own uniform numbers,
 //!   `Cov[Y_R, Y_A] = 0`): the sample covariance `Σ (Y_R,i − Ȳ_R)·Y_A,i/n` has only `k`
@@ -84,6 +87,10 @@ pub enum Coupling {
 pub struct BranchBound {
     /// `M ≥ |Y_A|` wherever the branch contributes (finite, `≥ 0`).
     pub max_term: f64,
+    /// An upper bound on the probability `P` that the branch contributes, known before the
+    /// run (`sup p_A · Ω` for a technique of density `p_A` aimed at a light of solid angle
+    /// `Ω`), or `1` when none is known.
+    pub hit_probability: f64,
     /// How the term enters the sample.
     pub coupling: Coupling,
 }
@@ -91,7 +98,8 @@ pub struct BranchBound {
 /// What a branch seen `k` times in `n` samples can still contribute.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RareShare {
-    /// `P⁺`, the Clopper–Pearson upper limit on the branch's hit probability.
+    /// `P⁺`, the upper bound on the branch's hit probability (Clopper–Pearson, or the
+    /// estimator's own where smaller).
     pub hit_upper: f64,
     /// `B_μ`: how far the branch can move the mean.
     pub mean_bound: f64,
@@ -103,7 +111,7 @@ pub struct RareShare {
 /// of `n` samples of sample standard deviation `std_dev`, on a case of exact value `exact`.
 pub fn rare_share(b: BranchBound, hits: u64, n: u64, exact: f64, std_dev: f64) -> RareShare {
     let gamma = HIT_BOUND_LEVEL;
-    let hit_upper = hit_probability_upper(hits, n, gamma);
+    let hit_upper = hit_probability_upper(hits, n, gamma).min(b.hit_probability);
     let nf = n.max(1) as f64;
     let share = hits as f64 / nf + hit_upper;
     let m = b.max_term;
@@ -115,7 +123,7 @@ pub fn rare_share(b: BranchBound, hits: u64, n: u64, exact: f64, std_dev: f64) -
     };
     let mean_bound = (share * m).min(bernstein(2.0 * m, hit_upper * m * m));
     let m2 = m * m;
-    let second = (share * m2).min(bernstein(m2, hit_upper * m2 * m2));
+    let second = ((hits as f64 / nf).max(hit_upper) * m2).min(bernstein(m2, hit_upper * m2 * m2));
     let cross = match b.coupling {
         Coupling::Independent => {
             // The two-sided normal quantile: P(|N(0,1)| > z) = γ.
@@ -277,6 +285,7 @@ mod tests {
         let nf = n as f64;
         let ind = BranchBound {
             max_term: m,
+            hit_probability: 1.0,
             coupling: Coupling::Independent,
         };
         let p = hit_probability_upper(0, n, HIT_BOUND_LEVEL);
@@ -298,8 +307,8 @@ mod tests {
         let mean = bern(2.0 * m, p * m * m);
         assert!(mean < (k as f64 / nf + p) * m);
         assert!((s.mean_bound / mean - 1.0).abs() < 1e-15);
-        // z for γ = 0.001 is 3.2905.
-        let cross = 2.0 * 3.290_526_731 * (k as f64).sqrt() * m * sd / nf;
+        // z for γ = 0.001 is 3.290527.
+        let cross = 2.0 * 3.290_526_731_492 * (k as f64).sqrt() * m * sd / nf;
         let want = bern(m * m, p * m.powi(4)) + cross;
         assert!((s.variance_bound / want - 1.0).abs() < 1e-9, "{s:?}");
 
@@ -310,28 +319,41 @@ mod tests {
         let s = rare_share(exc, k, n, e, sd);
         let want = bern(m * m, p * m.powi(4)) + 2.0 * (e + mean) * mean;
         assert!((s.variance_bound / want - 1.0).abs() < 1e-12, "{s:?}");
+
+        // A hit probability known beforehand, below Clopper–Pearson's, replaces it.
+        let known = BranchBound {
+            hit_probability: 1e-8,
+            ..ind
+        };
+        let s = rare_share(known, 3, n, e, sd);
+        assert_eq!(s.hit_upper, 1e-8);
+        assert_eq!(s.mean_bound, (3.0 / nf + 1e-8) * m);
+        let want = 3.0 / nf * m * m + cross * (3.0f64 / 500.0).sqrt();
+        assert!((s.variance_bound / want - 1.0).abs() < 1e-9, "{s:?}");
     }
 
-    /// The rule: negligible on both counts gives no reason; a mean bound just above
-    /// `0.1·SE`, or a variance bound just above `0.1·h`, gives one naming what it may move;
+    /// The rule: negligible on both counts (limits 0.1% above the bounds) gives no reason; a
+    /// mean bound 1% above `0.1·SE`, or a variance bound 1% above `0.1·h`, gives one naming
+    /// what it may move;
     /// no bound, or a non-finite one, gives the conservative reason; `MIN_HITS` hits give none.
     #[test]
     fn rare_branch_rule() {
         let (n, k) = (4_000_000, 3);
         let b = BranchBound {
             max_term: 1.0,
+            hit_probability: 1.0,
             coupling: Coupling::Independent,
         };
         // The mean bound does not depend on the spread; the variance bound does (the cross
         // term), and falls with it.
-        let se = rare_share(b, k, n, 1.0, 0.0).mean_bound / MAX_RARE_SHIFT;
+        let se = 1.001 * rare_share(b, k, n, 1.0, 0.0).mean_bound / MAX_RARE_SHIFT;
         let s = rare_share(b, k, n, 1.0, se * (n as f64).sqrt());
-        let hw = s.variance_bound / MAX_RARE_SHIFT;
+        let hw = 1.001 * s.variance_bound / MAX_RARE_SHIFT;
         assert_eq!(rare_branch_reason("a", k, n, Some(b), 1.0, se, hw), None);
-        let r = rare_branch_reason("a", k, n, Some(b), 1.0, se * 0.999, hw).unwrap();
+        let r = rare_branch_reason("a", k, n, Some(b), 1.0, se * 0.99, hw).unwrap();
         assert!(r.starts_with("MIS branch a contributed in only 3 samples (need 1000)"));
         assert!(r.contains("may matter for the mean:"), "{r}");
-        let r = rare_branch_reason("a", k, n, Some(b), 1.0, se, hw * 0.999).unwrap();
+        let r = rare_branch_reason("a", k, n, Some(b), 1.0, se, hw * 0.99).unwrap();
         assert!(r.contains("may matter for the variance:"), "{r}");
         for none in [
             None,
