@@ -183,9 +183,21 @@ fn rare_hits_are_unreliable() {
 #[test]
 fn a_rarely_hitting_mis_branch_is_unreliable_not_biased() {
     // A disk of radius 10⁻³ at distance 1: the cosine branch hits with probability about
-    // 10⁻⁶ and carries that share of E; 10⁵ samples expect 0.1 hits of it.
+    // 10⁻⁶; 10⁵ samples expect 0.1 hits of it. Under the balance heuristic it carries about
+    // 10⁻⁶ of E, far above the standard error (about 10⁻⁹ of E): unreliable. Under the power
+    // heuristic its term is at most πr⁴·L, so it can move the mean by about 10⁻¹⁶, under a
+    // tenth of the standard error (6·10⁻¹⁵). One-sample MIS hits it with probability
+    // `≤ r²/2` and a value `≤ 2πr²L`: at most `3·10⁻¹²` of the mean (SE 10⁻⁸) and
+    // `4·10⁻¹⁷` of the variance (a tenth of its interval's half-width is `8·10⁻¹⁷`). Both
+    // stay plain z tests; at 4·10⁶ samples the one-sample variance interval is narrow enough
+    // for the branch to matter (tests/verdict_rare_branch.rs, docs/estimators.md).
     let params = Params::from_pairs([("center", "0,0,1"), ("radius", "1e-3")]);
-    for name in ["mis-balance", "mis-power", "mis-one-sample"] {
+    for name in ["mis-power", "mis-one-sample"] {
+        let r = estimate("disk", &params, name, PointSet::Independent, 100_000, SEED).unwrap();
+        assert_eq!(r.verdict, Verdict::Consistent, "{name}: {r:?}");
+        assert!(r.reasons.is_empty(), "{name}: {:?}", r.reasons);
+    }
+    for name in ["mis-balance"] {
         let r = estimate("disk", &params, name, PointSet::Independent, 100_000, SEED).unwrap();
         assert_eq!(r.verdict, Verdict::Unreliable, "{name}: {r:?}");
         assert!(
