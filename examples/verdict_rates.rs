@@ -6,7 +6,7 @@
 //! report is compared with what is known exactly:
 //!
 //! - the mean *matches* when `|mean − exact| ≤ 2.576·std_error` (the z test's interval at
-//!   `α = 0.01`; to rounding for a zero spread);
+//!   `α = 0.01`), or to `10⁻¹²` relative for a spread at rounding level;
 //! - the variance *matches* when the theory variance (`theory_variance` of `results.csv`)
 //!   lies in the report's 95% interval; rows without theory are judged on the mean alone.
 //!
@@ -30,7 +30,7 @@ use mclab::experiment::spec::{CellKind, Spec};
 use mclab::experiment::theory::rel_variance;
 use mclab::params::Params;
 use mclab::points::PointSet;
-use mclab::stats::mean_test::Verdict;
+use mclab::stats::mean_test::{Verdict, ZERO_VARIANCE_REL};
 use std::collections::BTreeMap;
 
 /// The two-sided normal quantile of `α = 0.01`.
@@ -39,10 +39,13 @@ const Z_99: f64 = 2.575_829_303_548_901;
 /// What is known of one report: whether its mean and its variance match the truth.
 fn matches(r: &EstimateReport, theory_variance: Option<f64>) -> (bool, Option<bool>) {
     let diff = (r.mean - r.exact).abs();
-    let mean_ok = if r.std_error > 0.0 {
+    let scale = r.exact.abs().max(r.mean.abs());
+    // A spread at rounding level (`mean_verdict`'s zero-variance rule) is judged to rounding.
+    let rounding = ZERO_VARIANCE_REL * scale;
+    let mean_ok = if r.variance.sqrt() > rounding {
         diff <= Z_99 * r.std_error
     } else {
-        diff <= 1e-12 * r.exact.abs().max(r.mean.abs())
+        diff <= rounding
     };
     let var_ok = theory_variance.map(|t| {
         let lo = r.variance_ci[0].unwrap_or(0.0);

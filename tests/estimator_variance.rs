@@ -197,17 +197,23 @@ fn a_rarely_hitting_mis_branch_is_unreliable_not_biased() {
         assert_eq!(r.verdict, Verdict::Consistent, "{name}: {r:?}");
         assert!(r.reasons.is_empty(), "{name}: {:?}", r.reasons);
     }
-    for name in ["mis-balance"] {
-        let r = estimate("disk", &params, name, PointSet::Independent, 100_000, SEED).unwrap();
-        assert_eq!(r.verdict, Verdict::Unreliable, "{name}: {r:?}");
-        assert!(
-            r.reasons
-                .iter()
-                .any(|s| s.contains("MIS branch first technique")),
-            "{name}: {:?}",
-            r.reasons
-        );
-    }
+    let r = estimate(
+        "disk",
+        &params,
+        "mis-balance",
+        PointSet::Independent,
+        100_000,
+        SEED,
+    )
+    .unwrap();
+    assert_eq!(r.verdict, Verdict::Unreliable, "mis-balance: {r:?}");
+    assert!(
+        r.reasons
+            .iter()
+            .any(|s| s.contains("MIS branch first technique")),
+        "mis-balance: {:?}",
+        r.reasons
+    );
 }
 
 #[test]

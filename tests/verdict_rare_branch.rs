@@ -29,6 +29,9 @@ use mclab::params::Params;
 use mclab::points::PointSet;
 use mclab::stats::mean_test::Verdict;
 
+/// An estimator's bounds on its two branches.
+type Bounds = [Option<BranchBound>; 2];
+
 /// The disk sweep's cell at radius `10⁻³`: its parameters, samples and seed.
 fn disk_cell_at_1e_3() -> mclab::experiment::runner::Cell {
     let text = std::fs::read_to_string("experiments/variance-vs-light-size.toml").unwrap();
@@ -116,7 +119,7 @@ fn mis_power_at_radius_1e_3_is_trusted_and_mis_balance_is_not() {
     let balance_m = Heuristic::Balance.term_bound(l, pa, pl).unwrap();
     let power_m = Heuristic::Power.term_bound(l, pa, pl).unwrap();
     assert_eq!((pb.max_term, bb.max_term), (power_m, balance_m));
-    let with = |r: &RunResult, b: [Option<BranchBound>; 2]| RunResult {
+    let with = |r: &RunResult, b: Bounds| RunResult {
         branch_bounds: b,
         ..*r
     };
@@ -125,7 +128,7 @@ fn mis_power_at_radius_1e_3_is_trusted_and_mis_balance_is_not() {
         hit_probability: 0.0,
         coupling: Coupling::Independent,
     };
-    let mutants: [(&str, [Option<BranchBound>; 2], [Option<BranchBound>; 2]); 4] = [
+    let mutants: [(&str, Bounds, Bounds); 4] = [
         ("never flags", [Some(zero); 2], [Some(zero); 2]),
         ("flags every rare branch", [None; 2], [None; 2]),
         (
