@@ -30,9 +30,14 @@ use glam::DVec3;
 /// `Φ⊥ = πL·2hr²/(S(Z+S))·c⊥` — the perpendicular component (the element of B-14 turned
 /// to face along the offset), from `Z − S = 4a²r²/(Z+S)`.
 ///
-/// A coaxial disk (`c ∥ m`) may cross the receiver's horizon: then the tilted element on
-/// the axis is Howell B-13¹ (B-12 at tilt 0), computed by the cone integral shared with the
-/// sphere (half-angle `tan α = r/h`).
+/// A disk in any other placement may cross the receiver's horizon (`|n·c| < r·|n × m|`):
+///
+/// - coaxial (`c ∥ m`): the tilted element on the axis is Howell B-13¹ (B-12 at tilt 0),
+///   computed by the cone integral shared with the sphere (half-angle `tan α = r/h`);
+/// - otherwise only the circular segment above the horizon lights the receiver, and `E` is
+///   Lambert's contour integral over the rim's visible arc and the horizon chord, the chord
+///   by Lambert's edge formula (see `disk_segment::cut_disk_irradiance`);
+/// - a disk wholly below the horizon (`n·c + r·|n × m| ≤ 0`) gives `E = 0`.
 ///
 /// # Inverse
 ///
@@ -52,7 +57,7 @@ use glam::DVec3;
 ///
 /// ¹ J. R. Howell, *A Catalog of Radiation Heat Transfer Configuration Factors*, cases B-12,
 /// B-13, B-14. Lambert 1760, *Photometria*, via J. Arvo 1995, "Applications of irradiance
-/// tensors to the simulation of non-Lambertian phenomena".
+/// tensors to the simulation of non-Lambertian phenomena" (the contour form).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiskLight {
     center: DVec3,
@@ -60,8 +65,21 @@ pub struct DiskLight {
     radius: f64,
     radiance: f64,
     receiver_normal: DVec3,
-    /// Coaxial with the origin and crossing the horizon: use the clipped cone integral.
-    clipped: bool,
+    /// Where the disk lies against the receiver's horizon.
+    placement: Placement,
+}
+
+/// A disk's placement against the receiver's horizon, which chooses its closed form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Placement {
+    /// Wholly above: `E = n·Φ` (Howell B-14, light vector).
+    Above,
+    /// Coaxial with the origin and crossing the horizon: the clipped cone (Howell B-13).
+    CoaxialCut,
+    /// Crossing the horizon, not coaxial: the contour over the visible arc and the chord.
+    Cut,
+    /// Wholly below (touching at most): `E = 0`.
+    Below,
 }
 
 /// Relative tolerance for treating a disk as coaxial (`|c × m| ≤ tol·|c|`).
@@ -73,9 +91,9 @@ impl DiskLight {
     /// `|center| + radius`) and radiance `0 ≤ radiance ≤` [`super::MAX_RADIANCE`], seen from
     /// a receiver at the origin with normal `receiver_normal` (any non-zero vector).
     ///
-    /// The disk must lie wholly above the receiver's horizon (`n·c − r·|n × m| > 0`), unless
-    /// it is coaxial with the origin (`|c × m| ≤ 10⁻¹²·|c|`, Howell B-13), in which case only
-    /// the origin must not lie in the disk's plane.
+    /// Any placement against the receiver's horizon is accepted (wholly above, cut by it, or
+    /// wholly below, where `E = 0`); the origin must not lie in the disk's plane
+    /// (`m·c ≠ 0`), where the disk has no emitting side toward it.
     pub fn new(
         center: DVec3,
         normal: DVec3,
@@ -91,31 +109,33 @@ impl DiskLight {
         // As for the sphere: a disk narrower than 5e-10 of its distance has no resolvable
         // points for the light-area technique to sample.
         crate::warp::resolvable("radius", radius, center.length())?;
-        let lowest = n.dot(center) - radius * n.cross(normal).length();
+        let tilt = radius * n.cross(normal).length();
+        let (lowest, highest) = (n.dot(center) - tilt, n.dot(center) + tilt);
+        if lowest <= 0.0 && normal.dot(center) == 0.0 {
+            return Err(ParamError::new(
+                "center",
+                "off the disk's plane (the origin lies in it) for a disk reaching the \
+                 receiver's horizon (n·c − r·|n×m| <= 0)",
+                fmt_vec(center),
+            ));
+        }
         let coaxial = center.cross(normal).length() <= COAXIAL_TOLERANCE * center.length();
-        let clipped = lowest.is_nan() || lowest <= 0.0;
-        if clipped && !coaxial {
-            return Err(ParamError::new(
-                "center",
-                "a disk wholly above the receiver's horizon (n·c − r·|n×m| > 0) \
-                 or coaxial with the origin; the disk crosses the receiver's horizon",
-                fmt_vec(center),
-            ));
-        }
-        if clipped && normal.dot(center) == 0.0 {
-            return Err(ParamError::new(
-                "center",
-                "off the disk's plane (the origin lies in it)",
-                fmt_vec(center),
-            ));
-        }
+        let placement = if lowest > 0.0 {
+            Placement::Above
+        } else if coaxial {
+            Placement::CoaxialCut
+        } else if highest > 0.0 {
+            Placement::Cut
+        } else {
+            Placement::Below
+        };
         Ok(DiskLight {
             center,
             normal,
             radius,
             radiance,
             receiver_normal: n,
-            clipped,
+            placement,
         })
     }
 
@@ -171,9 +191,10 @@ impl DiskLight {
         self.normal.dot(self.center) < 0.0
     }
 
-    /// Whether the receiver's horizon clips the disk (only for coaxial disks).
+    /// Whether the receiver's horizon cuts the disk (`|n·c| < r·|n × m|`, or touches it
+    /// from below: `n·c + r·|n × m| ≤ 0` for a disk wholly below is not clipped but unlit).
     pub fn is_clipped(&self) -> bool {
-        self.clipped
+        matches!(self.placement, Placement::CoaxialCut | Placement::Cut)
     }
 
     /// The vector irradiance `Φ = ∫ L ω dω` over the disk's solid angle (`0` for a disk
@@ -207,15 +228,28 @@ impl DiskLight {
         if !self.faces_origin() {
             return 0.0;
         }
-        if self.clipped {
-            let h = -self.normal.dot(self.center);
-            let r = self.radius;
-            let len = (h * h + r * r).sqrt();
-            let sin2_alpha = sqr(r / len);
-            let cos_alpha = h / len;
-            let (cos_theta, sin_theta) = cos_sin_between(self.receiver_normal, -self.normal);
-            return self.radiance
-                * cap_cosine_integral(sin2_alpha, cos_alpha, cos_theta, sin_theta);
+        match self.placement {
+            Placement::Above => {}
+            Placement::Below => return 0.0,
+            Placement::Cut => {
+                return self.radiance
+                    * super::disk_segment::cut_disk_irradiance(
+                        self.center,
+                        self.normal,
+                        self.radius,
+                        self.receiver_normal,
+                    );
+            }
+            Placement::CoaxialCut => {
+                let h = -self.normal.dot(self.center);
+                let r = self.radius;
+                let len = (h * h + r * r).sqrt();
+                let sin2_alpha = sqr(r / len);
+                let cos_alpha = h / len;
+                let (cos_theta, sin_theta) = cos_sin_between(self.receiver_normal, -self.normal);
+                return self.radiance
+                    * cap_cosine_integral(sin2_alpha, cos_alpha, cos_theta, sin_theta);
+            }
         }
         self.receiver_normal.dot(self.vector_irradiance()).max(0.0)
     }
@@ -370,16 +404,19 @@ mod tests {
             )
             .is_err()
         );
-        // Offset disk crossing the horizon.
-        let e = ok(
+        // An offset disk crossing the horizon is accepted; one whose plane holds the origin
+        // is not.
+        let cut = ok(
             DVec3::new(1.0, 0.0, 0.1),
-            DVec3::new(1.0, 0.0, -1.0),
+            DVec3::new(-1.0, 0.0, -1.0),
             0.5,
             1.0,
             DVec3::Z,
         )
-        .unwrap_err();
-        assert!(e.to_string().contains("horizon") && !e.to_string().contains('\n'));
+        .unwrap();
+        assert!(cut.is_clipped() && cut.exact_irradiance() > 0.0);
+        let e = ok(DVec3::new(0.0, 0.0, 0.1), DVec3::X, 1.0, 1.0, DVec3::Z).unwrap_err();
+        assert!(e.to_string().contains("plane") && !e.to_string().contains('\n'));
         // Coaxial disk with the origin in its plane.
         assert!(ok(DVec3::ZERO, -DVec3::Z, 1.0, 1.0, DVec3::Z).is_err());
         assert!(DiskLight::coaxial(1.0, 1.0, 1.0, 4.0).is_err());

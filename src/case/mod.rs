@@ -11,6 +11,7 @@
 //! - [`Line1D`]: one-dimensional integrals (`power`, `sine`, `bump`, `exp`, `step`, `square`).
 
 pub mod disk;
+mod disk_segment;
 pub mod line;
 pub mod lobe;
 pub mod polygon;
