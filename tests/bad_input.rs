@@ -594,7 +594,7 @@ const TABLE: &[Bad] = &[
             "--param",
             "radius=1",
         ],
-        "--param center: must be a disk wholly above the receiver's horizon (n·c − r·|n×m| > 0) or coaxial with the origin; the disk crosses the receiver's horizon, got 0,0,0.1",
+        "--param center: must be off the disk's plane (the origin lies in it) for a disk reaching the receiver's horizon (n·c − r·|n×m| <= 0), got 0,0,0.1",
     ),
     bad(
         &[

@@ -37,6 +37,26 @@ fn placements() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
                 ("receiver_normal", "0.985,0,0.174"),
             ],
         ),
+        // Disks cut by the receiver's horizon, not coaxial (Lambert's contour over the
+        // visible arc and the chord): a vertical disk with its centre above the horizon, a
+        // tilted one with its centre below it and a tilted receiver.
+        (
+            "disk",
+            vec![
+                ("center", "1,0,0.1"),
+                ("normal", "-1,0,0"),
+                ("radius", "0.5"),
+            ],
+        ),
+        (
+            "disk",
+            vec![
+                ("center", "0.8,0.3,-0.15"),
+                ("normal", "-1,-0.2,0.4"),
+                ("radius", "0.6"),
+                ("receiver_normal", "0.1,-0.2,1"),
+            ],
+        ),
         ("sphere", vec![]),
         ("sphere", vec![("center", "1,0.5,2"), ("radius", "0.7")]),
         // Partly below the horizon.
@@ -130,4 +150,50 @@ fn every_estimator_is_unbiased_on_every_applicable_case() {
         "α_sidak = {alpha:e}:\n{}",
         failures.join("\n")
     );
+}
+
+/// The same z test rejects a wrong exact value for a disk cut by the horizon: the light
+/// vector's `n·Φ`, the wholly-above formula that counts the part below the horizon with a
+/// negative cosine. On the vertical disk of [`placements`] it is more than 10 % off; every
+/// estimator's run of `SAMPLES` samples (the seeds of the family above) rejects it at the
+/// family's Šidák level for 6 tests, while the run is consistent with the exact value.
+#[test]
+fn a_disk_cut_by_the_horizon_rejects_the_light_vector_value() {
+    let pairs = vec![
+        ("center", "1,0,0.1"),
+        ("normal", "-1,0,0"),
+        ("radius", "0.5"),
+    ];
+    let params = Params::from_pairs(pairs);
+    let c = cases::build("disk", &params).unwrap();
+    let cases::Case::Disk(d) = &c else {
+        unreachable!()
+    };
+    let wrong = d.receiver_normal().dot(d.vector_irradiance());
+    assert!(
+        (wrong / d.exact_irradiance() - 1.0).abs() > 0.1,
+        "{wrong} vs {}",
+        d.exact_irradiance()
+    );
+    let names = applicable_names(&c);
+    let alpha = sidak_alpha(FAMILY_ALPHA, names.len());
+    for (i, name) in names.iter().enumerate() {
+        let r = estimate(
+            "disk",
+            &params,
+            name,
+            PointSet::Independent,
+            SAMPLES,
+            SEED + i as u64,
+        )
+        .unwrap();
+        assert!(
+            r.p_value >= alpha,
+            "{name}: p {} against the exact",
+            r.p_value
+        );
+        let z = (r.mean - wrong) / r.std_error;
+        let p = mclab::stats::mean_test::two_sided_p(z);
+        assert!(p < alpha, "{name}: p {p} against n·Φ = {wrong}");
+    }
 }

@@ -30,8 +30,9 @@ const RECEIVER: Param<DVec3> = Param::new("receiver_normal", DVec3::Z, Range::Di
 const LIGHT_CENTER: Param<DVec3> = Param::new("center", DVec3::new(0.0, 0.0, 2.0), Range::Vector);
 const DISK_NORMAL: Param<DVec3> =
     Param::new("normal", DVec3::NEG_Z, Range::Direction).also("the emitting side");
-const DISK_RADIUS: Param<f64> = Param::new("radius", 0.5, Range::POSITIVE)
-    .also("at least 5e-10 of |center| (warp::MIN_RELATIVE_WIDTH), the disk wholly above the horizon unless coaxial");
+const DISK_RADIUS: Param<f64> = Param::new("radius", 0.5, Range::POSITIVE).also(
+    "at least 5e-10 of |center| (warp::MIN_RELATIVE_WIDTH); any placement against the horizon",
+);
 const SPHERE_CENTER: Param<DVec3> =
     Param::new("center", DVec3::new(0.0, 0.0, 2.0), Range::Vector).also("|center| > radius");
 /// A sphere's radius: positive, and small and large enough that `1/(4π r²)` is a finite,
@@ -80,7 +81,7 @@ const SIGMA: Param<f64> = Param::new("sigma", 0.1, Range::POSITIVE);
 pub const CASES: &[CaseInfo] = &[
     CaseInfo {
         name: "disk",
-        summary: "irradiance from a one-sided disk light (Howell B-12/B-13/B-14, light vector)",
+        summary: "irradiance from a one-sided disk light, any placement (Howell B-12/B-13/B-14, Lambert's contour where the horizon cuts it)",
         params: &[
             &LIGHT_CENTER,
             &DISK_NORMAL,

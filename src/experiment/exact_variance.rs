@@ -406,6 +406,9 @@ mod tests {
             ["center=0.7,0.2,2", "normal=0,0,-1", "radius=0.5"],
             ["center=1,0,1", "normal=-0.3,0,-1", "radius=0.3"],
             ["center=0,0,1", "normal=0,0,-1", "radius=3"],
+            // Cut by the receiver's horizon (the integrand's max(0, n·ω) clips it).
+            ["center=1,0,0.1", "normal=-1,0,0", "radius=0.5"],
+            ["center=0.8,0.3,-0.15", "normal=-1,-0.2,0.4", "radius=0.6"],
         ];
         for d in disks {
             let c = case("disk", &d);
