@@ -98,8 +98,9 @@ fn shipped_specs_parse_and_have_exact_curves_where_promised() {
         assert_eq!(s.name, name);
         assert!(s.cell_count() <= 2000, "{name}: {} cells", s.cell_count());
     }
-    // The disk and sphere sweeps of variance-vs-light-size are coaxial, so the exact
-    // relative variance of hemisphere sampling exists at every radius.
+    // The exact relative variance of hemisphere sampling exists in every estimate cell of
+    // variance-vs-light-size: the coaxial disk and sphere sweeps and the disk sinking
+    // through the horizon.
     let (_, text) = mclab::report::SHIPPED[1];
     let s = Spec::from_toml_str(text).unwrap();
     for cell in mclab::experiment::runner::cells(&s, Size::Default) {

@@ -32,6 +32,11 @@ const CONFIGS: &[(&str, &[&str])] = &[
     ),
     // Cut by the receiver's horizon: samples of the light below it score zero.
     ("disk", &["center=1,0,0.1", "normal=-1,0,0", "radius=0.5"]),
+    // Cut, its centre below the horizon, tilted.
+    (
+        "disk",
+        &["center=0.8,0.3,-0.15", "normal=-1,-0.2,0.4", "radius=0.6"],
+    ),
     ("sphere", &["center=0.5,0,1", "radius=0.5"]),
     (
         "sphere",
@@ -52,7 +57,7 @@ fn measured_variances_hold_the_exact_ones() {
         }
     }
     // Every light estimator of both cases has a theory in every configuration.
-    assert_eq!(tests.len(), 4 * 6 + 2 * 7, "{}", tests.len());
+    assert_eq!(tests.len(), 5 * 6 + 2 * 7, "{}", tests.len());
     let level = 1.0 - sidak_alpha(ALPHA, tests.len());
     let mut failures = Vec::new();
     for (case, params, name, c, rel) in &tests {

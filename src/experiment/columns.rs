@@ -121,6 +121,11 @@ impl Shape<'_> {
         CELL.contains(&column)
             || AGGREGATE.contains(&column)
             || self.params.contains(&column)
+            || self.params.iter().any(|p| {
+                column
+                    .strip_prefix(p)
+                    .is_some_and(|rest| super::results::COMPONENTS.contains(&rest))
+            })
             || (self.estimates && ESTIMATE.contains(&column))
             || (self.renders
                 && (RENDER.contains(&column)

@@ -181,15 +181,17 @@ impl Light {
     }
 
     /// `∫_S g dω` by nested adaptive quadrature, with its estimated absolute error (the
-    /// outer rule's, plus the inner rules' summed along it).
+    /// outer rule's, plus the largest inner rule's times the outer interval's length).
     fn integral(&self, g: impl Fn(&Point) -> f64) -> Estimate {
         let tol = Tolerance {
             abs: 0.0,
             rel: REL_GOAL,
             max_evals: 4_000,
         };
-        // The largest relative error of an inner integral.
-        let inner_rel = std::cell::Cell::new(0.0f64);
+        // The largest absolute error of an inner integral: times the outer interval's
+        // length it bounds their contribution (a largest relative error would let an inner
+        // integral of almost nothing, beside the horizon's cut, dominate the bound).
+        let inner_abs = std::cell::Cell::new(0.0f64);
         let inner = |psi: f64| {
             let q = integrate_1d(
                 |x| {
@@ -204,15 +206,13 @@ impl Light {
                 1.0,
                 tol,
             );
-            if q.value != 0.0 || q.error != 0.0 {
-                inner_rel.set(inner_rel.get().max(q.error / q.value.abs()));
-            }
+            inner_abs.set(inner_abs.get().max(q.error));
             q.value
         };
         let q = integrate_1d(inner, 0.0, TWO_PI, tol);
         Estimate {
             value: q.value,
-            error: q.error + inner_rel.get() * q.value.abs(),
+            error: q.error + inner_abs.get() * TWO_PI,
         }
     }
 

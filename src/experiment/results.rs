@@ -55,6 +55,20 @@ impl Value {
     }
 }
 
+/// The suffixes naming a vector column's components, in order.
+pub const COMPONENTS: [&str; 3] = [".x", ".y", ".z"];
+
+/// Component `K.x|y|z` of the three-number text column `K` of `row`.
+fn vector_component(row: &Row, name: &str) -> Option<f64> {
+    COMPONENTS.iter().enumerate().find_map(|(i, suffix)| {
+        let Value::Text(t) = row.get(name.strip_suffix(suffix)?)? else {
+            return None;
+        };
+        let parts: Vec<&str> = t.split(',').collect();
+        (parts.len() == 3).then(|| parts[i].trim().parse().ok())?
+    })
+}
+
 /// One result row: named values in insertion order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Row {
@@ -75,9 +89,15 @@ impl Row {
         self.values.iter().find(|(n, _)| n == name).map(|(_, v)| v)
     }
 
-    /// The number in column `name` (`None` if missing or a text).
+    /// The number in column `name` (`None` if missing or a text). A name `K.x`, `K.y` or
+    /// `K.z` that is not a column itself reads that component of column `K` when `K` is a
+    /// vector (`"1,0,0.5"`), so a figure can put one coordinate of a swept vector on an
+    /// axis.
     pub fn num(&self, name: &str) -> Option<f64> {
-        self.get(name).and_then(Value::as_f64)
+        match self.get(name) {
+            Some(v) => v.as_f64(),
+            None => vector_component(self, name),
+        }
     }
 
     /// The value of column `name` as text (`""` if missing).
@@ -474,6 +494,20 @@ mod tests {
         t.push(a);
         t.push(b);
         assert_eq!(t.to_csv(), "center,x,y\n\"0,0,1\",0.5,\n,1,2\n");
+    }
+
+    #[test]
+    fn a_vector_columns_components_read_as_numbers() {
+        let mut a = Row::default();
+        a.set("center", Value::Text("1,0,-0.45".into()));
+        a.set("light.radius", Value::Num(0.5));
+        assert_eq!(a.num("center.x"), Some(1.0));
+        assert_eq!(a.num("center.z"), Some(-0.45));
+        assert_eq!(a.num("center"), None);
+        assert_eq!(a.num("center.w"), None);
+        assert_eq!(a.num("light.radius"), Some(0.5));
+        a.set("pair", Value::Text("1,2".into()));
+        assert_eq!(a.num("pair.x"), None);
     }
 
     #[test]

@@ -393,6 +393,16 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
          depends on the visible part of the light; no closed form covers those, so they have \
          no theory curve, and the lit figure fits no single power law.",
     );
+    sec.para(
+        "The disk sinking through the horizon (figure disk-horizon): a disk facing the \
+         receiver from the side, its centre lowered from above the receiver's horizon to \
+         below it. While the horizon cuts it, only the part above lights the receiver: the \
+         exact irradiance is Lambert's contour integral over the visible arc of the rim and \
+         the horizon chord, and the exact variances (dashed) integrate only that part. Light \
+         sampling still draws points on the whole disk, and those below the horizon score \
+         zero, so its relative variance grows as the disk sinks, as the hemisphere \
+         techniques' do; the MIS estimators follow the better of their two techniques.",
+    );
     region_counts(&mut sec, &f.regions);
     if f.growth.is_empty() {
         sec.para("No fitted slopes: the figures had too few positive points to fit.");
