@@ -333,7 +333,7 @@ mod tests {
             } else {
                 (0.0, 0.0)
             };
-            if !(hi > lo) {
+            if hi <= lo {
                 return 0.0;
             }
             let q = integrate_1d(
@@ -454,10 +454,12 @@ mod tests {
         v
     }
 
+    /// A placement `(c, m, r, n)`.
+    type Placement = (DVec3, DVec3, f64, DVec3);
+
     /// The placements with their reference values, computed once for all the tests.
-    fn cases() -> &'static [((DVec3, DVec3, f64, DVec3), f64)] {
-        static CASES: std::sync::OnceLock<Vec<((DVec3, DVec3, f64, DVec3), f64)>> =
-            std::sync::OnceLock::new();
+    fn cases() -> &'static [(Placement, f64)] {
+        static CASES: std::sync::OnceLock<Vec<(Placement, f64)>> = std::sync::OnceLock::new();
         CASES.get_or_init(|| {
             placements()
                 .into_iter()
