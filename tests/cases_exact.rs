@@ -1002,14 +1002,8 @@ fn every_invalid_parameter_is_a_one_line_error() {
     let errs = [
         DiskLight::new(DVec3::Z, -DVec3::Z, -1.0, 1.0, DVec3::Z).unwrap_err(),
         DiskLight::new(DVec3::Z, DVec3::ZERO, 1.0, 1.0, DVec3::Z).unwrap_err(),
-        DiskLight::new(
-            DVec3::new(2.0, 0.0, 0.2),
-            DVec3::new(1.0, 0.0, -1.0),
-            1.0,
-            1.0,
-            DVec3::Z,
-        )
-        .unwrap_err(),
+        // The origin in the plane of a disk reaching the horizon.
+        DiskLight::new(DVec3::new(0.0, 0.0, 0.2), DVec3::X, 1.0, 1.0, DVec3::Z).unwrap_err(),
         DiskLight::coaxial(1.0, 1.0, 1.0, -0.1).unwrap_err(),
         SphereLight::new(DVec3::Z * 0.5, 1.0, 1.0, DVec3::Z).unwrap_err(),
         SphereLight::new(DVec3::Z * 5.0, 1.0, 1.0, DVec3::new(f64::NAN, 0.0, 1.0)).unwrap_err(),
