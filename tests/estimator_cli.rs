@@ -128,9 +128,9 @@ fn bad_input_exits_two_with_one_line() {
             "--estimator",
             "light-area",
             "--param",
-            "center=1,0,0.1",
+            "center=0,0,0.1",
             "--param",
-            "normal=1,0,-1",
+            "normal=1,0,0",
         ],
         &[
             "estimate",
