@@ -1,12 +1,15 @@
 //! `mclab warp-test (WARP | --all) [--param k=v]... [--samples N] [--seed S] [--json]
 //! [--plot FILE.svg]`: the chi-square verdict of a warp (or of every warp, Šidák-corrected
-//! over the whole suite); `mclab warp-test --external CMD --domain DOMAIN [--param k=v]...
+//! over the whole suite, each warp on its own stream seeded
+//! [`suite_seed`]`(S, WARP)`, printed as `stream_seed`); `mclab warp-test --external CMD --domain DOMAIN [--param k=v]...
 //! [--timeout SECONDS] [--precision f32]`: the same verdict on a sampler in another program
 //! ([`crate::harness::external`]).
 
 use super::CliError;
 use crate::catalog::warps::{self, DynWarp, WARPS};
-use crate::harness::warp_test::{FAMILY_ALPHA, WarpTestReport, tests_per_warp, warp_test};
+use crate::harness::warp_test::{
+    FAMILY_ALPHA, WarpTestReport, suite_seed, tests_per_warp, warp_test,
+};
 use crate::params::Params;
 use crate::stats::sidak::sidak_alpha;
 use std::path::PathBuf;
@@ -58,7 +61,8 @@ pub struct WarpTestArgs {
     /// Print JSON (an object; an array with `--all`).
     #[arg(long)]
     pub json: bool,
-    /// Draw observed and expected histograms and their difference to this SVG.
+    /// Draw observed and expected histograms, their difference, the warped point cloud and
+    /// the warped grid to this SVG.
     #[arg(long, value_name = "FILE.svg", conflicts_with = "all")]
     pub plot: Option<PathBuf>,
 }
@@ -91,15 +95,26 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
         .map(|w| tests_per_warp(w.as_ref(), args.samples))
         .sum();
     let alpha = sidak_alpha(FAMILY_ALPHA, tests);
+    // Under --all each warp draws its own stream (`suite_seed`), so the suite's tests are
+    // independent as Šidák's correction assumes; `seed` stays the run's, `stream_seed` is
+    // the warp's.
     let reports: Vec<WarpTestReport> = targets
         .iter()
         .map(|w| {
-            let p = if args.all {
-                Default::default()
+            if args.all {
+                let s = suite_seed(args.seed, w.info().name);
+                let mut r = warp_test(w.as_ref(), Default::default(), args.samples, s, alpha);
+                r.seed = args.seed;
+                r
             } else {
-                params.pairs().clone()
-            };
-            warp_test(w.as_ref(), p, args.samples, args.seed, alpha)
+                warp_test(
+                    w.as_ref(),
+                    params.pairs().clone(),
+                    args.samples,
+                    args.seed,
+                    alpha,
+                )
+            }
         })
         .collect();
     finish(&args, reports, tests)
@@ -151,12 +166,13 @@ fn finish(args: &WarpTestArgs, reports: Vec<WarpTestReport>, tests: usize) -> Re
             args.seed
         );
         outln!(
-            "{:<28} {:>12} {:>6} {:>10}  {:<10} verdict",
+            "{:<28} {:>12} {:>6} {:>10}  {:<10} {:<7} stream seed",
             "warp",
             "statistic",
             "dof",
             "p-value",
-            "decided by"
+            "decided by",
+            "verdict"
         );
         for r in &reports {
             let decider = r
@@ -167,12 +183,13 @@ fn finish(args: &WarpTestArgs, reports: Vec<WarpTestReport>, tests: usize) -> Re
                 .unwrap_or("-");
             let verdict = if r.passed { "pass" } else { "FAIL" };
             outln!(
-                "{:<28} {:>12.2} {:>6} {:>10.4}  {:<10} {verdict}",
+                "{:<28} {:>12.2} {:>6} {:>10.4}  {:<10} {verdict:<7} {}",
                 r.warp,
                 r.statistic,
                 r.dof,
                 r.p_value,
-                decider
+                decider,
+                r.stream_seed
             );
             if let Some(f) = &r.failure {
                 outln!("    {f}");

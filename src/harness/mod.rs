@@ -21,7 +21,8 @@
 //!   (`mclab warp-test --external`);
 //! - [`check_samples`]: a dump of samples and their pdf values tested by Horvitz–Thompson
 //!   (`mclab check-samples`);
-//! - [`plot`]: the chi-square histograms as SVG.
+//! - [`plot`]: the chi-square histograms as SVG, beside [`views`] (the warped point cloud
+//!   and the warped grid).
 
 pub mod check_samples;
 pub mod child;
@@ -36,6 +37,7 @@ pub mod sampler;
 pub mod user_estimator;
 pub mod user_sampler;
 pub mod values;
+pub mod views;
 pub mod warp_test;
 
 pub use domain::{Domain, Precision};

@@ -2,7 +2,7 @@
 //! over every cell independently of the sampler, and test each binning of its family.
 
 use super::sampler::Sampler;
-use crate::points::stream::{batch_rng, uniform};
+use crate::points::stream::{batch_rng, stream_seed, uniform};
 use crate::stats::chart::{Binning, Chi2Chart, aggregate};
 use crate::stats::chi2::{self, Chi2Failure, Chi2Options, Layout};
 use crate::stats::quadrature::Tolerance;
@@ -51,8 +51,13 @@ pub struct WarpTestReport {
     pub params: BTreeMap<String, String>,
     /// Sample count.
     pub samples: u64,
-    /// Seed.
+    /// The run's seed, as given.
     pub seed: u64,
+    /// The seed of the uniform stream this sampler drew from: `seed` itself for a single
+    /// sampler, [`suite_seed`]`(seed, warp)` for each warp of a suite (`warp-test --all`,
+    /// the report's sampler health). `mclab warp-test WARP --seed STREAM_SEED` reproduces
+    /// the suite's result for that warp (its p-values; its α is that of its own family).
+    pub stream_seed: u64,
     /// Statistic of the deciding binning (the smallest p-value).
     pub statistic: f64,
     /// Its degrees of freedom.
@@ -73,6 +78,22 @@ pub struct WarpTestReport {
     /// Observed and expected counts of the first binning (for plots).
     #[serde(skip)]
     pub histogram: Option<Histogram>,
+    /// The warped point cloud and grid (for plots).
+    #[serde(skip)]
+    pub views: Option<super::views::WarpViews>,
+}
+
+/// The seed of warp `name`'s uniform stream in a suite run seeded `seed`:
+/// `stream_seed(seed, h)` with `h` the 64-bit FNV-1a hash of the name's UTF-8 bytes
+/// (Fowler, Noll, Vo; offset basis `0xcbf29ce484222325`, prime `0x100000001b3`). Each warp
+/// of a suite so draws its own stream, whatever its place in the catalog: warps that
+/// consume uniforms alike no longer get identical statistics, and Šidák's correction over
+/// the suite, which assumes independent tests, applies.
+pub fn suite_seed(seed: u64, name: &str) -> u64 {
+    let h = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    stream_seed(seed, h)
 }
 
 /// A sample whose returned density is not finite and `> 0`, or that lies outside the
@@ -117,6 +138,10 @@ fn as_message<T: fmt::Display, S: Serializer>(v: &Option<T>, s: S) -> Result<S::
 /// Observed and expected counts on a layout.
 #[derive(Debug, Clone)]
 pub struct Histogram {
+    /// The binning the counts are of.
+    pub binning: Binning,
+    /// The names of the chart's coordinates ([`Chi2Chart::axis_names`]).
+    pub axes: [&'static str; 2],
     /// The layout.
     pub layout: Layout,
     /// Observed counts per cell.
@@ -231,7 +256,9 @@ pub fn expected_probabilities<S: Sampler + ?Sized>(
     (cp.p, tol)
 }
 
-/// Runs the chi-square family on `sampler`: every binning at level `alpha` each.
+/// Runs the chi-square family on `sampler`: every binning at level `alpha` each, with the
+/// histogram of the first binning and the sampler's views ([`super::views::warp_views`],
+/// one more call of [`Sampler::sample_batch`]) for plots.
 pub fn warp_test<S: Sampler + ?Sized>(
     sampler: &S,
     params: BTreeMap<String, String>,
@@ -281,6 +308,8 @@ pub fn warp_test<S: Sampler + ?Sized>(
         };
         if histogram.is_none() {
             histogram = Some(Histogram {
+                binning: *name,
+                axes: chart.axis_names(),
                 layout: layout.clone(),
                 observed: r.observed.clone(),
                 expected: r.expected.clone(),
@@ -331,6 +360,7 @@ pub fn warp_test<S: Sampler + ?Sized>(
         params,
         samples,
         seed,
+        stream_seed: seed,
         statistic,
         dof,
         p_value,
@@ -339,6 +369,7 @@ pub fn warp_test<S: Sampler + ?Sized>(
         binnings,
         failure: pdf_problem,
         histogram,
+        views: Some(super::views::warp_views(sampler, seed)),
     }
 }
 

@@ -10,7 +10,8 @@
 //!   render rows; [`variance_images`]: variance images on one shared scale;
 //! - measured for the report: [`equal_time`] (the equal-time renders' spp),
 //!   [`warp_speed`] (hemisphere warp speeds), [`sampler_health`] (chi-square verdicts and
-//!   mutants); [`manifest`]: commit, machine, seeds, times.
+//!   mutants), [`warp_edges`] (every warp at u = 0 and u = 1 − 2⁻⁵³); [`manifest`]: commit,
+//!   machine, seeds, times.
 //!
 //! The report is whole or not at all: it is built in the output folder's sibling temporary
 //! folder and swapped into place by rename ([`crate::experiment::staging`]); it writes only
@@ -29,6 +30,7 @@ pub mod sampler_health;
 pub mod sections;
 pub mod traced_theory;
 pub mod variance_images;
+pub mod warp_edges;
 pub mod warp_speed;
 
 use crate::experiment::evaluate::{CliEvaluator, Evaluate};
@@ -134,6 +136,9 @@ pub struct Runs {
     pub equal_time: Option<equal_time::Plan>,
     /// Chi-square verdicts of every warp and the mutants (or why they could not run).
     pub health: Result<sampler_health::SamplerHealth, String>,
+    /// Every catalog warp at the corners of its input, `u ∈ {0, 1 − 2⁻⁵³}` per coordinate
+    /// (measured in process).
+    pub warp_edges: Result<Vec<warp_edges::EdgeSample>, String>,
     /// The reference renders, by view key ([`rows::RenderRow::view_key`]).
     pub references: Vec<(String, Result<references::Reference, String>)>,
 }
@@ -333,6 +338,7 @@ pub fn build_report_with(
         ),
         warp_speed_seed: WARP_SPEED_SEED,
         equal_time: equal_plan,
+        warp_edges: warp_edges::measure(),
         health: {
             let (n, mutant_n): (u64, &[u64]) = match opts.size {
                 Size::Quick => (100_000, &[1_000, 10_000, 100_000]),
@@ -343,7 +349,7 @@ pub fn build_report_with(
         },
     };
     data.seconds = start.elapsed().as_secs_f64();
-    let html = sections::render_page(&data, staging.path());
+    let html = sections::render_page(&data, staging.path())?;
     let json = serde_json::to_string_pretty(&manifest::to_json(&data))
         .map_err(|e| format!("manifest.json: {e}"))?;
     std::fs::write(staging.path().join("manifest.json"), json + "\n")

@@ -24,6 +24,9 @@ pub struct Section {
     pub question: String,
     /// The body (HTML).
     pub body: String,
+    /// Files the section's HTML links to that the page writes beside it: `(path relative
+    /// to the report folder, contents)` — the CSV of each table ([`Section::table`]).
+    pub files: Vec<(String, String)>,
 }
 
 impl Section {
@@ -34,6 +37,7 @@ impl Section {
             title: title.to_string(),
             question: question.to_string(),
             body: String::new(),
+            files: Vec::new(),
         }
     }
 
@@ -60,6 +64,25 @@ impl Section {
     /// Appends raw HTML.
     pub fn html(&mut self, html: &str) {
         self.body.push_str(html);
+    }
+
+    /// Appends a table (plain-text cells, escaped) with a link to its CSV,
+    /// `tables/ID-K.csv` (`K` counting the section's tables from 1), the same header and
+    /// cells as the page shows; the page writes it ([`Section::files`]).
+    pub fn table(&mut self, header: &[String], rows: &[Vec<String>]) {
+        let k = self
+            .files
+            .iter()
+            .filter(|(p, _)| p.starts_with("tables/"))
+            .count()
+            + 1;
+        let path = format!("tables/{}-{k}.csv", self.id);
+        self.body.push_str(&table(header, rows));
+        self.body.push_str(&format!(
+            "<p class=\"csv\">Table as CSV: <a href=\"{p}\">{p}</a></p>\n",
+            p = escape(&path)
+        ));
+        self.files.push((path, csv(header, rows)));
     }
 
     /// Appends a figure (`src` relative to the page) with a caption.
@@ -96,6 +119,24 @@ pub fn table(header: &[String], rows: &[Vec<String>]) -> String {
     s
 }
 
+/// A CSV document: the header then one line per row, fields quoted where they hold a
+/// comma, a quote or a line break (RFC 4180).
+pub fn csv(header: &[String], rows: &[Vec<String>]) -> String {
+    let field = |f: &str| {
+        if f.contains([',', '"', '\n', '\r']) {
+            format!("\"{}\"", f.replace('"', "\"\""))
+        } else {
+            f.to_string()
+        }
+    };
+    let line = |r: &[String]| r.iter().map(|f| field(f)).collect::<Vec<_>>().join(",") + "\n";
+    let mut s = line(header);
+    for r in rows {
+        s.push_str(&line(r));
+    }
+    s
+}
+
 /// A number for a table cell (`—` when missing or not finite).
 pub fn num(v: Option<f64>) -> String {
     match v {
@@ -122,9 +163,10 @@ figcaption { font-size: 0.9em; color: #444; max-width: 900px; }
 .images figure { margin: 0.3em 0; }
 .images figure img { width: 256px; image-rendering: pixelated; }
 .images figcaption { max-width: 256px; }
-.histograms figure img { width: 560px; }
+.histograms figure img { width: 900px; }
 table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.9em; }
 th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
+.csv { font-size: 0.85em; color: #555; margin-top: -0.4em; }
 th { background: #f3f3f3; } td:first-child, th:first-child { text-align: left; }
 nav ol { columns: 2; }
 code { background: #f4f4f4; padding: 0 0.2em; }
@@ -210,5 +252,23 @@ mod tests {
         let refs = referenced_files(&html);
         assert_eq!(refs, vec!["exp/fig.svg", "exp/results.csv"]);
         assert!(html.contains("cap &lt;1&gt;"));
+    }
+
+    #[test]
+    fn a_table_links_its_csv_with_the_same_cells() {
+        let mut s = Section::new("x", "X", "Q?");
+        let header = vec!["a".to_string(), "b, c".to_string()];
+        s.table(&header, &[vec!["1".into(), "say \"hi\"".into()]]);
+        s.table(&header, &[]);
+        assert_eq!(
+            s.files[0],
+            (
+                "tables/x-1.csv".to_string(),
+                "a,\"b, c\"\n1,\"say \"\"hi\"\"\"\n".to_string()
+            )
+        );
+        assert_eq!(s.files[1].0, "tables/x-2.csv");
+        let refs = referenced_files(&page("T", "s", &[s]));
+        assert_eq!(refs, vec!["tables/x-1.csv", "tables/x-2.csv"]);
     }
 }

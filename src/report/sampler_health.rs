@@ -1,6 +1,7 @@
 //! Sampler health for the report: the chi-square verdict of every warp in the catalog (at
-//! its default parameters, Šidák-corrected over the whole suite, as `mclab warp-test --all`
-//! does) with its histogram figure, and deliberately wrong warps ("mutants") tested at
+//! its default parameters, Šidák-corrected over the whole suite, each warp on its own
+//! stream [`suite_seed`]`(seed, warp)`, as `mclab warp-test --all` does) with its figure
+//! (histograms, warped point cloud, warped grid), and deliberately wrong warps ("mutants") tested at
 //! growing sample counts to show where the test starts to catch each.
 //!
 //! The mutants wrap real catalog warps and change one thing:
@@ -21,7 +22,7 @@
 
 use crate::ParamError;
 use crate::catalog::warps::{self, DynWarp, WARPS, WarpInfo};
-use crate::harness::warp_test::{FAMILY_ALPHA, tests_per_warp, warp_test};
+use crate::harness::warp_test::{FAMILY_ALPHA, suite_seed, tests_per_warp, warp_test};
 use crate::params::Params;
 use crate::stats::chart::Chi2Chart as Chart;
 use crate::stats::sidak::sidak_alpha;
@@ -35,6 +36,8 @@ pub struct WarpVerdict {
     pub warp: String,
     /// Samples drawn.
     pub samples: u64,
+    /// The seed of its uniform stream, [`suite_seed`]`(seed, warp)`.
+    pub stream_seed: u64,
     /// The deciding p-value (the smallest over the warp's binnings).
     pub p_value: f64,
     /// The per-test α (Šidák over the suite).
@@ -214,7 +217,8 @@ pub fn measure(
     let alpha = sidak_alpha(FAMILY_ALPHA, tests);
     let mut verdicts = Vec::new();
     for w in &targets {
-        let r = warp_test(w.as_ref(), Default::default(), samples, seed, alpha);
+        let stream = suite_seed(seed, w.info().name);
+        let r = warp_test(w.as_ref(), Default::default(), samples, stream, alpha);
         let file = format!("{}.svg", r.warp);
         let figure = super::figures::warp_histograms(&r, &figs.join(&file))
             .ok()
@@ -222,6 +226,7 @@ pub fn measure(
         verdicts.push(WarpVerdict {
             warp: r.warp.clone(),
             samples,
+            stream_seed: stream,
             p_value: r.p_value,
             alpha,
             passed: r.passed,

@@ -152,6 +152,22 @@ impl Chi2Chart {
         )
     }
 
+    /// The names of the chart's two coordinates, for axis labels: `(φ, 1 − cos θ)` about the
+    /// chart's axis for directions and sphere surfaces, local `(x, y)` in the plane, the
+    /// line's coordinate (or `t` of the half-line's chart) and the category index (the
+    /// second name of a 1D chart is empty).
+    pub fn axis_names(&self) -> [&'static str; 2] {
+        match self {
+            Chi2Chart::Spherical { .. } | Chi2Chart::SphereSurface { .. } => {
+                ["φ (rad)", "1 − cos θ"]
+            }
+            Chi2Chart::Planar { .. } => ["x (local)", "y (local)"],
+            Chi2Chart::Interval { .. } => ["x", ""],
+            Chi2Chart::HalfLine { .. } => ["t = 1 − exp(−(x − a)/s)", ""],
+            Chi2Chart::Discrete { .. } => ["category", ""],
+        }
+    }
+
     /// The chart coordinates of sample `x` (1D charts use `.x`; samples are embedded in
     /// `DVec3` as the module documentation says).
     pub fn to_chart(&self, x: DVec3) -> DVec2 {

@@ -2,7 +2,7 @@
 //! (as `results.csv` leaves a column empty where a row has no value).
 
 use crate::experiment::results::Value;
-use crate::report::page::{num, table};
+use crate::report::page::{Section, num, table};
 
 /// One column: its header (the `results.csv` column it shows) and its value in a row.
 pub type Column<R> = (&'static str, fn(&R) -> Option<Value>);
@@ -10,17 +10,38 @@ pub type Column<R> = (&'static str, fn(&R) -> Option<Value>);
 /// A table of `rows` with the `columns` some row has a value for; a number is shown by
 /// [`num`], a missing value as `—`.
 pub fn columns_table<R>(rows: &[&R], columns: &[Column<R>]) -> String {
+    let (header, body) = columns_cells(rows, columns);
+    table(&header, &body)
+}
+
+/// [`columns_table`] appended to `sec` with its CSV ([`Section::table`]).
+pub fn add_columns_table<R>(sec: &mut Section, rows: &[&R], columns: &[Column<R>]) {
+    let (header, body) = columns_cells(rows, columns);
+    sec.table(&header, &body);
+}
+
+/// The header and cells of [`columns_table`].
+pub fn columns_cells<R>(rows: &[&R], columns: &[Column<R>]) -> (Vec<String>, Vec<Vec<String>>) {
     let header: Vec<String> = columns.iter().map(|(h, _)| h.to_string()).collect();
     let cells: Vec<Vec<Option<Value>>> = rows
         .iter()
         .map(|r| columns.iter().map(|(_, value)| value(r)).collect())
         .collect();
-    values_table(&header, &cells)
+    values_cells(&header, &cells)
 }
 
 /// A table of `cells` (a row each, a value per `header` column) with the columns some row
 /// has a value for; a number is shown by [`num`], a missing value as `—`.
 pub fn values_table(header: &[String], cells: &[Vec<Option<Value>>]) -> String {
+    let (header, body) = values_cells(header, cells);
+    table(&header, &body)
+}
+
+/// The header and cells of [`values_table`].
+pub fn values_cells(
+    header: &[String],
+    cells: &[Vec<Option<Value>>],
+) -> (Vec<String>, Vec<Vec<String>>) {
     let present: Vec<usize> = (0..header.len())
         .filter(|&k| cells.iter().any(|r| r.get(k).is_some_and(Option::is_some)))
         .collect();
@@ -37,13 +58,7 @@ pub fn values_table(header: &[String], cells: &[Vec<Option<Value>>]) -> String {
                 .collect()
         })
         .collect();
-    table(
-        &present
-            .iter()
-            .map(|&k| header[k].clone())
-            .collect::<Vec<_>>(),
-        &body,
-    )
+    (present.iter().map(|&k| header[k].clone()).collect(), body)
 }
 
 /// A number as a table value.

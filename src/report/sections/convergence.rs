@@ -29,7 +29,7 @@ use crate::estimator::run::ESTIMATOR_BATCH;
 use crate::experiment::figure::{CurveFit, fit_text};
 use crate::experiment::results::PowerFit;
 use crate::report::Runs;
-use crate::report::page::{Section, table};
+use crate::report::page::Section;
 
 /// The experiment.
 pub const NAME: &str = "convergence";
@@ -216,7 +216,7 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "figure".into(),
             "points".into(),
@@ -227,7 +227,7 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
             "interval vs theory".into(),
         ],
         &rows,
-    ));
+    );
     let held = f.fits.iter().filter(|c| c.rate == Rate::AsTheory).count();
     let judged = f.fits.iter().filter(|c| c.rate != Rate::Unknown).count();
     if judged > 0 {

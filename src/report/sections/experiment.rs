@@ -138,7 +138,8 @@ impl<'a> Experiment<'a> {
                 ));
             }
             if !f.fits.is_empty() {
-                sec.html(&fits_table(&f.title, x_name, &f.fits));
+                let (header, rows) = fits_cells(&f.title, x_name, &f.fits);
+                sec.table(&header, &rows);
             }
         }
         sec.html(&format!(
@@ -175,6 +176,12 @@ fn failed(sec: &mut Section, what: &str, why: &str) {
 /// measured slope with its interval, the theory's slope on the same points and whether the
 /// interval holds it.
 pub fn fits_table(title: &str, x: &str, fits: &[CurveFit]) -> String {
+    let (header, rows) = fits_cells(title, x, fits);
+    table(&header, &rows)
+}
+
+/// The header and cells of [`fits_table`].
+pub fn fits_cells(title: &str, x: &str, fits: &[CurveFit]) -> (Vec<String>, Vec<Vec<String>>) {
     let rows: Vec<Vec<String>> = fits
         .iter()
         .map(|f| {
@@ -215,8 +222,8 @@ pub fn fits_table(title: &str, x: &str, fits: &[CurveFit]) -> String {
             ]
         })
         .collect();
-    table(
-        &[
+    (
+        vec![
             format!("{title}: curve"),
             "fit window".into(),
             "points fitted".into(),
@@ -225,7 +232,7 @@ pub fn fits_table(title: &str, x: &str, fits: &[CurveFit]) -> String {
             "theory's slope on the same points".into(),
             "interval holds it".into(),
         ],
-        &rows,
+        rows,
     )
 }
 

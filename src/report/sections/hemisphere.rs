@@ -2,13 +2,13 @@
 //! cosine-weighted against uniform sampling case by case, Malley's method against
 //! inversion (same density, speed), and MIS against its parts on the glossy scene.
 
-use super::columns::{Column, columns_table, count, number, text};
+use super::columns::{Column, add_columns_table, count, number, text};
 use super::experiment::Experiment;
 use super::gallery::Gallery;
 use super::ranking::{Ranked, rank, ranking_text};
 use crate::experiment::results::Value;
 use crate::report::Runs;
-use crate::report::page::{Section, num, table};
+use crate::report::page::{Section, num};
 use crate::report::rows::{EstimateRow, RenderRow, Rows};
 use crate::report::warp_speed::{INVERSION, MALLEY, WarpSpeed};
 use crate::stats::mean_test::Verdict;
@@ -249,10 +249,11 @@ pub fn render(f: &Findings<'_>) -> Section {
         return sec;
     }
     let Some(m) = &f.measured else { return sec };
-    sec.html(&columns_table(
+    add_columns_table(
+        &mut sec,
         &m.estimates.iter().collect::<Vec<_>>(),
         &ESTIMATE_COLUMNS,
-    ));
+    );
     if !m.gains.is_empty() {
         let gains: Vec<String> = m.gains.iter().map(gain_text).collect();
         sec.answer(&format!(
@@ -267,10 +268,11 @@ pub fn render(f: &Findings<'_>) -> Section {
     if let Some(r) = &m.renders {
         sec.html("<h3>MIS against its parts (glossy plates, area lights)</h3>\n");
         r.gallery.render(&mut sec);
-        sec.html(&columns_table(
+        add_columns_table(
+            &mut sec,
             &r.rows.iter().collect::<Vec<_>>(),
             &RENDER_COLUMNS,
-        ));
+        );
         let versus = match &r.mis_vs_parts {
             Some(v) => format!(
                 " MIS's is {} times that of the better of its parts ({}).",
@@ -303,7 +305,7 @@ fn speeds(sec: &mut Section, f: &Findings<'_>) {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "warp".into(),
             "ns per sample (median of 5)".into(),
@@ -313,7 +315,7 @@ fn speeds(sec: &mut Section, f: &Findings<'_>) {
             "max |pdf/claimed − 1|".into(),
         ],
         &rows,
-    ));
+    );
     if let Some(v) = f.malley_vs_inversion {
         sec.answer(&format!(
             "Malley's method and inversion sample the same density (cos θ/π; see the pdf \

@@ -1,7 +1,7 @@
 //! Section 3, importance sampling in 1D (`importance-1d`): the variance of `f(X)/p(X)` from
 //! the uniform pdf to the zero-variance one, and which estimates the verdict flags.
 
-use super::columns::{Column, columns_table, count, number, text};
+use super::columns::{Column, add_columns_table, count, number, text};
 use super::experiment::Experiment;
 use crate::experiment::results::Value;
 use crate::report::Runs;
@@ -89,10 +89,7 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
         return sec;
     }
     let Some(f) = f else { return sec };
-    sec.html(&columns_table(
-        &f.estimates.iter().collect::<Vec<_>>(),
-        &COLUMNS,
-    ));
+    add_columns_table(&mut sec, &f.estimates.iter().collect::<Vec<_>>(), &COLUMNS);
     let list = |v: Vec<String>| {
         if v.is_empty() {
             "none".to_string()

@@ -10,7 +10,7 @@ use super::gallery::Gallery;
 use super::versus::{self, Versus};
 use crate::report::Runs;
 use crate::report::against::MeanSe;
-use crate::report::page::{Section, num, table};
+use crate::report::page::{Section, num};
 use crate::report::rows::{RenderRow, Rows};
 use crate::stats::mean_test::two_sided_p;
 use std::path::Path;
@@ -288,7 +288,7 @@ fn region_table(sec: &mut Section, s: &SceneFindings) {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "region".into(),
             "integrator".into(),
@@ -303,7 +303,7 @@ fn region_table(sec: &mut Section, s: &SceneFindings) {
             ),
         ],
         &rows,
-    ));
+    );
     let full = s
         .regions
         .iter()

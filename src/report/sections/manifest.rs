@@ -6,7 +6,7 @@ use crate::experiment::runner::Size;
 use crate::report::Runs;
 use crate::report::equal_time::EQUAL_TIME_SEED;
 use crate::report::manifest::{ExperimentSummary, RunState, experiments};
-use crate::report::page::{Section, num, table};
+use crate::report::page::{Section, num};
 
 /// The working tree's state when the report ran.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -93,7 +93,7 @@ pub fn render(f: &Findings<'_>) -> Section {
          number up to timings (render and sample times, and the equal-time spp chosen from \
          them), which depend on the machine and its load.",
     );
-    sec.html(&table(
+    sec.table(
         &["item".into(), "value".into()],
         &[
             vec![
@@ -143,7 +143,7 @@ pub fn render(f: &Findings<'_>) -> Section {
                     .map_or("—".to_string(), |h| format!("{:#x}", h.seed)),
             ],
         ],
-    ));
+    );
     let rows: Vec<Vec<String>> = f
         .experiments
         .iter()
@@ -164,7 +164,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "experiment".into(),
             "seed".into(),
@@ -175,7 +175,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             "status".into(),
         ],
         &rows,
-    ));
+    );
     sec.html("<p>The same, for programs: <a href=\"manifest.json\">manifest.json</a>.</p>\n");
     sec
 }

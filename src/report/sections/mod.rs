@@ -34,8 +34,9 @@ use crate::report::Runs;
 use crate::report::page::page;
 use std::path::Path;
 
-/// The whole page for `runs`; `dir` is the folder being built (to check image files).
-pub fn render_page(runs: &Runs, dir: &Path) -> String {
+/// The whole page for `runs`; `dir` is the folder being built (to check image files, and
+/// where each section's files — the CSV of every table — are written).
+pub fn render_page(runs: &Runs, dir: &Path) -> Result<String, String> {
     let sections = vec![
         shadow_images::section(runs, dir),
         light_size::section(runs, dir),
@@ -44,11 +45,20 @@ pub fn render_page(runs: &Runs, dir: &Path) -> String {
         speed::section(runs),
         convergence::section(runs),
         sampler_health::section(runs),
-        extremes::section(runs),
+        extremes::section(runs, dir),
         limitations::section(runs, dir),
         manifest::section(runs),
     ];
-    page(
+    for (path, text) in sections.iter().flat_map(|s| &s.files) {
+        let file = dir.join(path);
+        if let Some(parent) = file.parent() {
+            crate::output::interrupt::create_dir_all(parent)
+                .map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        crate::output::write_atomic(&file, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", file.display()))?;
+    }
+    Ok(page(
         "mclab — Monte Carlo estimator lab: report",
         &format!(
             "Generated {} at size “{}” in {:.1} s. Every number below was measured by this run; \
@@ -58,5 +68,5 @@ pub fn render_page(runs: &Runs, dir: &Path) -> String {
             runs.seconds
         ),
         &sections,
-    )
+    ))
 }

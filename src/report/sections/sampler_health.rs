@@ -3,7 +3,7 @@
 //! wrong warps are caught.
 
 use crate::report::Runs;
-use crate::report::page::{Section, table};
+use crate::report::page::Section;
 use crate::report::sampler_health::SamplerHealth;
 
 /// What the section shows.
@@ -64,6 +64,7 @@ pub fn render(f: Result<&Findings<'_>, &str>) -> Section {
             vec![
                 v.warp.clone(),
                 v.samples.to_string(),
+                format!("{:#018x}", v.stream_seed),
                 format!("{:.4}", v.p_value),
                 format!("{:.2e}", v.alpha),
                 if v.passed { "pass" } else { "FAIL" }.to_string(),
@@ -72,22 +73,24 @@ pub fn render(f: Result<&Findings<'_>, &str>) -> Section {
         .collect();
     sec.answer(&format!(
         "{} of {} warps pass the chi-square test at their default parameters (family α = {}, \
-         Šidák-corrected per test; seed {:#x}).",
+         Šidák-corrected per test; seed {:#x}, each warp on its own stream derived from it \
+         and its name: `mclab warp-test WARP --seed STREAM` reproduces its p-values).",
         h.verdicts.len() - f.failed,
         h.verdicts.len(),
         h.family_alpha,
         h.seed
     ));
-    sec.html(&table(
+    sec.table(
         &[
             "warp".into(),
             "samples".into(),
+            "stream seed".into(),
             "smallest p over binnings".into(),
             "α per test".into(),
             "verdict".into(),
         ],
         &rows,
-    ));
+    );
     let mut header = vec!["mutant".to_string(), "what is wrong".to_string()];
     header.extend(f.mutant_counts.iter().map(|n| format!("p at N = {n}")));
     header.push("caught at N".into());
@@ -116,11 +119,18 @@ pub fn render(f: Result<&Findings<'_>, &str>) -> Section {
             r
         })
         .collect();
-    sec.html(&table(&header, &rows));
+    sec.table(&header, &rows);
     sec.html("<div class=\"histograms\">\n");
     for v in &h.verdicts {
         if let Some(fig) = &v.figure {
-            sec.figure(fig, &format!("{}: observed, expected, (O − E)/√E", v.warp));
+            sec.figure(
+                fig,
+                &format!(
+                    "{}: observed, expected, (O − E)/√E on the binning drawn; the warped \
+                     point cloud and the warped grid",
+                    v.warp
+                ),
+            );
         }
     }
     sec.html("</div>\n");
@@ -137,6 +147,7 @@ mod tests {
         let verdict = |warp: &str, passed| WarpVerdict {
             warp: warp.into(),
             samples: 1000,
+            stream_seed: 7,
             p_value: 0.5,
             alpha: 0.001,
             passed,

@@ -8,7 +8,7 @@ use super::ranking::{Ranked, rank, ranking_text};
 use super::versus::{self, Versus, direct_only};
 use crate::report::Runs;
 use crate::report::equal_time::{self, Plan};
-use crate::report::page::{Section, num, table};
+use crate::report::page::{Section, num};
 use crate::report::rows::RenderRow;
 use std::path::Path;
 
@@ -222,7 +222,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "integrator".into(),
             "spp".into(),
@@ -231,7 +231,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             "mean pixel variance".into(),
         ],
         &rows,
-    ));
+    );
     versus::render(&mut sec, &r.versus);
     sec.answer(&format!(
         "Mean pixel variance of the full-transport integrators at the renders' sample \
@@ -286,7 +286,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "integrator".into(),
             "measured s per spp".into(),
@@ -297,7 +297,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             format!("variance / {}'s", plan.reference),
         ],
         &rows,
-    ));
+    );
     sec.html(&format!(
         "<p>Plan: <a href=\"{n}/plan.csv\">{n}/plan.csv</a>.</p>\n",
         n = equal_time::NAME

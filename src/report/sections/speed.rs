@@ -4,7 +4,7 @@
 
 use super::experiment::Experiment;
 use crate::report::Runs;
-use crate::report::page::{Section, num, table};
+use crate::report::page::{Section, num};
 use crate::report::rows::{EstimateRow, Rows};
 use std::cmp::Ordering;
 
@@ -100,7 +100,7 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "rank".into(),
             "estimator".into(),
@@ -110,7 +110,7 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
             "time to 1 % relative error (s)".into(),
         ],
         &rows,
-    ));
+    );
     if let Some(r) = f.ranked.first() {
         sec.answer(&format!(
             "Most efficient at the largest sample count: {} (efficiency {}).",

@@ -5,7 +5,7 @@
 
 use crate::report::Runs;
 use crate::report::against::{ALPHA, Against, against};
-use crate::report::page::{Section, figure_html, num, table};
+use crate::report::page::{Section, figure_html, num};
 use crate::report::references::{DIRECT, Reference};
 use crate::report::rows::RenderRow;
 use std::path::Path;
@@ -116,7 +116,7 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
             }
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "integrator".into(),
             "spp".into(),
@@ -129,7 +129,7 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
             "efficiency 1/(relMSE × s)".into(),
         ],
         &body,
-    ));
+    );
     sec.para(
         "Each render is compared with a reference of the same view, rendered once at many \
          more samples per pixel and cached between reports (report/references.rs): the \
