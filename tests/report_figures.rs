@@ -196,9 +196,9 @@ fn caustic_region_is_found_by_bsdf_and_nee_and_missed_by_light() {
             "--seed",
             &mclab::report::references::REFERENCE_SEED.to_string(),
             "--set",
-            "camera.width=128",
+            "camera.width=256",
             "--set",
-            "camera.height=128",
+            "camera.height=256",
             "--out",
             out.to_str().unwrap(),
         ]);
@@ -207,8 +207,9 @@ fn caustic_region_is_found_by_bsdf_and_nee_and_missed_by_light() {
         let var = read_pfm(&out.with_extension("variance.pfm")).unwrap();
         region_mean(&mean, &var, rect).unwrap()
     };
-    // The full-transport reference (mis, 512 spp) and the tests at stated spp.
-    let reference = render("mis", 512);
+    // The full-transport reference (mis, 128 spp) and the tests at stated spp, at the
+    // spec's 256 × 256 (the region's 384 pixels).
+    let reference = render("mis", 128);
     // The caustic is there: the reference's region mean is above zero at α = 0.01.
     assert!(
         reference.mean / reference.se > 2.576,
@@ -216,7 +217,7 @@ fn caustic_region_is_found_by_bsdf_and_nee_and_missed_by_light() {
     );
     // Two consistency tests at family-wise α = 0.01 (Šidák), one miss test at α = 0.01.
     let level = sidak_alpha(0.01, 2);
-    for (integrator, spp) in [("bsdf", 256), ("nee", 64)] {
+    for (integrator, spp) in [("bsdf", 64), ("nee", 16)] {
         let t = render(integrator, spp);
         let z = t.z_against(&reference);
         assert!(
@@ -224,7 +225,7 @@ fn caustic_region_is_found_by_bsdf_and_nee_and_missed_by_light() {
             "{integrator} at {spp} spp: {t:?} vs {reference:?}, z = {z}"
         );
     }
-    let light = render("light", 32);
+    let light = render("light", 8);
     let z = light.z_against(&reference);
     assert!(
         two_sided_p(z) < 0.01 && light.mean < 0.05 * reference.mean,

@@ -1,6 +1,7 @@
 //! The command line end to end (the `mclab` binary): `list --json` names every contract warp,
 //! `sample` writes the contract's CSV columns and row count, `warp-test --json` has the
-//! contract's keys, `warp-test --all` passes, `--plot` writes an SVG, and bad input exits 2
+//! contract's keys, `warp-test --all` passes with each warp on its own stream, `--plot`
+//! writes an SVG with labelled axes and the drawn binning's p-value, and bad input exits 2
 //! with exactly one line on stderr naming the problem — never a panic.
 
 use serde_json::Value;
@@ -176,6 +177,99 @@ fn warp_test_all_exits_zero() {
     }
 }
 
+/// Under `--all` each warp draws its own stream: no two warps share a p-value (with one
+/// stream, the six warps that consume `u` alike and are charted alike — uniform sphere,
+/// sphere by area, hemisphere, cone, rectangle, sphere-solid-angle — got the same
+/// statistic: the shared-stream run below is the mutant this check must reject, and does at
+/// 20000 samples), and a warp's result under `--all` is the single-warp run at its
+/// `stream_seed`.
+#[test]
+fn warp_test_all_gives_each_warp_its_own_stream() {
+    let n = "20000";
+    let rows = |o: &std::process::Output| -> Vec<(String, u64, f64, f64)> {
+        let v: Value = serde_json::from_str(&stdout(o)).expect("a JSON array");
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r["warp"].as_str().unwrap().to_string(),
+                    r["stream_seed"].as_u64().expect("stream_seed"),
+                    r["p_value"].as_f64().unwrap(),
+                    r["statistic"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let o = mclab(&[
+        "warp-test",
+        "--all",
+        "--samples",
+        n,
+        "--seed",
+        "5",
+        "--json",
+    ]);
+    assert!(o.status.code().is_some_and(|c| c <= 1), "{}", stderr(&o));
+    let all = rows(&o);
+    let shared = |r: &[(String, u64, f64, f64)]| -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        for (i, a) in r.iter().enumerate() {
+            for b in &r[i + 1..] {
+                if a.2 == b.2 {
+                    out.push((a.0.clone(), b.0.clone()));
+                }
+            }
+        }
+        out
+    };
+    assert!(
+        shared(&all).is_empty(),
+        "identical p-values: {:?}",
+        shared(&all)
+    );
+    let mut seeds: Vec<u64> = all.iter().map(|r| r.1).collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    assert_eq!(seeds.len(), all.len(), "stream seeds not distinct");
+    // The mutant: every warp on the run's own seed, as one stream for the suite.
+    let one_stream: Vec<(String, u64, f64, f64)> = all
+        .iter()
+        .map(|(w, ..)| {
+            let o = mclab(&["warp-test", w, "--samples", n, "--seed", "5", "--json"]);
+            let v: Value = serde_json::from_str(&stdout(&o)).expect("one JSON object");
+            assert_eq!(
+                v["stream_seed"], 5,
+                "a single warp draws from --seed itself"
+            );
+            (
+                w.clone(),
+                5,
+                v["p_value"].as_f64().unwrap(),
+                v["statistic"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert!(
+        !shared(&one_stream).is_empty(),
+        "one stream for every warp should give identical p-values"
+    );
+    for (w, stream, p, stat) in all.iter().step_by(4) {
+        let o = mclab(&[
+            "warp-test",
+            w,
+            "--samples",
+            n,
+            "--seed",
+            &stream.to_string(),
+            "--json",
+        ]);
+        let v: Value = serde_json::from_str(&stdout(&o)).expect("one JSON object");
+        assert_eq!(v["p_value"].as_f64(), Some(*p), "{w}");
+        assert_eq!(v["statistic"].as_f64(), Some(*stat), "{w}");
+    }
+}
+
 #[test]
 fn warp_test_plot_writes_an_svg() {
     let dir = std::env::temp_dir().join(format!("mclab-warp-plot-{}", std::process::id()));
@@ -192,6 +286,61 @@ fn warp_test_plot_writes_an_svg() {
     assert!(o.status.success(), "{}", stderr(&o));
     let svg = std::fs::read_to_string(&path).expect("the SVG was written");
     assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The figure names the chart's coordinates on its axes, gives the p-value of the binning
+/// drawn (the grid) and names the binning that decides when it is another one; it shows the
+/// warped cloud and grid. The old title — the deciding p-value alone, as if the grid's — is
+/// what the second assertion rejects whenever the grid does not decide.
+#[test]
+fn warp_test_plot_labels_its_axes_and_the_binning_drawn() {
+    let dir = std::env::temp_dir().join(format!("mclab-warp-labels-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (warp, axes) in [
+        ("cosine-hemisphere", ["φ (rad)", "1 − cos θ"]),
+        ("uniform-disk-concentric", ["x (local)", "y (local)"]),
+    ] {
+        let path = dir.join(format!("{warp}.svg"));
+        let o = mclab(&[
+            "warp-test",
+            warp,
+            "--samples",
+            "50000",
+            "--json",
+            "--plot",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value = serde_json::from_str(&stdout(&o)).expect("one JSON object");
+        let svg = std::fs::read_to_string(&path).expect("the SVG was written");
+        for a in axes {
+            assert!(svg.contains(a), "{warp}: axis name {a} missing");
+        }
+        let binnings = v["binnings"].as_array().unwrap();
+        let grid = binnings.iter().find(|b| b["binning"] == "grid").unwrap();
+        let drawn = format!(
+            "drawn: the grid binning, p = {:.4}",
+            grid["p_value"].as_f64().unwrap()
+        );
+        assert!(svg.contains(&drawn), "{warp}: {drawn} missing");
+        let p = v["p_value"].as_f64().unwrap();
+        let decider = binnings
+            .iter()
+            .find(|b| b["p_value"].as_f64() == Some(p))
+            .unwrap();
+        if decider["binning"] != "grid" {
+            let d = format!(
+                "decided by {}, p = {p:.4}",
+                decider["binning"].as_str().unwrap()
+            );
+            assert!(svg.contains(&d), "{warp}: {d} missing");
+        }
+        assert!(
+            svg.contains("warped grid") && svg.contains("samples"),
+            "{warp}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

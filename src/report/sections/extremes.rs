@@ -405,4 +405,77 @@ mod tests {
         );
         assert_eq!((f.rows, f.non_finite), (3, 2));
     }
+
+    fn disk(estimator: &str, radius: f64, mean: f64, verdict: Verdict) -> EstimateRow {
+        EstimateRow {
+            case: "disk".into(),
+            estimator: estimator.into(),
+            samples: 100,
+            params: crate::report::rows::CaseParams {
+                radius: Some(Value::Num(radius)),
+                center: Some(Value::Text("0,0,2".into())),
+                ..Default::default()
+            },
+            exact: Some(2.0),
+            mean: Some(mean),
+            variance: Some(4.0),
+            verdict: Some(verdict),
+            reasons: (verdict == Verdict::Unreliable).then(|| "3 hits of 100".to_string()),
+            ..EstimateRow::default()
+        }
+    }
+
+    #[test]
+    fn the_error_figure_draws_relative_error_against_radius_over_distance() {
+        let grazing = EstimateRow {
+            params: crate::report::rows::CaseParams {
+                receiver_normal: Some(Value::Text("1,0,0".into())),
+                ..disk("light-area", 0.5, 2.0, Verdict::Consistent).params
+            },
+            ..disk("light-area", 0.5, 2.0, Verdict::Consistent)
+        };
+        let f = Findings {
+            estimates: vec![
+                disk("light-area", 0.5, 2.5, Verdict::Consistent),
+                disk("light-area", 1.0, 2.0, Verdict::Consistent),
+                disk("uniform-hemisphere", 0.5, 1.0, Verdict::Unreliable),
+                grazing,
+            ],
+            rows: 4,
+            non_finite: 0,
+            verdicts: vec![],
+        };
+        let c = error_chart(&f, "disk").expect("a chart");
+        assert!(c.x_log && c.y_log);
+        assert_eq!(
+            c.series.len(),
+            2,
+            "the grazing row is not on the radius sweep"
+        );
+        let light = &c.series[0];
+        // x = radius/distance = 0.5/2; |2.5/2 − 1| = 0.25, s.e. √(4/100)/2 = 0.1.
+        assert_eq!(light.points, [(0.25, 0.25), (0.5, 0.0)]);
+        let (lo, hi) = light.errors[0].unwrap();
+        assert!((lo - (0.25 - 0.196)).abs() < 1e-15 && (hi - (0.25 + 0.196)).abs() < 1e-15);
+        assert_eq!(light.color, palette_index("light-area", 99));
+        let hemi = &c.series[1];
+        assert_eq!((hemi.marks[0], hemi.errors[0]), (Mark::Hollow, None));
+        assert!(error_chart(&f, "sphere").is_none());
+    }
+
+    #[test]
+    fn the_table_gives_unreliable_with_its_reasons_and_short_vectors() {
+        let e = disk("uniform-hemisphere", 0.5, 1.0, Verdict::Unreliable);
+        assert_eq!(
+            (COLUMNS[9].1)(&e),
+            Some(Value::Text("unreliable: 3 hits of 100".into()))
+        );
+        let long = Some(Value::Text(
+            "0.9999999847691292,0,0.00017453292431333682".into(),
+        ));
+        assert_eq!(
+            short_vector(&long),
+            Some(Value::Text("1, 0, 1.75e-4".into()))
+        );
+    }
 }
