@@ -8,6 +8,7 @@
 //! - [`rows`]: the experiments' results read once into typed rows (the one place that
 //!   names result columns); [`regions`]: the shadow scene's geometric regions added to
 //!   render rows; [`variance_images`]: variance images on one shared scale;
+//! - [`quick_views`]: `--quick` renders the large views at half width and height;
 //! - measured for the report: [`equal_time`] (the equal-time renders' spp),
 //!   [`warp_speed`] (hemisphere warp speeds), [`sampler_health`] (chi-square verdicts and
 //!   mutants), [`warp_edges`] (every warp at u = 0 and u = 1 − 2⁻⁵³); [`manifest`]: commit,
@@ -23,6 +24,7 @@ pub mod equal_time;
 pub mod figures;
 pub mod manifest;
 pub mod page;
+pub mod quick_views;
 pub mod references;
 pub mod regions;
 pub mod rows;
@@ -258,6 +260,10 @@ pub fn build_report_with(
     for (name, text) in SHIPPED {
         let spec =
             Spec::from_toml_str(text).map_err(|e| format!("experiments/{name}.toml: {e}"))?;
+        let spec = match opts.size {
+            Size::Quick => quick_views::halve_views(&spec),
+            _ => spec,
+        };
         let t0 = std::time::Instant::now();
         let status = run_one(&spec, evaluator, &available, staging.path(), opts);
         if let Status::Failed(msg) = &status {

@@ -145,17 +145,26 @@ pub fn lit_rel_variance(scene: &Scene, ground: usize, lit: &[bool]) -> Option<f6
     let nodes = gauss_legendre(4);
     let radial = gauss_legendre(12);
     let w = scene.camera.width;
+    // Pixels in parallel, summed in pixel order: the sum does not depend on the threads.
+    use rayon::prelude::*;
+    let pixels: Vec<usize> = (0..lit.len()).filter(|&i| lit[i]).collect();
+    let moments: Vec<Option<(f64, f64)>> = pixels
+        .par_iter()
+        .map(|&i| {
+            let (x, y) = ((i as u32) % w, (i as u32) / w);
+            pixel_moments(
+                scene,
+                ground,
+                albedo,
+                (center, n, radius, emission),
+                (x, y),
+                (&nodes, &radial),
+            )
+        })
+        .collect();
     let (mut sm, mut ss, mut k) = (0.0, 0.0, 0usize);
-    for (i, _) in lit.iter().enumerate().filter(|(_, l)| **l) {
-        let (x, y) = ((i as u32) % w, (i as u32) / w);
-        let (m1, m2) = pixel_moments(
-            scene,
-            ground,
-            albedo,
-            (center, n, radius, emission),
-            (x, y),
-            (&nodes, &radial),
-        )?;
+    for m in moments {
+        let (m1, m2) = m?;
         sm += m1;
         ss += m2 - m1 * m1;
         k += 1;

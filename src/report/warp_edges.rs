@@ -135,6 +135,52 @@ mod tests {
         assert_eq!(corners(1).len(), 2);
     }
 
+    /// A catalog warp whose sample at `u₀ = 1 − 2⁻⁵³` is pushed off its support (× 1.5
+    /// from the origin: off a unit disk, off the unit sphere), its returned pdf kept.
+    struct OffAtTheTop(Box<dyn DynWarp>);
+
+    impl DynWarp for OffAtTheTop {
+        fn info(&self) -> &'static crate::catalog::warps::WarpInfo {
+            self.0.info()
+        }
+        fn sample(&self, u: DVec2) -> (DVec3, f64) {
+            let (x, pdf) = self.0.sample(u);
+            (if u.x == ONE_MINUS_EPSILON { 1.5 * x } else { x }, pdf)
+        }
+        fn pdf(&self, x: DVec3) -> f64 {
+            self.0.pdf(x)
+        }
+        fn invert(&self, x: DVec3) -> Option<DVec2> {
+            self.0.invert(x)
+        }
+        fn chart(&self) -> crate::stats::chart::Chi2Chart {
+            self.0.chart()
+        }
+    }
+
+    #[test]
+    fn every_catalog_warp_holds_at_its_corners_and_a_warp_off_its_support_does_not() {
+        let all = measure().unwrap();
+        let bad: Vec<String> = all
+            .iter()
+            .filter(|e| !e.ok())
+            .map(|e| format!("{} at {}: {}", e.warp, e.u, e.problems()))
+            .collect();
+        assert!(bad.is_empty(), "{bad:?}");
+        assert_eq!(all.len(), WARPS.len() * 4 - 2 * one_d_warps(), "{all:?}");
+        for name in ["uniform-disk-concentric", "uniform-sphere"] {
+            let w = OffAtTheTop(warps::build(name, &Params::default()).unwrap());
+            let e = edges_of(&w);
+            let caught: Vec<bool> = e.iter().map(|e| !e.ok()).collect();
+            // Corners (0,0), (0,1⁻) hold; (1⁻,0), (1⁻,1⁻) are off the support.
+            assert_eq!(caught, [false, false, true, true], "{name}: {e:?}");
+        }
+    }
+
+    fn one_d_warps() -> usize {
+        WARPS.iter().filter(|w| w.output.u_dims() == 1).count()
+    }
+
     #[test]
     fn a_sample_outside_or_of_zero_density_is_not_ok() {
         let good = EdgeSample {
