@@ -228,31 +228,31 @@ pub fn render(
          1e6: any NaN or Inf, and are the exact values right? And every warp at u = 0 and \
          u = 1 − 2⁻⁵³?",
     );
-    if exp.render(&mut sec) {
-        if let Some(f) = f {
-            let seen = if f.verdicts.iter().all(Option::is_none) {
-                "none reported".to_string()
-            } else {
-                f.verdicts
-                    .iter()
-                    .map(|v| v.map_or("", |v| v.name()))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            sec.answer(&format!(
-                "{} rows, {} non-finite numbers in the results; verdicts seen: {seen}.",
-                f.rows, f.non_finite
-            ));
-            for fig in figures {
-                sec.figure(&fig.file, &fig.caption);
-            }
-            sec.html(&format!(
-                "<details><summary>Every estimate ({} rows)</summary>\n",
-                f.estimates.len()
-            ));
-            add_columns_table(&mut sec, &f.estimates.iter().collect::<Vec<_>>(), &COLUMNS);
-            sec.html("</details>\n");
+    if exp.render(&mut sec)
+        && let Some(f) = f
+    {
+        let seen = if f.verdicts.iter().all(Option::is_none) {
+            "none reported".to_string()
+        } else {
+            f.verdicts
+                .iter()
+                .map(|v| v.map_or("", |v| v.name()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        sec.answer(&format!(
+            "{} rows, {} non-finite numbers in the results; verdicts seen: {seen}.",
+            f.rows, f.non_finite
+        ));
+        for fig in figures {
+            sec.figure(&fig.file, &fig.caption);
         }
+        sec.html(&format!(
+            "<details><summary>Every estimate ({} rows)</summary>\n",
+            f.estimates.len()
+        ));
+        add_columns_table(&mut sec, &f.estimates.iter().collect::<Vec<_>>(), &COLUMNS);
+        sec.html("</details>\n");
     }
     edges_table(&mut sec, edges);
     sec
