@@ -298,7 +298,8 @@ impl SamplerCheck {
     }
 
     /// Writes the observed and expected histograms of the fine binning and their
-    /// standardised difference as SVG.
+    /// standardised difference, the warped point cloud and the warped grid as SVG
+    /// ([`super::plot::warp_histograms`]).
     pub fn write_plot(&self, path: &Path) -> std::io::Result<()> {
         super::plot::warp_histograms(&self.report, path)
     }
