@@ -255,7 +255,8 @@ fn regions_come_from_the_geometry(out: &Path) {
             assert!(count("lit") > 0.0 && count("umbra") > 0.0, "{r:?}");
         }
         let total = count("lit") + count("penumbra") + count("umbra");
-        assert!(total <= 64.0 * 64.0, "{r:?}");
+        let pixels = |c: &str| -> f64 { r[c].parse().unwrap() };
+        assert!(total <= pixels("width") * pixels("height"), "{r:?}");
     }
 }
 
@@ -440,7 +441,12 @@ fn sections_without_inputs_say_not_yet_measured_and_show_no_numbers() {
     for id in ["importance-1d", "speed", "convergence", "extremes"] {
         let start = html.find(&format!("<section id=\"{id}\">")).unwrap();
         let end = start + html[start..].find("</section>").unwrap();
+        // The extremes section's table of every warp at the edges of its input is measured
+        // in process, not by an experiment: only the part before it must be empty.
         let body = &html[start..end];
+        let body = body
+            .find("<h3>Every warp at the edges")
+            .map_or(body, |k| &body[..k]);
         assert!(body.contains("Not yet measured"), "{id}: {body}");
         assert!(
             !body.contains("<table>") && !body.contains("<img"),
