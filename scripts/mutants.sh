@@ -1,66 +1,129 @@
 #!/usr/bin/env bash
 # Mutation testing of one folder with the tests that cover it (docs/testing.md).
 #
-#   scripts/mutants.sh GROUP [SHARD] [OUT]
+#   scripts/mutants.sh GROUP [SHARD] [-- CARGO-MUTANTS-ARGS...]
 #
-# GROUP is one of stats, chi2, estimator, warp-pdf (below); SHARD is `k/n` (default: all);
-# OUT is the directory that receives mutants.out/ (default: ../mutants-out/GROUP, outside
-# the worktree). Further arguments after OUT are passed to cargo mutants (`--list`,
-# `--iterate`, `-j 2`, ...). Too slow for CI; run by hand.
+# GROUP is one of stats, chi2, quadrature, verdict, estimator, warp-pdf (below); SHARD is
+# `k/n` (default: all mutants of the group). Arguments after `--` go to cargo mutants
+# (`--list`, `--file src/stats/sidak.rs`, `--re 'mean_verdict'`, ...).
+#
+# Each group runs in two tiers into one output directory, ../mutants-out/GROUP/mutants.out
+# (outside the worktree; MUTANTS_OUT overrides ../mutants-out):
+#   unit  the group's unit tests only (`cargo test --lib -- FILTER`): one test binary to
+#         build and a few seconds of tests per mutant;
+#   full  the survivors of the unit tier again (`--iterate`), with the integration tests
+#         that cover the group added; a mutant is missed only if it survives both.
+# TIERS=unit or TIERS=full runs one tier alone.
+#
+# The mutants are built in a copy of the worktree at a fixed path (MUTANTS_LAB, default
+# /tmp/mclab-mutants-lab) with `--in-place`, and one target directory (MUTANTS_TARGET_DIR,
+# default ../mutants-target): with the path fixed, cargo's incremental cache of the crate
+# survives from run to run, so only the mutated code is recompiled. The copy is refreshed
+# from the worktree (its git-tracked and new files) at the start of each run; the worktree
+# itself is never mutated.
+#
+# The machine is shared (2 cores): everything runs under `nice -n 19` with one job (an
+# in-place run builds and tests one mutant at a time: `--jobs 1`), and a
+# mutant counts as a timeout only beyond the generous limits of .mutants.toml. Too slow for
+# CI; run by hand.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-group=${1:?GROUP: stats | chi2 | estimator | warp-pdf}
-shard=${2:-}
-out=${3:-../mutants-out/$group}
-shift $(($# < 3 ? $# : 3))
+group=${1:?GROUP: stats | chi2 | quadrature | verdict | estimator | warp-pdf}
+shift
+shard=
+if [[ $# -gt 0 && $1 != -- ]]; then
+  shard=$1
+  shift
+fi
+if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
 
+# files: what is mutated; filter: the unit tests (module path prefix) of the unit tier;
+# tests: the integration test binaries added in the full tier.
+re=()
 case $group in
   stats)
     # The verdict statistics: moments, the mean test, variance intervals, Šidák, the trend
-    # test, KS, efficiency, and the estimator's verdict on a finished run.
-    files=(src/stats/mean_test.rs src/estimator/verdict.rs src/stats/efficiency.rs
-      src/stats/variance_ci.rs src/stats/sidak.rs src/stats/trend.rs src/stats/moments.rs
-      src/stats/ks.rs)
-    tests=(verdicts chi2_engine harness_validity estimator_variance estimator_extremes
-      estimator_unbiased replicates check_values warp_mutants)
+    # test, KS, efficiency.
+    files=(src/stats/moments.rs src/stats/mean_test.rs src/stats/variance_ci.rs
+      src/stats/sidak.rs src/stats/trend.rs src/stats/ks.rs src/stats/efficiency.rs)
+    filter=stats::
+    tests=(verdicts harness_validity estimator_variance estimator_extremes estimator_unbiased
+      replicates check_values compare)
     ;;
   chi2)
-    # The chi-square engine: charts, binning, pooling, cell probabilities by cubature.
+    # The chi-square engine: domains and charts, binning, pooling, the warp test on them.
     # (tests/warp_chi2.rs, about 100 s, is left out of the per-mutant subset.)
-    files=(src/stats/chi2.rs src/stats/quadrature.rs src/stats/chart.rs)
+    files=(src/stats/chi2.rs src/stats/chart.rs src/harness/warp_test.rs)
+    filter=
     tests=(chi2_engine warp_chi2_extremes warp_mutants harness_validity check_samples
       harness_api)
     ;;
+  quadrature)
+    # Cell probabilities by adaptive cubature.
+    files=(src/stats/quadrature.rs)
+    filter=stats::
+    tests=(chi2_engine warp_chi2_extremes warp_mutants check_samples)
+    ;;
+  verdict)
+    # The verdict on a finished run, the sample loop's report, efficiency.
+    files=(src/estimator/verdict.rs src/estimator/run.rs)
+    filter=estimator::
+    tests=(verdicts estimator_variance estimator_extremes estimator_unbiased replicates
+      check_values harness_validity)
+    ;;
   estimator)
-    # Techniques, single-technique and MIS estimators, the sample loop.
+    # Techniques, single-technique and MIS estimators, lines and lobes.
     files=(src/estimator/mod.rs src/estimator/technique.rs src/estimator/single.rs
-      src/estimator/mis.rs src/estimator/run.rs src/estimator/line.rs src/estimator/lobe.rs)
+      src/estimator/mis.rs src/estimator/line.rs src/estimator/lobe.rs)
+    filter=estimator::
     tests=(estimator_unbiased estimator_variance estimator_extremes estimator_techniques
       replicates cases_exact)
     ;;
   warp-pdf)
     # The densities of the warps: functions whose name contains `pdf`.
     files=(src/warp/*.rs)
+    filter=warp::
     tests=(warp_properties_geometric warp_properties_tabular warp_mutants warp_batch
       chi2_engine)
-    set -- --re pdf "$@"
+    re=(--re pdf)
     ;;
   *)
-    echo "unknown group $group (stats | chi2 | estimator | warp-pdf)" >&2
+    echo "GROUP: unknown group '$group'; allowed: stats, chi2, quadrature, verdict, estimator, warp-pdf" >&2
     exit 2
     ;;
 esac
 
-# The test targets go to every cargo invocation (`--cargo-arg`), so the build of each
-# mutant links only the test binaries that run, not all of tests/.
-args=(--config .mutants.toml --output "$out" --cargo-arg=--lib)
-for f in "${files[@]}"; do args+=(--file "$f"); done
-for t in "${tests[@]}"; do args+=(--cargo-arg=--test="$t"); done
-if [[ -n $shard ]]; then args+=(--shard "$shard"); fi
-# One target directory for every run, outside the worktree (seed it with
-# `cp -a target/mutants "$CARGO_TARGET_DIR"/` after `cargo test --profile mutants --no-run`
-# to skip the first build of the dependencies). Builds in it take cargo's lock one at a
-# time, so the default is one job.
+out=${MUTANTS_OUT:-$PWD/../mutants-out}/$group
+lab=${MUTANTS_LAB:-/tmp/mclab-mutants-lab}
 export CARGO_TARGET_DIR=${MUTANTS_TARGET_DIR:-$PWD/../mutants-target}
-mkdir -p "$out"
-exec cargo mutants "${args[@]}" "$@"
+mkdir -p "$out" "$lab"
+# The tracked and new files of the worktree (not target/, not git's own files).
+find "$lab" -mindepth 1 -maxdepth 1 ! -name mutants.out -exec rm -rf {} +
+git ls-files -z --cached --others --exclude-standard | xargs -0 cp --parents -p -t "$lab"
+
+common=(--config .mutants.toml --in-place --output "$out" "${re[@]}")
+# FILES="a.rs b.rs" narrows the run to some files of the group.
+if [[ -n ${FILES:-} ]]; then read -ra files <<<"$FILES"; fi
+for f in "${files[@]}"; do common+=(--file "$f"); done
+if [[ -n $shard ]]; then common+=(--shard "$shard"); fi
+
+# The test targets go to every cargo invocation (`--cargo-arg`), so the build of each
+# mutant links only the test binaries that run.
+unit=(--cargo-arg=--lib)
+if [[ -n $filter ]]; then unit+=(--cargo-test-arg=--  "--cargo-test-arg=$filter"); fi
+full=(--iterate --cargo-arg=--lib)
+for t in "${tests[@]}"; do full+=(--cargo-arg=--test="$t"); done
+
+cd "$lab"
+for tier in ${TIERS:-unit full}; do
+  case $tier in
+    unit) args=("${common[@]}" "${unit[@]}") ;;
+    full) args=("${common[@]}" "${full[@]}") ;;
+    *) echo "TIERS: unknown tier '$tier'; allowed: unit, full" >&2; exit 2 ;;
+  esac
+  echo "== $group: $tier tier" >&2
+  # cargo mutants exits 2 when mutants are missed, 3 on timeouts: not an error of the run.
+  nice -n 19 cargo mutants "${args[@]}" "$@" || rc=$?
+  case ${rc:-0} in 0 | 2 | 3) ;; *) exit "$rc" ;; esac
+  unset rc
+done
