@@ -355,6 +355,110 @@ mod tests {
         assert_eq!((v.verdict, v.p_value), (Verdict::Biased, 0.0));
     }
 
+    /// `n` values `±1` (as many of each) padded with zeros to `len`, summarised in one
+    /// batch: mean exactly `0`, `M₂ = M₄ = n`, `Σx² = n`, all exact in floating point.
+    fn symmetric_hits(hits: usize, len: usize) -> Moments {
+        let mut xs = vec![0.0; len];
+        for (i, x) in xs.iter_mut().take(hits).enumerate() {
+            *x = if i % 2 == 0 { 1.0 } else { -1.0 };
+        }
+        Moments::from_batch(&xs)
+    }
+
+    fn has_reason(v: &MeanVerdict, start: &str) -> bool {
+        v.reasons.iter().any(|r| r.starts_with(start))
+    }
+
+    /// The hit rule asks for at least [`MIN_HITS`] non-zero values: exactly `1000` hits
+    /// (among 4000 values, so no other rule objects) give a plain z test, `999` and `2` hits
+    /// are too few.
+    #[test]
+    fn min_hits_is_reached_at_exactly_min_hits() {
+        let v = mean_verdict(&symmetric_hits(1000, 4000), 0.0, 0.05);
+        assert_eq!(v.verdict, Verdict::Consistent);
+        assert!(v.reasons.is_empty(), "{:?}", v.reasons);
+        for hits in [999, 2] {
+            let v = mean_verdict(&symmetric_hits(hits, 4000), 0.0, 0.05);
+            assert_eq!(v.verdict, Verdict::Unreliable);
+            assert!(
+                has_reason(&v, &format!("only {hits} non-zero")),
+                "{:?}",
+                v.reasons
+            );
+        }
+    }
+
+    /// The variance-error rule rejects only a relative error that exceeds
+    /// [`MAX_VARIANCE_REL_ERROR`]: 50 values `±1` among `n` give `κ = n/50`, so
+    /// `√((κ − 1)/n)` is `0.0995` at `n = 99`, exactly `0.1` at `n = 100` (`κ = 2`,
+    /// `√0.01 = 0.1` in floating point) and `0.1005` at `n = 101`.
+    #[test]
+    fn variance_error_rule_rejects_only_beyond_its_threshold() {
+        let unstable = "unstable variance estimate";
+        let at = symmetric_hits(50, 100);
+        assert_eq!(at.kurtosis(), 2.0);
+        assert_eq!(
+            crate::math::safe_sqrt((2.0 - 1.0) / 100.0),
+            MAX_VARIANCE_REL_ERROR
+        );
+        let v = mean_verdict(&at, 0.0, 0.05);
+        assert!(!has_reason(&v, unstable), "{:?}", v.reasons);
+        let v = mean_verdict(&symmetric_hits(50, 99), 0.0, 0.05);
+        assert!(!has_reason(&v, unstable), "{:?}", v.reasons);
+        let v = mean_verdict(&symmetric_hits(50, 101), 0.0, 0.05);
+        assert!(has_reason(&v, unstable), "{:?}", v.reasons);
+    }
+
+    /// The share rule rejects only a largest square that holds more than [`MAX_SHARE`] of
+    /// `Σx²`: twenty values `±1` give a share of exactly `1/20 = 0.05` (accepted), nineteen
+    /// give `1/19` (rejected), twenty-one `1/21` (accepted).
+    #[test]
+    fn share_rule_rejects_only_beyond_its_threshold() {
+        let infinite = "infinite variance suspected";
+        let at = symmetric_hits(20, 20);
+        assert_eq!(at.max_share(), MAX_SHARE);
+        for (m, rejected) in [
+            (at, false),
+            (symmetric_hits(19, 19), true),
+            (symmetric_hits(21, 21), false),
+        ] {
+            let v = mean_verdict(&m, 0.0, 0.05);
+            assert_eq!(has_reason(&v, infinite), rejected, "{:?}", v.reasons);
+            assert_eq!(v.verdict, Verdict::Unreliable); // too few hits in every case
+        }
+    }
+
+    /// `z` is the mean's error in standard errors, at standard errors far from 1: values
+    /// `a` and `5a` have mean `3a` and `SE = 2a`, so `exact = 2a` gives `z = 0.5` and
+    /// `exact = 4a` gives `z = −0.5`, for `a = 10⁻³` and `a = 10³`.
+    #[test]
+    fn z_is_the_error_in_standard_errors() {
+        for a in [1e-3, 1e3] {
+            let m = Moments::from_slice(&[a, 5.0 * a]);
+            assert!((m.std_error() - 2.0 * a).abs() <= 1e-15 * a);
+            for (exact, z) in [(2.0 * a, 0.5), (4.0 * a, -0.5)] {
+                let v = mean_verdict(&m, exact, 0.05);
+                assert!((v.z - z).abs() < 1e-12, "a {a}: z {} expected {z}", v.z);
+                assert_eq!(v.p_value, two_sided_p(v.z));
+            }
+        }
+    }
+
+    /// A p-value equal to α is consistent (the rule is `p ≥ α`); the next larger α rejects.
+    #[test]
+    fn p_value_equal_to_alpha_is_consistent() {
+        let xs: Vec<f64> = (0..4000).map(|i| (i as f64 + 0.5) / 4000.0).collect();
+        let m = Moments::from_slice(&xs);
+        let p = mean_verdict(&m, 0.505, 0.05).p_value;
+        assert!(p > 0.01 && p < 0.99, "{p}");
+        let v = mean_verdict(&m, 0.505, p);
+        assert_eq!((v.verdict, v.p_value), (Verdict::Consistent, p));
+        assert_eq!(
+            mean_verdict(&m, 0.505, p.next_up()).verdict,
+            Verdict::Biased
+        );
+    }
+
     #[test]
     fn alpha_is_checked() {
         assert!(check_alpha("alpha", 0.05).is_ok());
