@@ -7,13 +7,16 @@
 # `k/n` (default: all mutants of the group). Arguments after `--` go to cargo mutants
 # (`--list`, `--file src/stats/sidak.rs`, `--re 'mean_verdict'`, ...).
 #
-# Each group runs in two tiers into one output directory, ../mutants-out/GROUP/mutants.out
-# (outside the worktree; MUTANTS_OUT overrides ../mutants-out):
+# Each group runs in two tiers, into ../mutants-out/GROUP/{unit,full}/mutants.out (outside
+# the worktree; MUTANTS_OUT overrides ../mutants-out):
 #   unit  the group's unit tests only (`cargo test --lib -- FILTER`): one test binary to
 #         build and a few seconds of tests per mutant;
-#   full  the survivors of the unit tier again (`--iterate`), with the integration tests
-#         that cover the group added; a mutant is missed only if it survives both.
-# TIERS=unit or TIERS=full runs one tier alone.
+#   full  the survivors of the unit tier again (`--iterate` on a copy of the unit tier's
+#         results), with the integration tests that cover the group added; a mutant is
+#         missed only if it survives both: full/mutants.out/missed.txt.
+# TIERS=unit or TIERS=full runs one tier alone; ITERATE=1 makes the unit tier skip the
+# mutants an earlier run into the same directory caught (`--iterate`), to re-test only the
+# missed ones after tests were added.
 #
 # The mutants are built in a copy of the worktree at a fixed path (MUTANTS_LAB, default
 # /tmp/mclab-mutants-lab) with `--in-place`, and one target directory (MUTANTS_TARGET_DIR,
@@ -93,15 +96,25 @@ case $group in
     ;;
 esac
 
-out=${MUTANTS_OUT:-$PWD/../mutants-out}/$group
-lab=${MUTANTS_LAB:-/tmp/mclab-mutants-lab}
-export CARGO_TARGET_DIR=${MUTANTS_TARGET_DIR:-$PWD/../mutants-target}
+out=$(realpath -m "${MUTANTS_OUT:-../mutants-out}/$group")
+lab=$(realpath -m "${MUTANTS_LAB:-/tmp/mclab-mutants-lab}")
+CARGO_TARGET_DIR=$(realpath -m "${MUTANTS_TARGET_DIR:-../mutants-target}")
+export CARGO_TARGET_DIR
 mkdir -p "$out" "$lab"
-# The tracked and new files of the worktree (not target/, not git's own files).
-find "$lab" -mindepth 1 -maxdepth 1 ! -name mutants.out -exec rm -rf {} +
-git ls-files -z --cached --others --exclude-standard | xargs -0 cp --parents -p -t "$lab"
+# The tracked and new files of the worktree (not target/, not git's own files). Only files
+# whose content differs are copied, and with a new modification time: a file a mutant
+# touched is then newer than the build of that mutant, so cargo rebuilds it (copying with
+# the worktree's older time would leave the mutated build "fresh").
+git ls-files -z --cached --others --exclude-standard >"$lab.files"
+while IFS= read -r -d '' f; do
+  if [[ -f $f ]] && ! cmp -s "$f" "$lab/$f"; then install -D -m "$(stat -c %a "$f")" "$f" "$lab/$f"; fi
+done <"$lab.files"
+# Files gone from the worktree go from the copy too.
+(cd "$lab" && find . -type f -printf '%P\0') | sort -z >"$lab.have"
+sort -z "$lab.files" | comm -z -23 "$lab.have" - | (cd "$lab" && xargs -0 -r rm -f --)
+rm -f "$lab.files" "$lab.have"
 
-common=(--config .mutants.toml --in-place --output "$out" "${re[@]}")
+common=(--config .mutants.toml --in-place "${re[@]}")
 # FILES="a.rs b.rs" narrows the run to some files of the group.
 if [[ -n ${FILES:-} ]]; then read -ra files <<<"$FILES"; fi
 for f in "${files[@]}"; do common+=(--file "$f"); done
@@ -110,6 +123,7 @@ if [[ -n $shard ]]; then common+=(--shard "$shard"); fi
 # The test targets go to every cargo invocation (`--cargo-arg`), so the build of each
 # mutant links only the test binaries that run.
 unit=(--cargo-arg=--lib)
+if [[ ${ITERATE:-} == 1 ]]; then unit+=(--iterate); fi
 if [[ -n $filter ]]; then unit+=(--cargo-test-arg=--  "--cargo-test-arg=$filter"); fi
 full=(--iterate --cargo-arg=--lib)
 for t in "${tests[@]}"; do full+=(--cargo-arg=--test="$t"); done
@@ -117,8 +131,14 @@ for t in "${tests[@]}"; do full+=(--cargo-arg=--test="$t"); done
 cd "$lab"
 for tier in ${TIERS:-unit full}; do
   case $tier in
-    unit) args=("${common[@]}" "${unit[@]}") ;;
-    full) args=("${common[@]}" "${full[@]}") ;;
+    unit) args=("${common[@]}" --output "$out/unit" "${unit[@]}") ;;
+    full)
+      # The unit tier's outcomes seed the full tier's --iterate.
+      rm -rf "$out/full"
+      mkdir -p "$out/full"
+      if [[ -d $out/unit/mutants.out ]]; then cp -a "$out/unit/mutants.out" "$out/full/"; fi
+      args=("${common[@]}" --output "$out/full" "${full[@]}")
+      ;;
     *) echo "TIERS: unknown tier '$tier'; allowed: unit, full" >&2; exit 2 ;;
   esac
   echo "== $group: $tier tier" >&2
