@@ -9,7 +9,7 @@ use crate::experiment::evaluate::read_pfm;
 use crate::experiment::figure::CurveFit;
 use crate::experiment::results::{PowerFit, Value};
 use crate::report::Runs;
-use crate::report::page::{Section, figure_html, num, table};
+use crate::report::page::{Section, figure_html, num};
 use crate::report::rows::{RenderRow, Rows, ShadowPixels};
 use crate::stats::mean_test::Verdict;
 use crate::tracer::image_io::png_bytes;
@@ -317,7 +317,7 @@ fn strip_html(sec: &mut Section, strip: &[StripImage]) {
         }
     }
     sec.para(
-        "The lecture's picture: the shadow scene as the light shrinks, every image scaled \
+        "The Path tracing lecture's picture: the shadow scene as the light shrinks, every image scaled \
          to the exposure of the shipped light (radius 0.5) of equal emitted power, (0.5/r)², \
          so that only the noise changes along a row. Hemisphere sampling gets noisier and \
          noisier as the light shrinks; light sampling does not (its noise stays in the \
@@ -374,7 +374,7 @@ fn strip_html(sec: &mut Section, strip: &[StripImage]) {
 pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
     let mut sec = Section::new(
         "light-size",
-        "The lecture's question: shrinking the light",
+        "The Path tracing lecture's question: shrinking the light",
         "With hemisphere sampling, if the light shrinks toward a point the image gets noisier \
          and noisier. What happens with light sampling, and why?",
     );
@@ -529,7 +529,7 @@ fn unreliable_table(sec: &mut Section, u: &[Unreliable]) {
             ]
         })
         .collect();
-    sec.html(&table(
+    sec.table(
         &[
             "case".into(),
             "estimator".into(),
@@ -539,7 +539,7 @@ fn unreliable_table(sec: &mut Section, u: &[Unreliable]) {
             "why unreliable (first reason)".into(),
         ],
         &rows,
-    ));
+    );
 }
 
 fn curves_text(curves: &[Curve]) -> String {
@@ -602,7 +602,7 @@ fn region_counts(sec: &mut Section, regions: &[RegionCounts]) {
          region; pixels straddling a boundary, or seeing the blocker, are left out. Regions \
          with no pixel have no point in the figures. Pixels per render:",
     );
-    sec.html(&table(
+    sec.table(
         &[
             "view".into(),
             "pixels".into(),
@@ -612,7 +612,7 @@ fn region_counts(sec: &mut Section, regions: &[RegionCounts]) {
             "umbra".into(),
         ],
         &rows,
-    ));
+    );
 }
 
 #[cfg(test)]

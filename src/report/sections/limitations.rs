@@ -198,7 +198,7 @@ fn scene_note(scene: &str) -> &'static str {
 pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
     let mut sec = Section::new(
         "limitations",
-        "The lecture's limitations: caustics, point lights, environment light",
+        "The Path tracing lecture's limitations: caustics, point lights, environment light",
         "Which integrators find light that arrives through a specular surface, from a point \
          light or from an environment, and how close is each image to a reference?",
     );

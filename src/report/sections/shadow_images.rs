@@ -197,7 +197,7 @@ pub fn section(runs: &Runs, dir: &Path) -> Section {
 pub fn render(f: &Findings<'_>) -> Section {
     let mut sec = Section::new(
         "lecture-images",
-        "The lecture's images",
+        "The Path tracing lecture's images",
         "Hemisphere sampling, light-area sampling and light sampling of the shadow scene \
          (and bsdf, nee, mis): how noisy is each at equal samples and at equal time?",
     );
