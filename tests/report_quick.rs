@@ -321,7 +321,11 @@ fn quick_report_of_this_build_is_complete_and_loads() {
         "only the report folder remains"
     );
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
-    for heading in ["1. The lecture", "7. Sampler health", "10. Manifest"] {
+    for heading in [
+        "1. The Path tracing lecture",
+        "7. Sampler health",
+        "10. Manifest",
+    ] {
         assert!(html.contains(heading), "missing section {heading}");
     }
     equal_time_renders_follow_their_plan(&out, &html);
