@@ -87,8 +87,9 @@ pub struct WarpTestReport {
 /// `stream_seed(seed, h)` with `h` the 64-bit FNV-1a hash of the name's UTF-8 bytes
 /// (Fowler, Noll, Vo; offset basis `0xcbf29ce484222325`, prime `0x100000001b3`). Each warp
 /// of a suite so draws its own stream, whatever its place in the catalog: warps that
-/// consume uniforms alike no longer get identical statistics, and Šidák's correction over
-/// the suite, which assumes independent tests, applies.
+/// consume uniforms alike get independent statistics (on one shared stream they would be
+/// identical), and Šidák's correction over the suite, which assumes independent tests,
+/// applies.
 pub fn suite_seed(seed: u64, name: &str) -> u64 {
     let h = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
