@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{MCLAB, mclab, s};
+use common::{MCLAB, csv_fields, mclab, s};
 
 /// The seed of the shuffles of the part order.
 const SHUFFLE_SEED: u64 = 0x5eed_d157;
@@ -101,25 +101,6 @@ fn shuffled(n: usize, salt: u64) -> Vec<usize> {
         .collect();
     keyed.sort();
     keyed.into_iter().map(|(_, i)| i).collect()
-}
-
-/// The fields of one CSV line (double-quoted fields may hold commas and `""`).
-fn csv_fields(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
 }
 
 /// results.csv without the timing columns, row by row in file order, each keyed by

@@ -18,7 +18,7 @@ use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{command, mclab, s, temp};
+use common::{command, csv_fields, mclab, s, temp};
 
 fn ok(args: &[&str]) -> std::process::Output {
     let out = mclab(args);
@@ -227,25 +227,6 @@ integrators = ["mis"]
 spp = [16384]
 params = { "camera.width" = 8, "camera.height" = 8 }
 "#;
-
-/// The fields of one CSV line (double-quoted fields may hold commas and `""`).
-fn csv_fields(line: &str) -> Vec<String> {
-    let (mut out, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
 
 /// results.csv without its timing columns, row by row.
 fn untimed_results(dir: &Path) -> Vec<Vec<String>> {
