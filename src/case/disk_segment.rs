@@ -223,32 +223,10 @@ fn theta_minus_sin(t: f64) -> f64 {
     sum
 }
 
-/// Nodes and weights of the 16-point Gauss–Legendre rule on `[−1, 1]` (Newton on the
-/// three-term recurrence of the Legendre polynomials).
-fn legendre_nodes() -> [(f64, f64); 16] {
-    const N: usize = 16;
-    let mut out = [(0.0, 0.0); N];
-    for (i, slot) in out.iter_mut().enumerate() {
-        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (N as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, x);
-            for k in 2..=N {
-                let kf = k as f64;
-                let p2 = ((2.0 * kf - 1.0) * x * p1 - (kf - 1.0) * p0) / kf;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = N as f64 * (x * p1 - p0) / (x * x - 1.0);
-            let dx = p1 / dp;
-            x -= dx;
-            if dx.abs() < 1e-16 {
-                break;
-            }
-        }
-        *slot = (x, 2.0 / ((1.0 - x * x) * dp * dp));
-    }
-    out
+/// Nodes and weights of the 16-point Gauss–Legendre rule on `[−1, 1]`
+/// ([`crate::math::legendre::legendre_nodes`]).
+fn legendre_nodes() -> Vec<(f64, f64)> {
+    crate::math::legendre::legendre_nodes(16)
 }
 
 /// `∫_a^b f` by adaptive 16-point Gauss–Legendre: starting from 64 equal panels, a panel

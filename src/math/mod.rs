@@ -3,6 +3,7 @@
 
 mod float;
 mod frame;
+pub mod legendre;
 mod measure;
 pub mod simd;
 mod spherical;

@@ -32,32 +32,13 @@ use glam::{DVec2, DVec3};
 /// A quadrature node and its weight.
 pub type Node = (f64, f64);
 
-/// Gauss–Legendre nodes and weights on `[0, 1]`, `n` points (the roots of `Pₙ` by Newton's
-/// method on the three-term recurrence, from Tricomi's initial guesses; Abramowitz and
-/// Stegun 25.4.29 for the weights `2/((1 − x²) Pₙ′(x)²)`).
+/// Gauss–Legendre nodes and weights on `[0, 1]`, `n` points: the rule of
+/// [`crate::math::legendre::legendre_nodes`] mapped by `t = (1 − x)/2`.
 pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    let mut out = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, x);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-            let dx = p1 / dp;
-            x -= dx;
-            if dx.abs() < 1e-16 {
-                break;
-            }
-        }
-        let w = 2.0 / ((1.0 - x * x) * dp * dp);
-        out.push((0.5 * (1.0 - x), 0.5 * w));
-    }
-    out
+    crate::math::legendre::legendre_nodes(n)
+        .into_iter()
+        .map(|(x, w)| (0.5 * (1.0 - x), 0.5 * w))
+        .collect()
 }
 
 /// `A L² ∫_D cos²θ cos²θ′/d⁴ dA`: the second moment of the light-area estimator of a disk
