@@ -19,17 +19,14 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    /// A new error for parameter `name`. Numbers in `allowed` and `got` are shown as
-    /// [`compact_numbers`] makes them: `1e300`, not the 301 digits of `f64`'s `Display`.
-    pub fn new(
-        name: impl Into<String>,
-        allowed: impl Into<String>,
-        got: impl fmt::Display,
-    ) -> Self {
+    /// A new error for parameter `name`: `allowed` in words (its numbers written by
+    /// [`fmt_number`]), `got` shown by its type ([`Shown`]: a number as `1e300`, not the
+    /// 301 digits of `f64`'s `Display`; text as it was given).
+    pub fn new(name: impl Into<String>, allowed: impl Into<String>, got: impl Shown) -> Self {
         Self {
             name: name.into(),
-            allowed: compact_numbers(&allowed.into()),
-            got: compact_numbers(&got.to_string()),
+            allowed: allowed.into(),
+            got: got.shown(),
         }
     }
 
@@ -83,30 +80,56 @@ pub fn fmt_number(x: f64) -> String {
     }
 }
 
-/// `text` with every number written positionally in more than 21 characters (what `f64`'s
-/// `Display` makes of magnitudes from `1e21` up and below about `1e-19`) rewritten by
-/// [`fmt_number`]. Shorter runs (every `u64`) and text in single quotes (what the user
-/// typed, echoed) are left as they are.
-pub fn compact_numbers(text: &str) -> String {
-    let is_num = |c: char| c.is_ascii_digit() || c == '.' || c == '-';
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(start) = rest.find(is_num) {
-        out.push_str(&rest[..start]);
-        let run = &rest[start..];
-        let end = run.find(|c: char| !is_num(c)).unwrap_or(run.len());
-        let token = &run[..end];
-        // Text in single quotes is what the user typed: echoed as it is.
-        let quoted = out.matches('\'').count() % 2 == 1;
-        match token.parse::<f64>() {
-            Ok(x) if token.len() > 21 && !quoted => out.push_str(&fmt_number(x)),
-            _ => out.push_str(token),
-        }
-        rest = &run[end..];
-    }
-    out.push_str(rest);
-    out
+/// A value as an error message shows what was given: numbers by [`fmt_number`], vectors by
+/// [`fmt_vec3`], integers and text as they are.
+pub trait Shown {
+    /// The text of the value in a message.
+    fn shown(&self) -> String;
 }
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        fmt_number(*self)
+    }
+}
+
+impl Shown for glam::DVec3 {
+    fn shown(&self) -> String {
+        fmt_vec3(*self)
+    }
+}
+
+impl Shown for str {
+    fn shown(&self) -> String {
+        self.to_owned()
+    }
+}
+
+impl Shown for String {
+    fn shown(&self) -> String {
+        self.clone()
+    }
+}
+
+impl<T: Shown + ?Sized> Shown for &T {
+    fn shown(&self) -> String {
+        (**self).shown()
+    }
+}
+
+/// Integers are short whatever their size: shown by `Display`.
+macro_rules! shown_by_display {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_by_display!(
+    u8, u16, u32, u64, u128, usize, i8, i16, i32, i64, isize, char, bool
+);
 
 /// A vector as `x,y,z` (the `--param` syntax), its numbers by [`fmt_number`].
 pub fn fmt_vec3(v: glam::DVec3) -> String {
@@ -150,7 +173,11 @@ pub fn in_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<f64, ParamEr
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(value)
     } else {
-        Err(ParamError::new(name, format!("in [{lo}, {hi}]"), value))
+        Err(ParamError::new(
+            name,
+            format!("in [{}, {}]", fmt_number(lo), fmt_number(hi)),
+            value,
+        ))
     }
 }
 
@@ -214,8 +241,11 @@ mod tests {
         assert_eq!(fmt_number(0.0), "0");
         let e = positive("radius", -1e300).unwrap_err();
         assert_eq!(e.to_string(), "radius: must be finite and > 0, got -1e300");
-        let e = ParamError::new("v", "x", format!("edges {},0,0 and 1,0,0", 1e300));
-        assert_eq!(e.got, "edges 1e300,0,0 and 1,0,0");
+        assert_eq!(ParamError::new("v", "x", 1e300).got, "1e300");
+        let e = ParamError::new("v", "x", glam::DVec3::new(1e300, 0.0, -1e-300));
+        assert_eq!(e.got, "1e300,0,-1e-300");
+        let e = in_range("c", 1e300, -1e200, 1e200).unwrap_err();
+        assert_eq!(e.to_string(), "c: must be in [-1e200, 1e200], got 1e300");
         let typed = "'1111111111111111111111111'";
         assert_eq!(ParamError::new("k", "x", typed).got, typed);
         assert_eq!(

@@ -486,7 +486,7 @@ const TABLE: &[Bad] = &[
             "--param",
             "vertices=1,0,0;2,0,0;3,0,0"
         ),
-        "--param vertices: must be a non-degenerate triangle (not collinear), got [1, 0, 0], [2, 0, 0], [3, 0, 0]",
+        "--param vertices: must be a non-degenerate triangle (not collinear), got 1,0,0;2,0,0;3,0,0",
     ),
     bad(
         sample!("spherical-rectangle", "--param", "center=0,0,0"),
@@ -494,7 +494,7 @@ const TABLE: &[Bad] = &[
     ),
     bad(
         sample!("spherical-rectangle", "--param", "edge_v=1,0,0"),
-        "--param edge_v: must be orthogonal to edge_u (relative 1e-9), got [1, 0, 0]",
+        "--param edge_v: must be orthogonal to edge_u (relative 1e-9), got 1,0,0",
     ),
     bad(
         sample!("linear", "--param", "a=0", "--param", "b=0"),

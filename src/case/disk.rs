@@ -1,6 +1,6 @@
 //! A one-sided Lambertian disk light: irradiance at the origin in closed form.
 
-use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case, fmt_vec};
+use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case};
 use crate::error::{ParamError, direction, finite_vec3, in_range, positive};
 use crate::math::{Frame, PI, TWO_PI, sqr};
 use glam::DVec3;
@@ -116,7 +116,7 @@ impl DiskLight {
                 "center",
                 "off the disk's plane (the origin lies in it) for a disk reaching the \
                  receiver's horizon (n·c − r·|n×m| <= 0)",
-                fmt_vec(center),
+                crate::error::fmt_vec3(center),
             ));
         }
         let coaxial = center.cross(normal).length() <= COAXIAL_TOLERANCE * center.length();

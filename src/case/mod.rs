@@ -183,8 +183,3 @@ pub(crate) fn cap_cosine_integral(
 pub(crate) fn cos_sin_between(a: DVec3, b: DVec3) -> (f64, f64) {
     (a.dot(b).clamp(-1.0, 1.0), a.cross(b).length().min(1.0))
 }
-
-/// Formats a vector for error messages (`x,y,z`, as the command line spells it).
-pub(crate) fn fmt_vec(v: DVec3) -> String {
-    format!("{},{},{}", v.x, v.y, v.z)
-}

@@ -1,6 +1,6 @@
 //! A planar polygonal Lambertian light: Lambert's formula after clipping to the horizon.
 
-use super::{LightHit, delegate_light_case, fmt_vec};
+use super::{LightHit, delegate_light_case};
 use crate::error::{ParamError, direction, finite_vec3};
 use crate::math::{Frame, NeumaierSum};
 use glam::{DVec2, DVec3};
@@ -113,7 +113,7 @@ impl PolygonLight {
                 return Err(ParamError::new(
                     "vertices",
                     "distinct consecutive vertices",
-                    format!("vertex {} repeated: {}", i, fmt_vec(a)),
+                    format!("vertex {} repeated: {}", i, crate::error::fmt_vec3(a)),
                 ));
             }
             newell += (a - vertices[0]).cross(b - vertices[0]);
@@ -124,7 +124,7 @@ impl PolygonLight {
             return Err(ParamError::new(
                 "vertices",
                 "a non-degenerate polygon (non-zero area)",
-                format!("area {}", 0.5 * len),
+                format!("area {}", crate::error::fmt_number(0.5 * len)),
             ));
         }
         let normal = newell / len;
@@ -136,7 +136,7 @@ impl PolygonLight {
             return Err(ParamError::new(
                 "vertices",
                 "a planar polygon (within 1e-9 of its diameter)",
-                format!("off-plane by {worst}"),
+                format!("off-plane by {}", crate::error::fmt_number(worst)),
             ));
         }
         let frame = Frame::from_z(normal);

@@ -1,6 +1,6 @@
 //! A Lambertian sphere light: irradiance at the origin, clipped by the receiver's horizon.
 
-use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case, fmt_vec};
+use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case};
 use crate::error::{ParamError, direction, finite_vec3, positive};
 use crate::math::{PI, TWO_PI, safe_sqrt, sqr};
 use glam::DVec3;
@@ -67,9 +67,10 @@ impl SphereLight {
             return Err(ParamError::new(
                 "center",
                 format!(
-                    "outside the sphere (|center| > radius = {radius}): the origin is inside or on it"
+                    "outside the sphere (|center| > radius = {}): the origin is inside or on it",
+                    crate::error::fmt_number(radius)
                 ),
-                fmt_vec(center),
+                crate::error::fmt_vec3(center),
             ));
         }
         // A sphere narrower than 5e-10 of its distance: points on it (the light-area

@@ -68,7 +68,7 @@ impl CliEvaluator {
     pub fn current() -> Result<CliEvaluator, ParamError> {
         std::env::current_exe()
             .map(|exe| CliEvaluator { exe })
-            .map_err(|e| ParamError::new("mclab executable", "locatable", e))
+            .map_err(|e| ParamError::new("mclab executable", "locatable", e.to_string()))
     }
 
     /// Whether `mclab SUBCOMMAND --help` succeeds, i.e. the subcommand exists.
@@ -110,7 +110,7 @@ impl CliEvaluator {
     fn render(&self, cell: &Cell, dir: &Path) -> Result<Vec<Row>, ParamError> {
         let renders = dir.join("renders");
         crate::output::interrupt::create_dir_all(&renders)
-            .map_err(|e| ParamError::new("--out", "a writable folder", e))?;
+            .map_err(|e| ParamError::new("--out", "a writable folder", e.to_string()))?;
         let stem = render_stem(cell);
         let out = renders.join(format!("{stem}.pfm"));
         let mut cmd = Command::new(&self.exe);
@@ -186,7 +186,7 @@ pub fn resolve_scene(scene: &str) -> PathBuf {
 /// as JSON; exit 2 is the subcommand's one-line input error.
 fn run_json(mut cmd: Command, what: &str) -> Result<serde_json::Value, ParamError> {
     let out = crate::output::children::output(&mut cmd)
-        .map_err(|e| ParamError::new(format!("mclab {what}"), "runnable", e))?;
+        .map_err(|e| ParamError::new(format!("mclab {what}"), "runnable", e.to_string()))?;
     let code = out.status.code();
     if !matches!(code, Some(0) | Some(1)) {
         let line = String::from_utf8_lossy(&out.stderr)
@@ -210,7 +210,7 @@ fn run_json(mut cmd: Command, what: &str) -> Result<serde_json::Value, ParamErro
         ParamError::new(
             format!("mclab {what} --json"),
             "one JSON value on stdout",
-            e,
+            e.to_string(),
         )
     })
 }
@@ -301,8 +301,13 @@ pub fn write_variance_png(var: &Image, path: &Path) -> Result<(), ParamError> {
         .collect();
     let img = image::GrayImage::from_raw(var.width as u32, var.height as u32, pixels)
         .ok_or_else(|| ParamError::new("variance image", "width × height pixels", "a mismatch"))?;
-    img.save(path)
-        .map_err(|e| ParamError::new(path.display().to_string(), "a writable PNG path", e))
+    img.save(path).map_err(|e| {
+        ParamError::new(
+            path.display().to_string(),
+            "a writable PNG path",
+            e.to_string(),
+        )
+    })
 }
 
 /// The sums of `mean` and of `var × scale` over the pixel rectangle `[x0, y0, x1, y1)`

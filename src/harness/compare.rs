@@ -78,7 +78,12 @@ fn check_finite(name: &str, p: &Plane) -> Result<(), ParamError> {
         Some(i) => Err(ParamError::new(
             name,
             "an image of finite pixel values",
-            format!("{} at pixel ({}, {})", p.data[i], i % p.width, i / p.width),
+            format!(
+                "{} at pixel ({}, {})",
+                crate::error::fmt_number(f64::from(p.data[i])),
+                i % p.width,
+                i / p.width
+            ),
         )),
         None => Ok(()),
     }
@@ -138,7 +143,7 @@ impl Side {
                 "a variance image of finite values >= 0",
                 format!(
                     "{} at pixel ({}, {})",
-                    variance.data[i],
+                    crate::error::fmt_number(f64::from(variance.data[i])),
                     i % variance.width,
                     i / variance.width
                 ),

@@ -202,7 +202,7 @@ impl Domain {
                 if !(max > min && (max - min).is_finite()) {
                     return Err(ParamError::new(
                         "max",
-                        format!("finite and > min = {min}"),
+                        format!("finite and > min = {}", crate::error::fmt_number(min)),
                         max,
                     ));
                 }

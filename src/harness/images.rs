@@ -121,7 +121,8 @@ pub fn read_plane(path: &Path, channel: &Channel, holds: Holds) -> Result<Plane,
         let len = f.metadata()?.len();
         Ok((f, len))
     };
-    let (file, len) = open().map_err(|e| ParamError::new(&name, "a readable file", e))?;
+    let (file, len) =
+        open().map_err(|e| ParamError::new(&name, "a readable file", e.to_string()))?;
     decode(std::io::BufReader::new(file), len, &name, channel, holds)
 }
 

@@ -78,7 +78,7 @@ pub fn read_values<R: BufRead>(mut reader: R, source: &str) -> Result<Moments, P
             .by_ref()
             .take(MAX_LINE as u64 + 1)
             .read_until(b'\n', &mut line)
-            .map_err(|e| ParamError::new(source, "a readable file", e))?;
+            .map_err(|e| ParamError::new(source, "a readable file", e.to_string()))?;
         if read == 0 {
             break;
         }

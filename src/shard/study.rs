@@ -164,7 +164,7 @@ fn build_job(cell: &Cell) -> Result<Job, ParamError> {
             let path = resolve_scene(&cell.case);
             let sets = pairs_of(cell);
             let scene = Scene::load(&path, &sets)
-                .map_err(|e| ParamError::new("scene", "a loadable scene", e))?;
+                .map_err(|e| ParamError::new("scene", "a loadable scene", e.to_string()))?;
             // As `render --region`: a region must lie inside the image it is measured on.
             let (w, h) = (scene.camera.width, scene.camera.height);
             crate::tracer::image_io::check_image_size(w, h)?;
@@ -446,7 +446,7 @@ pub fn render_rows(
     };
     let renders = dir.join("renders");
     crate::output::interrupt::create_dir_all(&renders)
-        .map_err(|e| ParamError::new("--out", "a writable folder", e))?;
+        .map_err(|e| ParamError::new("--out", "a writable folder", e.to_string()))?;
     let stem = render_stem(cell);
     write_outputs(&renders.join(format!("{stem}.pfm")), FloatFormat::Pfm, film)
         .map_err(|e| ParamError::new("--out", "writable", e))?;

@@ -94,7 +94,11 @@ fn check_edges(name: &str, edges: &[f64]) -> Result<(), ParamError> {
         return Err(ParamError::new(
             name,
             "finite and strictly increasing",
-            format!("{} then {}", w[0], w[1]),
+            format!(
+                "{} then {}",
+                crate::error::fmt_number(w[0]),
+                crate::error::fmt_number(w[1])
+            ),
         ));
     }
     Ok(())

@@ -64,7 +64,7 @@ impl UniformParallelogram {
             return Err(ParamError::new(
                 "edge_u, edge_v",
                 "edges spanning a finite, representable area",
-                format!("area {area}"),
+                format!("area {}", crate::error::fmt_number(area)),
             ));
         }
         let longest = edge_u.length().max(edge_v.length());

@@ -243,10 +243,14 @@ impl SphereSolidAngle {
         if !(d.is_finite() && d > radius) {
             return Err(ParamError::new(
                 "reference",
-                format!("outside the sphere (distance to center > radius = {radius})"),
                 format!(
-                    "{},{},{} (distance {d})",
-                    reference.x, reference.y, reference.z
+                    "outside the sphere (distance to center > radius = {})",
+                    crate::error::fmt_number(radius)
+                ),
+                format!(
+                    "{} (distance {})",
+                    crate::error::fmt_vec3(reference),
+                    crate::error::fmt_number(d)
                 ),
             ));
         }

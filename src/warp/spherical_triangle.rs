@@ -164,7 +164,12 @@ impl SphericalTriangle {
             return Err(ParamError::new(
                 "a, b, c",
                 "a non-degenerate triangle (not collinear)",
-                format!("{a}, {b}, {c}"),
+                format!(
+                    "{};{};{}",
+                    crate::error::fmt_vec3(a),
+                    crate::error::fmt_vec3(b),
+                    crate::error::fmt_vec3(c)
+                ),
             ));
         }
         let det = pa.dot(n);
@@ -172,7 +177,7 @@ impl SphericalTriangle {
             return Err(ParamError::new(
                 "reference",
                 "off the triangle's plane",
-                format!("{},{},{}", reference.x, reference.y, reference.z),
+                crate::error::fmt_vec3(reference),
             ));
         }
         if det < 0.0 {

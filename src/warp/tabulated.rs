@@ -85,7 +85,7 @@ impl Tabulated1D {
         if !(max.is_finite() && max > min && (max - min).is_finite()) {
             return Err(ParamError::new(
                 "max",
-                format!("finite and > min = {min}"),
+                format!("finite and > min = {}", crate::error::fmt_number(min)),
                 max,
             ));
         }

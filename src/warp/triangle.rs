@@ -31,8 +31,9 @@ pub(crate) fn spanning_cross(name: &str, e1: DVec3, e2: DVec3) -> Result<DVec3, 
             name,
             format!("non-degenerate (edges not parallel: |e1×e2| > {MIN_SINE}·|e1|·|e2|, finite)"),
             format!(
-                "edges {},{},{} and {},{},{}",
-                e1.x, e1.y, e1.z, e2.x, e2.y, e2.z
+                "edges {} and {}",
+                crate::error::fmt_vec3(e1),
+                crate::error::fmt_vec3(e2)
             ),
         ))
     }
@@ -118,7 +119,7 @@ impl UniformTriangle {
             return Err(ParamError::new(
                 "vertices",
                 "a triangle of finite, representable area",
-                format!("area {area}"),
+                format!("area {}", crate::error::fmt_number(area)),
             ));
         }
         let longest = e1.length().max(e2.length()).max((p2 - p1).length());

@@ -19,8 +19,13 @@ impl Spec {
 
     /// Reads, parses and validates the spec at `path`.
     pub fn from_path(path: &std::path::Path) -> Result<Spec, ParamError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ParamError::new(path.display().to_string(), "a readable TOML file", e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            ParamError::new(
+                path.display().to_string(),
+                "a readable TOML file",
+                e.to_string(),
+            )
+        })?;
         Spec::from_toml_str(&text)
     }
 }
