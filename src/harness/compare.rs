@@ -80,7 +80,7 @@ fn check_finite(name: &str, p: &Plane) -> Result<(), ParamError> {
             "an image of finite pixel values",
             format!(
                 "{} at pixel ({}, {})",
-                crate::error::fmt_number(f64::from(p.data[i])),
+                crate::error::fmt_number(p.data[i]),
                 i % p.width,
                 i / p.width
             ),
@@ -143,7 +143,7 @@ impl Side {
                 "a variance image of finite values >= 0",
                 format!(
                     "{} at pixel ({}, {})",
-                    crate::error::fmt_number(f64::from(variance.data[i])),
+                    crate::error::fmt_number(variance.data[i]),
                     i % variance.width,
                     i / variance.width
                 ),
