@@ -4,6 +4,7 @@
 use super::rare_branch::BranchBound;
 use super::{Estimator, Tally};
 use crate::points::{PointSet, SOBOL_MAX_BATCH, lanes::LANES};
+use crate::stats::efficiency::{TIME_PIECES, TimePieces};
 use crate::stats::moments::Moments;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -32,6 +33,25 @@ pub struct RunResult {
     pub branch_bounds: [Option<BranchBound>; 2],
     /// Wall-clock seconds of the loop (`std::time::Instant`).
     pub seconds: f64,
+    /// The loop's time cut into up to [`TIME_PIECES`] contiguous runs of batches, each
+    /// timed on its own ([`piece_bounds`]): the timing replicates of the efficiency
+    /// interval. Only times depend on them; the moments are the same bits.
+    pub pieces: TimePieces,
+}
+
+/// The batch indices `b₀ = 0 < b₁ < … < b_P = batches` that cut a run of `batches` batches
+/// into `P = min(TIME_PIECES, batches)` timed pieces of nearly equal size, each boundary a
+/// multiple of [`LANES`] when every piece can hold a whole group of lanes.
+pub fn piece_bounds(batches: u64) -> Vec<u64> {
+    let p = (TIME_PIECES as u64).min(batches);
+    let lanes = LANES as u64;
+    let aligned = batches >= p * lanes;
+    (0..=p)
+        .map(|i| {
+            let b = i * batches / p.max(1);
+            if i == p || !aligned { b } else { b / lanes * lanes }
+        })
+        .collect()
 }
 
 /// Samples per chunk: [`GROUP`] batches of [`ESTIMATOR_BATCH`] (`2²⁰`), the unit of work a sharded
@@ -62,6 +82,23 @@ pub fn chunk_tally<E: Estimator + ?Sized>(
     let batches = samples.div_ceil(ESTIMATOR_BATCH);
     let first = c * GROUP;
     let last = (first + GROUP).min(batches);
+    let mut t = Tally::default();
+    for p in &batch_range_tallies(est, points, samples, seed, first, last) {
+        t.merge(p);
+    }
+    t
+}
+
+/// The tallies of batches `first..last` of a run, in batch order, computed in parallel in
+/// groups of [`LANES`] batches starting at `first`.
+fn batch_range_tallies<E: Estimator + ?Sized>(
+    est: &E,
+    points: PointSet,
+    samples: u64,
+    seed: u64,
+    first: u64,
+    last: u64,
+) -> Vec<Tally> {
     let groups: Vec<u64> = (first..last).step_by(LANES).collect();
     let parts: Vec<Vec<Tally>> = groups
         .into_par_iter()
@@ -84,11 +121,7 @@ pub fn chunk_tally<E: Estimator + ?Sized>(
             },
         )
         .collect();
-    let mut t = Tally::default();
-    for p in parts.iter().flatten() {
-        t.merge(p);
-    }
-    t
+    parts.into_iter().flatten().collect()
 }
 
 /// The tally of one batch of `n` samples whose points are `buf`.
@@ -127,9 +160,28 @@ fn batch_tally<E: Estimator + ?Sized>(est: &E, buf: &[f64], n: usize) -> Tally {
 /// ```
 pub fn run<E: Estimator + ?Sized>(est: &E, points: PointSet, samples: u64, seed: u64) -> RunResult {
     let start = Instant::now();
+    let batches = samples.div_ceil(ESTIMATOR_BATCH);
+    let bounds = piece_bounds(batches);
+    let mut pieces = TimePieces::default();
     let mut total = Tally::default();
     for c in 0..chunk_count(samples) {
-        total.merge(&chunk_tally(est, points, samples, seed, c));
+        // The chunk's tally as `chunk_tally` folds it, its batches computed piece by piece
+        // so that each piece is timed.
+        let (first, last) = (c * GROUP, ((c + 1) * GROUP).min(batches));
+        let mut chunk = Tally::default();
+        for (i, w) in bounds.windows(2).enumerate() {
+            let (a, b) = (w[0].max(first), w[1].min(last));
+            if a >= b {
+                continue;
+            }
+            let t0 = Instant::now();
+            for p in &batch_range_tallies(est, points, samples, seed, a, b) {
+                chunk.merge(p);
+            }
+            let n = (b * ESTIMATOR_BATCH).min(samples) - a * ESTIMATOR_BATCH;
+            pieces.add(i, t0.elapsed().as_secs_f64(), n);
+        }
+        total.merge(&chunk);
     }
     RunResult {
         moments: total.moments,
@@ -138,6 +190,7 @@ pub fn run<E: Estimator + ?Sized>(est: &E, points: PointSet, samples: u64, seed:
         branch_bounds: est.branch_bounds(),
         batch_means: total.batch_means,
         seconds: start.elapsed().as_secs_f64(),
+        pieces,
     }
 }
 
@@ -168,5 +221,24 @@ mod tests {
         assert_eq!(chunk_count(samples), 3);
         assert_eq!(r.moments, t.moments);
         assert_eq!(r.moments.count(), samples);
+        assert_eq!(r.batch_means, t.batch_means);
+        // Its timed pieces hold every sample, within the loop's time.
+        assert_eq!(r.pieces.len(), TIME_PIECES);
+        assert_eq!(r.pieces.pieces().map(|(_, n)| n).sum::<u64>(), samples);
+        assert!(r.pieces.pieces().map(|(s, _)| s).sum::<f64>() <= r.seconds);
+    }
+
+    /// Piece boundaries: increasing, ending at the batch count, multiples of the lane
+    /// width when every piece can hold a group of lanes, one batch a piece below eight.
+    #[test]
+    fn piece_bounds_cut_the_batches() {
+        assert_eq!(piece_bounds(0), vec![0]);
+        assert_eq!(piece_bounds(3), vec![0, 1, 2, 3]);
+        let b = piece_bounds(245);
+        assert_eq!((b.len(), b[0], b[8]), (9, 0, 245));
+        assert!(b.windows(2).all(|w| w[0] < w[1]));
+        assert!(b[..8].iter().all(|x| x % LANES as u64 == 0), "{b:?}");
+        let b = piece_bounds(20);
+        assert_eq!(b, vec![0, 2, 5, 7, 10, 12, 15, 17, 20]);
     }
 }

@@ -6,7 +6,9 @@ use crate::estimator::run::{ESTIMATOR_BATCH, RunResult};
 use crate::error::ParamError;
 use crate::params::Params;
 use crate::points::PointSet;
-use crate::stats::efficiency::{efficiency, efficiency_ci, time_for_relative_error};
+use crate::stats::efficiency::{
+    efficiency, efficiency_ci_timed, sidak_level, time_for_relative_error,
+};
 use crate::stats::mean_test::{MIN_HITS, Verdict, ZERO_VARIANCE_REL, mean_verdict};
 use crate::stats::variance_ci::variance_ci;
 use serde::Serialize;
@@ -18,6 +20,10 @@ pub const ALPHA: f64 = 0.01;
 
 /// Confidence level of the variance (Bonett) and efficiency intervals.
 pub const CI_LEVEL: f64 = 0.95;
+
+/// The widest extrapolation of a measured time: `time_to_1pct` is given only within
+/// `[seconds/2, 2·seconds]` of the run's own time.
+pub const MAX_TIME_EXTRAPOLATION: f64 = 2.0;
 
 /// The largest sample count accepted: `10¹⁰` (about a minute for the fastest estimators on
 /// two cores; the moments stay accurate there).
@@ -82,9 +88,16 @@ pub struct EstimateReport {
     /// `1/(variance × seconds per sample)`; `null` when the variance is `0` or at rounding
     /// level (standard deviation `≤ 10⁻¹²·|exact|`: unbounded efficiency), or time is `0`.
     pub efficiency: Option<f64>,
-    /// The efficiency interval from the variance interval `[lo, hi]`.
+    /// The 95 % efficiency interval `[lo, hi]` covering both measured inputs: Bonett's
+    /// variance interval and the timing interval of the run's timed pieces, each at the
+    /// Šidák level `√0.95` ([`efficiency_ci_timed`]). `null` with fewer than 5 timed pieces
+    /// (runs of fewer than 5 batches of 4096), when the efficiency is `null`, or when
+    /// the variance interval is unbounded.
     pub efficiency_ci: Option<[f64; 2]>,
-    /// Seconds to a relative standard error of 1% of exact (`null` if exact is 0 or N < 2).
+    /// Seconds to a relative standard error of 1% of exact, `V·t/(0.01·exact)²`, given only
+    /// when it lies within [`MAX_TIME_EXTRAPOLATION`]× of the run's measured `seconds`
+    /// (`null` outside, and if exact is 0 or N < 2): the run's `std_error` at `seconds` is
+    /// the measured point.
     pub time_to_1pct: Option<f64>,
 }
 
@@ -158,6 +171,10 @@ pub fn report_from_run(
     // unreliable unless the estimator bounds its term and that bound, with the hit count,
     // shows its whole share below a tenth of the stated precision (rare_branch).
     let ci = variance_ci(m, CI_LEVEL);
+    // The efficiency's two intervals, each at the Šidák level of a joint CI_LEVEL.
+    let part_level = sidak_level(CI_LEVEL, 2);
+    let eff_var_ci = variance_ci(m, part_level);
+    let time_ci = r.pieces.seconds_per_sample_ci(part_level);
     if exact != 0.0 && !no_hits {
         let half_width = 0.5 * (ci.hi - ci.lo);
         let se = finite(m.std_error()).unwrap_or(0.0);
@@ -216,14 +233,11 @@ pub fn report_from_run(
         seconds: r.seconds,
         ns_per_sample: 1e9 * t,
         efficiency: efficiency(variance, t).filter(|_| !zero_variance && !no_hits),
-        efficiency_ci: match (ci_lo, ci_hi) {
-            _ if zero_variance || no_hits => None,
-            (Some(lo), Some(hi)) => {
-                // efficiency_ci's ends are finite whenever it gives them.
-                efficiency_ci(crate::stats::variance_ci::Interval { lo, hi }, t)
-                    .map(|i| [i.lo, i.hi])
-            }
-            _ => None,
+        efficiency_ci: match time_ci {
+            _ if zero_variance || no_hits || eff_var_ci.hi >= f64::MAX => None,
+            // efficiency_ci_timed's ends are finite whenever it gives them.
+            Some(tc) => efficiency_ci_timed(eff_var_ci, tc).map(|i| [i.lo, i.hi]),
+            None => None,
         },
         time_to_1pct: if exact == 0.0 || no_hits || samples < 2 {
             None
@@ -231,6 +245,10 @@ pub fn report_from_run(
             time_for_relative_error(variance, exact, t, TARGET_REL_ERROR)
                 .ok()
                 .flatten()
+                .filter(|&x| {
+                    x <= MAX_TIME_EXTRAPOLATION * r.seconds
+                        && x * MAX_TIME_EXTRAPOLATION >= r.seconds
+                })
         },
     }
 }
@@ -311,7 +329,20 @@ fn replicate_verdict(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stats::efficiency::{TIME_PIECES, TimePieces};
     use crate::stats::moments::Moments;
+
+    /// `samples` cut into `min(8, samples)` pieces that each took the same time per sample,
+    /// `seconds` in all.
+    fn even_pieces(samples: u64, seconds: f64) -> TimePieces {
+        let p = (TIME_PIECES as u64).min(samples);
+        let mut t = TimePieces::default();
+        for i in 0..p {
+            let n = (i + 1) * samples / p - i * samples / p;
+            t.add(i as usize, seconds * n as f64 / samples as f64, n);
+        }
+        t
+    }
 
     /// The report of a run on independent points whose values have moments `m`.
     fn report(m: Moments, exact: f64) -> EstimateReport {
@@ -332,6 +363,7 @@ mod tests {
             branch_hits: hits,
             branch_bounds: [None, None],
             seconds: 1e-3,
+            pieces: even_pieces(m.count(), 1e-3),
         };
         let params = Params::default();
         report_from_run(
@@ -363,6 +395,7 @@ mod tests {
             branch_hits: [0, 0],
             branch_bounds: [None, None],
             seconds: 1e-3,
+            pieces: even_pieces(m.count(), 1e-3),
         };
         let params = Params::default();
         report_from_run("case", &params, "estimator", points, 7, exact, &r)
@@ -561,12 +594,84 @@ mod tests {
             );
         }
         // 0.4 and 0.6: s² = 0.02, t = 5e-4 s per sample; 1% of 0.5 needs
-        // N = 0.02/0.005² = 800 samples, 0.4 s; efficiency 1/(0.02·5e-4) = 1e5.
+        // N = 0.02/0.005² = 800 samples, 0.4 s, 400 times the measured 1 ms: not given.
+        // Efficiency 1/(0.02·5e-4) = 1e5; two timed pieces give no timing interval.
         let r = report(Moments::from_slice(&[0.4, 0.6]), 0.5);
         assert!((r.variance - 0.02).abs() < 1e-15);
         assert_eq!((r.ns_per_sample, r.rel_error), (5e5, Some(0.0)));
-        assert!((r.time_to_1pct.unwrap() - 0.4).abs() < 1e-12);
+        assert_eq!(r.time_to_1pct, None);
         assert!((r.efficiency.unwrap() - 1e5).abs() < 1e-6);
+        assert_eq!(r.efficiency_ci, None);
+    }
+
+    /// `time_to_1pct` is given within 2× of the measured time only. Values `0.5 ± 1`
+    /// (`s² = N/(N − 1)`) need `N₁% = 40000·N/(N − 1)` samples for 1 % of 0.5, so
+    /// `T = 40000/(N − 1)·seconds`: `2.0001×` at `N = 20000` (not given), `1.9999×` at
+    /// `N = 20002` (given), `1.000025×` at `N = 40000`, `4×` at `10000` (not given); a rule
+    /// that extrapolates without limit would give all four.
+    #[test]
+    fn time_to_1pct_is_not_extrapolated_beyond_twice_the_measured_time() {
+        for (n, given) in [
+            (10_000u64, false),
+            (20_000, false),
+            (20_002, true),
+            (40_000, true),
+        ] {
+            let mut m = Moments::repeated(1.5, n / 2);
+            m.merge(&Moments::repeated(-0.5, n / 2));
+            let r = report(m, 0.5);
+            let want = 40_000.0 / (n as f64 - 1.0) * 1e-3;
+            match r.time_to_1pct {
+                Some(t) => {
+                    assert!(given, "N = {n}: {t} s given");
+                    assert!((t / want - 1.0).abs() < 1e-12, "N = {n}: {t} vs {want}");
+                }
+                None => assert!(!given, "N = {n}: not given"),
+            }
+        }
+    }
+
+    /// The efficiency interval carries the timing spread of the run's pieces: pieces of
+    /// equal speed leave the variance interval's (at the Šidák level √0.95, so wider than
+    /// the 95 % variance interval's image); pieces ±20 % apart widen it; four pieces give
+    /// no interval.
+    #[test]
+    fn efficiency_interval_carries_the_timing_spread() {
+        let mut m = Moments::repeated(1.5, 100_000);
+        m.merge(&Moments::repeated(-0.5, 100_000));
+        let mk = |pieces: TimePieces| {
+            let r = RunResult {
+                moments: m,
+                batch_means: Moments::new(),
+                branches: &[],
+                branch_bounds: [None, None],
+                branch_hits: [0, 0],
+                seconds: 1e-2,
+                pieces,
+            };
+            report_from_run("case", &Params::default(), "e", PointSet::Independent, 7, 0.5, &r)
+        };
+        let even = mk(even_pieces(200_000, 1e-2));
+        let [lo, hi] = even.efficiency_ci.unwrap();
+        let v95 = variance_ci(&m, CI_LEVEL);
+        let t = 1e-2 / 200_000.0;
+        assert!(lo < 1.0 / (v95.hi * t) && hi > 1.0 / (v95.lo * t));
+        let e = even.efficiency.unwrap();
+        assert!(lo < e && e < hi);
+        let mut spread = TimePieces::default();
+        for i in 0..8 {
+            let f = if i % 2 == 0 { 0.8 } else { 1.2 };
+            spread.add(i, f * 1e-2 / 8.0, 25_000);
+        }
+        let [slo, shi] = mk(spread).efficiency_ci.unwrap();
+        // t̂ is the same; its standard error is 0.2/√7 = 7.6 % of t̂ and the t₇ quantile at
+        // the Šidák level √0.95 is 2.8: the time interval is t̂·[0.785, 1.215].
+        assert!(slo < 0.85 * lo && shi > 1.15 * hi, "[{slo}, {shi}] vs [{lo}, {hi}]");
+        let mut four = TimePieces::default();
+        for i in 0..4 {
+            four.add(i, 1e-2 / 4.0, 50_000);
+        }
+        assert_eq!(mk(four).efficiency_ci, None);
     }
 
     /// The rare-miss rule (zero spread above the exact value, a smaller value unseen) is for

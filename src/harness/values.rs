@@ -252,6 +252,7 @@ pub fn check_values(m: &Moments, exact: Option<f64>) -> ValuesReport {
         branch_hits: [0, 0],
         branch_bounds: [None, None],
         seconds: 0.0,
+        pieces: Default::default(),
     };
     // Without an exact value the test is run against the mean itself (z = 0): what is kept
     // is only whether the error bars can be trusted, i.e. the reasons of an `unreliable`.

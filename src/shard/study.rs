@@ -12,7 +12,8 @@
 //! rows ([`estimate_rows`], [`render_rows`]).
 //!
 //! Timings are not part of that: `seconds` of a merged estimate is the sum of its chunks'
-//! seconds (each measured where it ran), and the timing columns (`seconds`,
+//! seconds (each measured where it ran, and each chunk a timing piece of the efficiency
+//! interval), and the timing columns (`seconds`,
 //! `ns_per_sample`, `efficiency`, `efficiency_ci_lo/hi`, `time_to_1pct`,
 //! `samples_per_second`, `rays_per_second`) differ from run to run. Row order is not a
 //! timing: an `estimators = "all"` cell's rows are in catalogue order.
@@ -32,6 +33,7 @@ use crate::estimator::run::{
     CHUNK, ESTIMATOR_BATCH, GROUP, RunResult, chunk_count, chunk_tally, run,
 };
 use crate::estimator::{EstimateReport, Estimator, Tally, verdict};
+use crate::stats::efficiency::{TIME_PIECES, TimePieces};
 use crate::experiment::evaluate::{finish_render_row, render_stem, resolve_scene};
 use crate::experiment::results::Row;
 use crate::experiment::runner::{Cell, Size, cells};
@@ -682,11 +684,15 @@ fn merge_cell(
             for (e, est) in built.iter().enumerate() {
                 let mut total = Tally::default();
                 let mut seconds = 0.0;
+                // Each chunk is a timing piece; more chunks than pieces share them evenly.
+                let mut pieces = TimePieces::default();
                 for chunk in 0..*chunks {
                     let u = st.next()?;
                     let (tally, s) = estimate_unit(&u, cell, &names[e], chunk)?;
                     total.merge(&tally);
                     seconds += s;
+                    let piece = (chunk * TIME_PIECES as u64 / (*chunks).max(1)) as usize;
+                    pieces.add(piece, s, tally.moments.count());
                 }
                 results.push(RunResult {
                     moments: total.moments,
@@ -695,6 +701,7 @@ fn merge_cell(
                     branch_bounds: est.branch_bounds(),
                     batch_means: total.batch_means,
                     seconds,
+                    pieces,
                 });
             }
             estimate_rows(cell, job, &results)

@@ -1,13 +1,28 @@
 //! Efficiency `1/(V·t)` of an estimator, its interval, and the samples or time a target
 //! relative error needs.
 //!
+//! The efficiency's interval carries both of its measured inputs: the variance interval
+//! (the values' sampling error) and a timing interval from replicate timings (a run's
+//! [`TimePieces`], or repeated runs, [`mean_ci`]). The two are combined as a rectangle:
+//! each at the Šidák level `√level`, mapped through `ε = 1/(V·t)`, which is monotone in
+//! each ([`efficiency_ci_timed`]); ratios of efficiencies the same way ([`ratio_ci`]).
+//!
 //! Degenerate answers are `None`, never `inf` or `f64::MAX`: a zero-variance estimator has
 //! no finite efficiency, a zero mean no relative error, a zero time per sample no cost.
 //! JSON reports carry them as `null`.
 
+use super::sidak::sidak_alpha;
 use super::variance_ci::Interval;
 use crate::error::{ParamError, non_negative, positive};
 use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// The most timed pieces a run records ([`TimePieces`]).
+pub const TIME_PIECES: usize = 8;
+
+/// The fewest timing replicates that give a timing interval: 5 (a Student t interval with
+/// 4 degrees of freedom; fewer leave the spread of the time itself too uncertain).
+pub const MIN_TIME_REPLICATES: usize = 5;
 
 /// Measured cost of a run: wall-clock seconds for `samples` samples.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -127,6 +142,203 @@ pub fn efficiency_ci(var_ci: Interval, seconds_per_sample: f64) -> Option<Interv
     Some(Interval {
         lo: lower,
         hi: upper,
+    })
+}
+
+/// The per-component level of a joint interval over `k` independent components at `level`:
+/// Šidák's `level^(1/k)`[^sidak], so that all `k` cover together with probability `level`.
+///
+/// # Example
+///
+/// ```
+/// use mclab::stats::efficiency::sidak_level;
+///
+/// assert!((sidak_level(0.95, 2) - 0.95f64.sqrt()).abs() < 1e-15);
+/// ```
+///
+/// [^sidak]: Z. Šidák (1967), "Rectangular confidence regions for the means of multivariate
+///     normal distributions", J. Amer. Statist. Assoc. 62(318).
+pub fn sidak_level(level: f64, k: usize) -> f64 {
+    1.0 - sidak_alpha(1.0 - level, k)
+}
+
+/// The two-sided Student t quantile `t_{(1+level)/2, dof}`.
+fn student_quantile(level: f64, dof: usize) -> Option<f64> {
+    let t = StudentsT::new(0.0, 1.0, dof as f64).ok()?;
+    finite(t.inverse_cdf(0.5 * (1.0 + level)))
+}
+
+/// Wall-clock times of the pieces of one run: piece `i` took `seconds[i]` for `samples[i]`
+/// samples. The run's time per sample is the ratio `Σ seconds / Σ samples`; the pieces are
+/// its timing replicates ([`TimePieces::seconds_per_sample_ci`]).
+///
+/// A fixed array of at most [`TIME_PIECES`], so a run's result stays `Copy`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TimePieces {
+    seconds: [f64; TIME_PIECES],
+    samples: [u64; TIME_PIECES],
+    len: usize,
+}
+
+impl TimePieces {
+    /// Adds `seconds` for `samples` samples to piece `piece` (`< TIME_PIECES`; a larger
+    /// index is folded into the last piece). Non-finite or negative seconds count as 0.
+    pub fn add(&mut self, piece: usize, seconds: f64, samples: u64) {
+        let i = piece.min(TIME_PIECES - 1);
+        self.seconds[i] += finite(seconds).unwrap_or(0.0);
+        self.samples[i] += samples;
+        self.len = self.len.max(i + 1);
+    }
+
+    /// The number of pieces.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no piece was timed.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The pieces as `(seconds, samples)`.
+    pub fn pieces(&self) -> impl Iterator<Item = (f64, u64)> + '_ {
+        (0..self.len).map(|i| (self.seconds[i], self.samples[i]))
+    }
+
+    /// The interval at `level` of the time per sample of the run's conditions, from its
+    /// pieces as replicates: `None` with fewer than [`MIN_TIME_REPLICATES`] pieces, a piece
+    /// without samples, or no positive lower end.
+    ///
+    /// # Formula
+    ///
+    /// The ratio estimate `t̂ = Σsᵢ/Σnᵢ` over `P` pieces of `nᵢ` samples taking `sᵢ`
+    /// seconds, with the variance of a ratio estimate from its sample, Cochran 1977[^cochran]
+    /// ch. 6: `Var(t̂) ≈ Σ(sᵢ − t̂·nᵢ)²/(P(P − 1)·n̄²)`, `n̄ = Σnᵢ/P`; the interval is
+    /// `t̂ ± t_{P−1}·√Var(t̂)` (Student t, `P − 1` degrees of freedom). Pieces of unequal
+    /// size or speed (a short last piece, a piece running fewer parallel groups) only widen
+    /// it. It is the time of this run's conditions: another run under another load is
+    /// another quantity (repeated runs and [`mean_ci`] measure that).
+    ///
+    /// [^cochran]: W. G. Cochran (1977), "Sampling Techniques", 3rd ed., Wiley, ch. 6
+    ///     ("Ratio estimators").
+    pub fn seconds_per_sample_ci(&self, level: f64) -> Option<Interval> {
+        let p = self.len;
+        if p < MIN_TIME_REPLICATES || self.samples[..p].contains(&0) {
+            return None;
+        }
+        let (s, n): (f64, f64) = (
+            self.seconds[..p].iter().sum(),
+            self.samples[..p].iter().map(|&n| n as f64).sum(),
+        );
+        let t = finite(s / n)?;
+        let ss: f64 = (0..p)
+            .map(|i| {
+                let d = self.seconds[i] - t * self.samples[i] as f64;
+                d * d
+            })
+            .sum();
+        let nbar = n / p as f64;
+        let se = finite((ss / (p * (p - 1)) as f64).sqrt() / nbar)?;
+        let half = student_quantile(level, p - 1)? * se;
+        let lo = t - half;
+        (lo > 0.0 && lo.is_finite()).then_some(Interval { lo, hi: t + half })
+    }
+}
+
+/// The mean of i.i.d. replicates `xs` and its Student t interval at `level`
+/// (`x̄ ± t_{n−1}·s/√n`): `None` with fewer than [`MIN_TIME_REPLICATES`] replicates or a
+/// non-finite one. Used for quantities measured once per repeated run (the time per sample,
+/// the per-sample variance).
+///
+/// # Example
+///
+/// ```
+/// use mclab::stats::efficiency::mean_ci;
+///
+/// let (m, ci) = mean_ci(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.95).unwrap();
+/// assert_eq!(m, 3.0);
+/// assert!(ci.lo < 3.0 && ci.hi > 3.0);
+/// assert!(mean_ci(&[1.0, 2.0], 0.95).is_none());
+/// ```
+pub fn mean_ci(xs: &[f64], level: f64) -> Option<(f64, Interval)> {
+    let n = xs.len();
+    if n < MIN_TIME_REPLICATES || xs.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let mean = xs.iter().sum::<f64>() / n as f64;
+    let ss: f64 = xs.iter().map(|x| (x - mean) * (x - mean)).sum();
+    let se = (ss / ((n - 1) * n) as f64).sqrt();
+    let half = student_quantile(level, n - 1)? * se;
+    finite(half).map(|h| {
+        (
+            mean,
+            Interval {
+                lo: mean - h,
+                hi: mean + h,
+            },
+        )
+    })
+}
+
+/// The efficiency interval from an interval of the variance and one of the time per sample,
+/// each at the Šidák level `√level` for a joint `level` ([`sidak_level`]).
+///
+/// # Formula
+///
+/// `ε = 1/(V·t)` decreases in `V` and in `t`, so the rectangle `[V_lo, V_hi] × [t_lo, t_hi]`
+/// maps into `[1/(V_hi·t_hi), 1/(V_lo·t_lo)]`; the variance depends on the seed alone and
+/// the time on the machine, so the two cover together with probability at least the product
+/// of their levels (Šidák 1967), and the efficiency interval at least that. This is the
+/// conservative product of intervals; it covers the timing spread that
+/// [`efficiency_ci`] leaves out.
+///
+/// # Edge cases
+///
+/// `None` when the upper end would be infinite (`V_lo = 0` or `t_lo = 0`) or not finite;
+/// the lower end is `0` when `V_hi·t_hi` overflows.
+///
+/// # Example
+///
+/// ```
+/// use mclab::stats::efficiency::efficiency_ci_timed;
+/// use mclab::stats::variance_ci::Interval;
+///
+/// let ci = efficiency_ci_timed(Interval { lo: 0.5, hi: 2.0 }, Interval { lo: 0.25, hi: 1.0 });
+/// assert_eq!(ci.map(|i| (i.lo, i.hi)), Some((0.5, 8.0)));
+/// ```
+pub fn efficiency_ci_timed(var_ci: Interval, time_ci: Interval) -> Option<Interval> {
+    let (t_lo, t_hi) = (finite(time_ci.lo)?, finite(time_ci.hi)?);
+    let upper = efficiency(finite(var_ci.lo)?, t_lo)?;
+    let lower = efficiency(finite(var_ci.hi)?, t_hi).unwrap_or(0.0).min(upper);
+    Some(Interval {
+        lo: lower,
+        hi: upper,
+    })
+}
+
+/// The interval of the ratio `a/b` of two positive quantities from their intervals:
+/// `[a_lo/b_hi, a_hi/b_lo]`, covering with probability at least the product of the two
+/// levels for independent intervals (Šidák 1967; give each `√level` for a joint `level`).
+/// `None` when `b_lo ≤ 0`, an end is negative or the result is not finite.
+///
+/// # Example
+///
+/// ```
+/// use mclab::stats::efficiency::ratio_ci;
+/// use mclab::stats::variance_ci::Interval;
+///
+/// let r = ratio_ci(Interval { lo: 2.0, hi: 4.0 }, Interval { lo: 1.0, hi: 2.0 }).unwrap();
+/// assert_eq!((r.lo, r.hi), (1.0, 4.0));
+/// ```
+pub fn ratio_ci(a: Interval, b: Interval) -> Option<Interval> {
+    let (a_lo, a_hi) = (finite(a.lo)?, finite(a.hi)?);
+    let (b_lo, b_hi) = (finite(b.lo)?, finite(b.hi)?);
+    if b_lo <= 0.0 {
+        return None;
+    }
+    Some(Interval {
+        lo: finite(a_lo / b_hi)?,
+        hi: finite(a_hi / b_lo)?,
     })
 }
 
@@ -253,6 +465,119 @@ pub fn equal_time_variance(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stats::moments::Moments;
+    use crate::stats::sidak::binomial_band;
+    use crate::stats::variance_ci::variance_ci;
+    use crate::points::stream::uniform;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// A standard normal deviate by Box–Muller (`u₁ ∈ (0, 1]`).
+    fn normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
+        let (u1, u2) = (1.0 - uniform(rng), uniform(rng));
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    /// One simulated measurement with a known efficiency: `n` values uniform on `[0, 1)`
+    /// (`V = 1/12`) and 8 pieces of `n/8` samples whose times are `t·nᵢ·(1 + σ·z)`
+    /// (`t = 10⁻⁸` s, `z` standard normal), so `ε = 12·10⁸`. Returns whether the timed
+    /// rule's interval and the variance-only rule's cover `ε`, both at joint level 0.95.
+    fn covers(rng: &mut Xoshiro256PlusPlus, n: u64, sigma: f64) -> (bool, bool) {
+        let (v, t) = (1.0 / 12.0, 1e-8);
+        let truth = 1.0 / (v * t);
+        let mut m = Moments::new();
+        for _ in 0..n {
+            m.push(uniform(rng));
+        }
+        let mut pieces = TimePieces::default();
+        for i in 0..TIME_PIECES {
+            let z = normal(rng);
+            pieces.add(i, t * (n / 8) as f64 * (1.0 + sigma * z), n / 8);
+        }
+        let part = sidak_level(0.95, 2);
+        let timed = pieces
+            .seconds_per_sample_ci(part)
+            .and_then(|tc| efficiency_ci_timed(variance_ci(&m, part), tc))
+            .is_some_and(|ci| ci.contains(truth));
+        let t_hat = pieces.pieces().map(|(s, _)| s).sum::<f64>() / n as f64;
+        let variance_only = efficiency_ci(variance_ci(&m, 0.95), t_hat)
+            .is_some_and(|ci| ci.contains(truth));
+        (timed, variance_only)
+    }
+
+    /// Coverage of the efficiency interval against a known efficiency, with α fixed before
+    /// the run: the misses of `M` simulated runs (seed `0x5eed_ef1c`) must stay at or under
+    /// the upper end of the central 99.5 % band of Binomial(M, 0.05) (one-sided α = 0.0025
+    /// per check; Šidák over the 4 checks gives a family α of 0.01). The timed rule is tested
+    /// where timing dominates (±10 % per piece, 2·10⁴ values: time error ≈ 3.5 %, variance
+    /// error ≈ 0.6 %) and where the variance dominates (±1 %, 2000 values); it is
+    /// conservative by construction (coverage ≥ 0.95), so only too many misses fail. The
+    /// wrong rule, the variance interval alone with the time taken as exact, must be
+    /// rejected where timing dominates: its coverage there is about 0.27, caught at
+    /// `M = 100` (about 73 misses against a limit of 11) and here at `M = 1000`.
+    #[test]
+    fn timed_efficiency_interval_covers_and_variance_only_does_not() {
+        const SEED: u64 = 0x5eed_ef1c;
+        const M: u64 = 1000;
+        let (_, limit) = binomial_band(M, 0.05, 0.995);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(SEED);
+        let mut miss = [[0u64; 2]; 2];
+        for (k, &(n, sigma)) in [(20_000u64, 0.1), (2_000, 0.01)].iter().enumerate() {
+            for _ in 0..M {
+                let (timed, variance_only) = covers(&mut rng, n, sigma);
+                miss[k][0] += u64::from(!timed);
+                miss[k][1] += u64::from(!variance_only);
+            }
+        }
+        assert!(
+            miss[0][0] <= limit && miss[1][0] <= limit,
+            "timed rule misses {:?} of {M}, limit {limit}",
+            [miss[0][0], miss[1][0]]
+        );
+        assert!(
+            miss[0][1] > limit,
+            "variance-only rule misses {} of {M} where timing dominates, limit {limit}",
+            miss[0][1]
+        );
+        // The same wrong rule at M = 100: caught already.
+        let (_, limit100) = binomial_band(100, 0.05, 0.995);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(SEED);
+        let caught = (0..100)
+            .filter(|_| !covers(&mut rng, 20_000, 0.1).1)
+            .count() as u64;
+        assert!(caught > limit100, "{caught} misses of 100, limit {limit100}");
+    }
+
+    /// The ratio-estimate timing interval by hand: pieces `(1, 10)`, `(3, 10)`, … `(9, 10)`
+    /// s/samples give `t̂ = 25/50 = 0.5`, residuals `−4, −2, 0, 2, 4`, `Var = 40/(5·4·10²)`
+    /// = `0.02`; the 95 % interval is `0.5 ± t₄·√0.02` (`t₄ = 2.7764451051977934`). Four
+    /// pieces, or a piece of no samples, give none.
+    #[test]
+    fn timing_interval_by_hand() {
+        let mut p = TimePieces::default();
+        for (i, s) in [1.0, 3.0, 5.0, 7.0, 9.0].into_iter().enumerate() {
+            p.add(i, s, 10);
+        }
+        let ci = p.seconds_per_sample_ci(0.95).unwrap();
+        let half = 2.7764451051977934 * 0.02f64.sqrt();
+        assert!((ci.lo - (0.5 - half)).abs() < 1e-12 && (ci.hi - (0.5 + half)).abs() < 1e-12);
+        let mut four = TimePieces::default();
+        for i in 0..4 {
+            four.add(i, 1.0, 10);
+        }
+        assert_eq!(four.seconds_per_sample_ci(0.95), None);
+        let mut empty = four;
+        empty.add(4, 0.0, 0);
+        assert_eq!(empty.seconds_per_sample_ci(0.95), None);
+        // An index past the last piece folds into it.
+        let mut folded = TimePieces::default();
+        folded.add(20, 1.0, 3);
+        assert_eq!((folded.len(), folded.pieces().next()), (TIME_PIECES, Some((0.0, 0))));
+        // Ratio and timed intervals reject a non-positive denominator.
+        let unit = Interval { lo: 1.0, hi: 2.0 };
+        assert_eq!(ratio_ci(unit, Interval { lo: 0.0, hi: 1.0 }), None);
+        assert_eq!(efficiency_ci_timed(unit, Interval { lo: 0.0, hi: 1.0 }), None);
+    }
 
     /// A variance that overflowed (values near 1e223 squared) or a negative input has no
     /// efficiency: `None`, not a panic.
