@@ -49,7 +49,11 @@ pub fn piece_bounds(batches: u64) -> Vec<u64> {
     (0..=p)
         .map(|i| {
             let b = i * batches / p.max(1);
-            if i == p || !aligned { b } else { b / lanes * lanes }
+            if i == p || !aligned {
+                b
+            } else {
+                b / lanes * lanes
+            }
         })
         .collect()
 }

@@ -649,7 +649,15 @@ mod tests {
                 seconds: 1e-2,
                 pieces,
             };
-            report_from_run("case", &Params::default(), "e", PointSet::Independent, 7, 0.5, &r)
+            report_from_run(
+                "case",
+                &Params::default(),
+                "e",
+                PointSet::Independent,
+                7,
+                0.5,
+                &r,
+            )
         };
         let even = mk(even_pieces(200_000, 1e-2));
         let [lo, hi] = even.efficiency_ci.unwrap();
@@ -666,7 +674,10 @@ mod tests {
         let [slo, shi] = mk(spread).efficiency_ci.unwrap();
         // t̂ is the same; its standard error is 0.2/√7 = 7.6 % of t̂ and the t₇ quantile at
         // the Šidák level √0.95 is 2.8: the time interval is t̂·[0.785, 1.215].
-        assert!(slo < 0.85 * lo && shi > 1.15 * hi, "[{slo}, {shi}] vs [{lo}, {hi}]");
+        assert!(
+            slo < 0.85 * lo && shi > 1.15 * hi,
+            "[{slo}, {shi}] vs [{lo}, {hi}]"
+        );
         let mut four = TimePieces::default();
         for i in 0..4 {
             four.add(i, 1e-2 / 4.0, 50_000);

@@ -141,6 +141,10 @@ pub struct EstimateRow {
     pub theory_rel_variance: Option<f64>,
     /// Whether the row entered a figure's fit (`in_fit`).
     pub in_fit: Option<bool>,
+    /// Standard error of the mean.
+    pub std_error: Option<f64>,
+    /// Wall-clock seconds of the estimate.
+    pub seconds: Option<f64>,
     /// Cost, nanoseconds per sample.
     pub ns_per_sample: Option<f64>,
     /// `1/(variance · seconds per sample)`.
@@ -448,6 +452,8 @@ fn read_row(c: &Cols<'_>, regions: &[String]) -> Result<ResultRow, RowsError> {
             rel_variance: c.num("rel_variance")?,
             theory_rel_variance: c.num("theory_rel_variance")?,
             in_fit: c.text("in_fit").map(|t| t == "true"),
+            std_error: c.num("std_error")?,
+            seconds: c.num("seconds")?,
             ns_per_sample: c.num("ns_per_sample")?,
             efficiency: c.num("efficiency")?,
             efficiency_lo: c.num("efficiency_ci_lo")?,

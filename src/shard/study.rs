@@ -33,12 +33,12 @@ use crate::estimator::run::{
     CHUNK, ESTIMATOR_BATCH, GROUP, RunResult, chunk_count, chunk_tally, run,
 };
 use crate::estimator::{EstimateReport, Estimator, Tally, verdict};
-use crate::stats::efficiency::{TIME_PIECES, TimePieces};
 use crate::experiment::evaluate::{finish_render_row, render_stem, resolve_scene};
 use crate::experiment::results::Row;
 use crate::experiment::runner::{Cell, Size, cells};
 use crate::experiment::spec::{CellKind, Spec};
 use crate::params::Params;
+use crate::stats::efficiency::{TIME_PIECES, TimePieces};
 use crate::tracer::film::Film;
 use crate::tracer::image_io::FloatFormat;
 use crate::tracer::integrator::{Integrator, IntegratorKind, Mutant};

@@ -309,7 +309,9 @@ pub fn mean_ci(xs: &[f64], level: f64) -> Option<(f64, Interval)> {
 pub fn efficiency_ci_timed(var_ci: Interval, time_ci: Interval) -> Option<Interval> {
     let (t_lo, t_hi) = (finite(time_ci.lo)?, finite(time_ci.hi)?);
     let upper = efficiency(finite(var_ci.lo)?, t_lo)?;
-    let lower = efficiency(finite(var_ci.hi)?, t_hi).unwrap_or(0.0).min(upper);
+    let lower = efficiency(finite(var_ci.hi)?, t_hi)
+        .unwrap_or(0.0)
+        .min(upper);
     Some(Interval {
         lo: lower,
         hi: upper,
@@ -465,10 +467,10 @@ pub fn equal_time_variance(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::points::stream::uniform;
     use crate::stats::moments::Moments;
     use crate::stats::sidak::binomial_band;
     use crate::stats::variance_ci::variance_ci;
-    use crate::points::stream::uniform;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -500,8 +502,8 @@ mod tests {
             .and_then(|tc| efficiency_ci_timed(variance_ci(&m, part), tc))
             .is_some_and(|ci| ci.contains(truth));
         let t_hat = pieces.pieces().map(|(s, _)| s).sum::<f64>() / n as f64;
-        let variance_only = efficiency_ci(variance_ci(&m, 0.95), t_hat)
-            .is_some_and(|ci| ci.contains(truth));
+        let variance_only =
+            efficiency_ci(variance_ci(&m, 0.95), t_hat).is_some_and(|ci| ci.contains(truth));
         (timed, variance_only)
     }
 
@@ -545,7 +547,10 @@ mod tests {
         let caught = (0..100)
             .filter(|_| !covers(&mut rng, 20_000, 0.1).1)
             .count() as u64;
-        assert!(caught > limit100, "{caught} misses of 100, limit {limit100}");
+        assert!(
+            caught > limit100,
+            "{caught} misses of 100, limit {limit100}"
+        );
     }
 
     /// The ratio-estimate timing interval by hand: pieces `(1, 10)`, `(3, 10)`, … `(9, 10)`
@@ -572,11 +577,17 @@ mod tests {
         // An index past the last piece folds into it.
         let mut folded = TimePieces::default();
         folded.add(20, 1.0, 3);
-        assert_eq!((folded.len(), folded.pieces().next()), (TIME_PIECES, Some((0.0, 0))));
+        assert_eq!(
+            (folded.len(), folded.pieces().next()),
+            (TIME_PIECES, Some((0.0, 0)))
+        );
         // Ratio and timed intervals reject a non-positive denominator.
         let unit = Interval { lo: 1.0, hi: 2.0 };
         assert_eq!(ratio_ci(unit, Interval { lo: 0.0, hi: 1.0 }), None);
-        assert_eq!(efficiency_ci_timed(unit, Interval { lo: 0.0, hi: 1.0 }), None);
+        assert_eq!(
+            efficiency_ci_timed(unit, Interval { lo: 0.0, hi: 1.0 }),
+            None
+        );
     }
 
     /// A variance that overflowed (values near 1e223 squared) or a negative input has no
