@@ -2,8 +2,10 @@
 //! in process for the report, with a check that the two cosine warps have the same density.
 //!
 //! Timing is for the report only (tests never time anything): each warp maps the same
-//! `n` precomputed uniform points, `repeats` times; the median wall time per sample is
-//! reported. The density check: the mean of `cos θ` over the samples against its exact
+//! `n` precomputed uniform points, `repeats` times, the warps taking turns within each
+//! repeat (so a slow spell of the machine falls on all of them); the median wall time per
+//! sample is reported, and every repeat's time is kept as a timing replicate
+//! (`ns_replicates`) for the intervals of the speeds and their ratios. The density check: the mean of `cos θ` over the samples against its exact
 //! value (`1/2` for uniform, `2/3` for cosine-weighted), as a z score, and the largest
 //! relative difference between the warp's `pdf` at its samples and the claimed density.
 //!
@@ -36,6 +38,8 @@ pub struct WarpSpeed {
     pub warp: &'static str,
     /// Median wall time per sample, nanoseconds.
     pub ns_per_sample: f64,
+    /// Each repeat's wall time per sample, nanoseconds, in the order measured.
+    pub ns_replicates: Vec<f64>,
     /// Mean of `cos θ` over the samples.
     pub mean_cos: f64,
     /// Its standard error.
@@ -50,27 +54,32 @@ pub struct WarpSpeed {
     pub samples: usize,
 }
 
-fn run<W: Warp<U = DVec2, X = DVec3>>(
+/// One timed pass of `warp` over `us`: wall seconds.
+fn time_once<W: Warp<U = DVec2, X = DVec3>>(warp: &W, us: &[DVec2]) -> f64 {
+    let t0 = std::time::Instant::now();
+    let mut acc = 0.0;
+    for &u in us {
+        let s = warp.sample(black_box(u));
+        acc += s.x.z + s.pdf;
+    }
+    black_box(acc);
+    t0.elapsed().as_secs_f64()
+}
+
+/// The density check of `warp` over `us` and its timings `seconds` (one per repeat).
+fn check<W: Warp<U = DVec2, X = DVec3>>(
     warp: &W,
     name: &'static str,
     us: &[DVec2],
-    repeats: usize,
+    seconds: &[f64],
     claimed: impl Fn(DVec3) -> f64,
     exact_cos: f64,
 ) -> WarpSpeed {
-    let mut times = Vec::with_capacity(repeats);
-    for _ in 0..repeats.max(1) {
-        let t0 = std::time::Instant::now();
-        let mut acc = 0.0;
-        for &u in us {
-            let s = warp.sample(black_box(u));
-            acc += s.x.z + s.pdf;
-        }
-        black_box(acc);
-        times.push(t0.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    let median = times[times.len() / 2];
+    let per = |s: f64| s * 1e9 / us.len().max(1) as f64;
+    let ns_replicates: Vec<f64> = seconds.iter().map(|&s| per(s)).collect();
+    let mut sorted = ns_replicates.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
     let mut m = Moments::default();
     let mut max_err: f64 = 0.0;
     for &u in us {
@@ -81,7 +90,8 @@ fn run<W: Warp<U = DVec2, X = DVec3>>(
     }
     WarpSpeed {
         warp: name,
-        ns_per_sample: median * 1e9 / us.len().max(1) as f64,
+        ns_per_sample: median,
+        ns_replicates,
         mean_cos: m.mean(),
         std_error: m.std_error(),
         exact_cos,
@@ -97,28 +107,34 @@ pub fn measure(n: usize, repeats: usize, seed: u64) -> Vec<WarpSpeed> {
     let us: Vec<DVec2> = (0..n)
         .map(|_| DVec2::new(uniform(&mut rng), uniform(&mut rng)))
         .collect();
+    let mut seconds = [const { Vec::new() }; 3];
+    for _ in 0..repeats.max(1) {
+        seconds[0].push(time_once(&UniformHemisphere, &us));
+        seconds[1].push(time_once(&CosineHemisphere, &us));
+        seconds[2].push(time_once(&CosineHemisphereInversion, &us));
+    }
     vec![
-        run(
+        check(
             &UniformHemisphere,
             "uniform-hemisphere",
             &us,
-            repeats,
+            &seconds[0],
             |_| INV_TWO_PI,
             0.5,
         ),
-        run(
+        check(
             &CosineHemisphere,
             MALLEY,
             &us,
-            repeats,
+            &seconds[1],
             |w| w.z * INV_PI,
             2.0 / 3.0,
         ),
-        run(
+        check(
             &CosineHemisphereInversion,
             INVERSION,
             &us,
-            repeats,
+            &seconds[2],
             |w| w.z * INV_PI,
             2.0 / 3.0,
         ),

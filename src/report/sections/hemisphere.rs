@@ -11,7 +11,9 @@ use crate::report::Runs;
 use crate::report::page::{Section, num};
 use crate::report::rows::{EstimateRow, RenderRow, Rows};
 use crate::report::warp_speed::{INVERSION, MALLEY, WarpSpeed};
+use crate::stats::efficiency::{mean_ci, ratio_ci, sidak_level};
 use crate::stats::mean_test::Verdict;
+use crate::stats::variance_ci::Interval;
 use std::path::Path;
 
 /// The experiment.
@@ -92,10 +94,15 @@ pub struct Measured {
 /// Malley's method against inversion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MalleyVsInversion {
-    /// Malley's method, ns per sample.
+    /// Malley's method, ns per sample (median of the repeats).
     pub malley: f64,
-    /// Inversion, ns per sample.
+    /// Inversion, ns per sample (median of the repeats).
     pub inversion: f64,
+    /// The ratio of the mean times per sample, Malley's over inversion's.
+    pub ratio: f64,
+    /// Its 95 % interval: each mean's Student t interval over the repeats at the Šidák
+    /// level √0.95, divided end by end ([`ratio_ci`]); `None` with fewer than 5 repeats.
+    pub ratio_ci: Option<Interval>,
 }
 
 /// What the section shows.
@@ -115,15 +122,18 @@ pub struct Findings<'a> {
 
 /// Malley's method against inversion in `speeds`.
 pub fn malley_vs_inversion(speeds: &[WarpSpeed]) -> Option<MalleyVsInversion> {
-    let speed = |name: &str| {
-        speeds
-            .iter()
-            .find(|w| w.warp == name)
-            .map(|w| w.ns_per_sample)
-    };
+    let speed = |name: &str| speeds.iter().find(|w| w.warp == name);
+    let (m, i) = (speed(MALLEY)?, speed(INVERSION)?);
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
+    let part = sidak_level(0.95, 2);
+    let ratio_ci = mean_ci(&m.ns_replicates, part)
+        .zip(mean_ci(&i.ns_replicates, part))
+        .and_then(|((_, a), (_, b))| ratio_ci(a, b));
     Some(MalleyVsInversion {
-        malley: speed(MALLEY)?,
-        inversion: speed(INVERSION)?,
+        malley: m.ns_per_sample,
+        inversion: i.ns_per_sample,
+        ratio: mean(&m.ns_replicates) / mean(&i.ns_replicates),
+        ratio_ci,
     })
 }
 
@@ -320,12 +330,18 @@ fn speeds(sec: &mut Section, f: &Findings<'_>) {
         sec.answer(&format!(
             "Malley's method and inversion sample the same density (cos θ/π; see the pdf \
              column and the z scores of the mean of cos θ over {} samples, seed {:#x}); \
-             Malley's method took {} ns per sample and inversion {} ns, a ratio of {:.2}.",
+             Malley's method took {} ns per sample and inversion {} ns (medians); the ratio \
+             of their mean times is {:.3}, 95 % interval {} over the {} interleaved repeats.",
             f.speeds[0].samples,
             f.speed_seed,
             num(Some(v.malley)),
             num(Some(v.inversion)),
-            v.malley / v.inversion
+            v.ratio,
+            match v.ratio_ci {
+                Some(ci) => format!("[{:.3}, {:.3}]", ci.lo, ci.hi),
+                None => "— (fewer than 5 repeats)".to_string(),
+            },
+            f.speeds[0].ns_replicates.len()
         ));
     }
 }
@@ -355,6 +371,39 @@ fn gain_text(g: &Gain) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn speed(warp: &'static str, ns: &[f64]) -> WarpSpeed {
+        WarpSpeed {
+            warp,
+            ns_per_sample: ns[ns.len() / 2],
+            ns_replicates: ns.to_vec(),
+            mean_cos: 0.0,
+            std_error: 0.0,
+            exact_cos: 0.0,
+            z: 0.0,
+            max_pdf_error: 0.0,
+            samples: 1,
+        }
+    }
+
+    /// Malley over inversion: the ratio of the mean times 10/20 with the quotient of the
+    /// two means' t intervals (4 dof, Šidák level √0.95 each), holding 0.5; three repeats
+    /// give no interval.
+    #[test]
+    fn malley_over_inversion_carries_an_interval() {
+        let a = [10.0, 11.0, 9.0, 10.0, 10.0];
+        let b = [20.0, 22.0, 18.0, 20.0, 20.0];
+        let v = malley_vs_inversion(&[speed(MALLEY, &a), speed(INVERSION, &b)]).unwrap();
+        assert!((v.ratio - 0.5).abs() < 1e-15);
+        let ci = v.ratio_ci.unwrap();
+        let part = sidak_level(0.95, 2);
+        let (_, ca) = mean_ci(&a, part).unwrap();
+        let (_, cb) = mean_ci(&b, part).unwrap();
+        assert_eq!((ci.lo, ci.hi), (ca.lo / cb.hi, ca.hi / cb.lo));
+        assert!(ci.contains(0.5) && ci.lo > 0.35 && ci.hi < 0.7, "{ci:?}");
+        let v = malley_vs_inversion(&[speed(MALLEY, &a[..3]), speed(INVERSION, &b[..3])]);
+        assert_eq!(v.unwrap().ratio_ci, None);
+    }
     use crate::report::rows::CaseParams;
 
     fn estimate(estimator: &str, exponent: f64, rel_variance: f64) -> EstimateRow {
