@@ -21,6 +21,34 @@ pub struct Versus {
     pub reference: Option<(u64, String, bool)>,
 }
 
+/// The target relative MSE of the time-to-target column.
+pub const TARGET_REL_MSE: f64 = 1e-2;
+
+/// The widest extrapolation of a measured render time: a time to the target is given
+/// within `[shortest/2, 2·longest]` of the renders of that integrator and view.
+pub const MAX_EXTRAPOLATION: f64 = 2.0;
+
+/// Seconds for a render whose own relative MSE (the part that is not the reference's) is
+/// `own_rel_mse` after `seconds` to reach `target`: the render's error falls as 1/spp, so
+/// `seconds·own_rel_mse/target`. `Ok` within [`MAX_EXTRAPOLATION`]× of the measured times
+/// `[lo, hi]`, `Err` with the extrapolated value outside (or `Err(None)` when it has none).
+pub fn time_to_rel_mse(
+    own_rel_mse: f64,
+    seconds: f64,
+    target: f64,
+    (lo, hi): (f64, f64),
+) -> Result<f64, Option<f64>> {
+    let t = seconds * own_rel_mse / target;
+    if !(t.is_finite() && t > 0.0) {
+        return Err(None);
+    }
+    if t * MAX_EXTRAPOLATION < lo || t > MAX_EXTRAPOLATION * hi {
+        Err(Some(t))
+    } else {
+        Ok(t)
+    }
+}
+
 /// Whether a render is compared with the direct-only reference.
 pub fn direct_only(r: &RenderRow) -> bool {
     r.integrator == DIRECT
@@ -57,6 +85,16 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
     if rows.is_empty() {
         return;
     }
+    // Each integrator's measured render times of each view in `rows`.
+    let range = |r: &RenderRow| {
+        let times = rows
+            .iter()
+            .filter(|w| w.render.integrator == r.integrator && w.render.view_key() == r.view_key())
+            .filter_map(|w| w.render.seconds);
+        times.fold((f64::INFINITY, 0.0f64), |(lo, hi), t| {
+            (lo.min(t), hi.max(t))
+        })
+    };
     let body: Vec<Vec<String>> = rows
         .iter()
         .map(|v| {
@@ -101,6 +139,22 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
                         }
                     },
                     num(a.efficiency),
+                    match r.seconds {
+                        Some(s) => {
+                            let own = a.comparison.rel_mse * (1.0 - a.reference_share.min(1.0));
+                            match time_to_rel_mse(own, s, TARGET_REL_MSE, range(r)) {
+                                Ok(t) => num(Some(t)),
+                                Err(Some(t)) => format!(
+                                    "outside 2× the measured {}–{} s ({} extrapolated)",
+                                    num(Some(range(r).0)),
+                                    num(Some(range(r).1)),
+                                    num(Some(t))
+                                ),
+                                Err(None) => "—".into(),
+                            }
+                        }
+                        None => "—".into(),
+                    },
                 ],
                 Err(e) => vec![
                     r.integrator.clone(),
@@ -111,6 +165,7 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
                     "—".into(),
                     "—".into(),
                     e.clone(),
+                    "—".into(),
                     "—".into(),
                 ],
             }
@@ -127,6 +182,7 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
             "relative MSE vs reference".into(),
             format!("block test (8×8, Šidák, α = {ALPHA})"),
             "efficiency 1/(relMSE × s)".into(),
+            format!("time to relMSE {TARGET_REL_MSE} (s)"),
         ],
         &body,
     );
@@ -143,7 +199,10 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
          varies have zero sample variance in the render (a rare-hit integrator at few spp: \
          no hit in the pixel yet). The \
          relative MSE mean((t − r)²/(r² + 0.01)) includes the reference's own noise, whose \
-         share is given.",
+         share is given. The time to a relative MSE of 0.01 scales the render's own part \
+         (without the reference's share) as 1/time, and is given only within 2× of the \
+         times this integrator was measured at on this view; outside, the value is marked \
+         as extrapolated.",
     );
     let mut refs: Vec<(String, String)> = Vec::new();
     for v in rows {
@@ -182,4 +241,23 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
     }
     html.push_str("</div>\n");
     sec.html(&html);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Own relative MSE 0.04 after 1 s reaches 0.01 at 4 s: given for measured times
+    /// 0.5–2 s (4 = 2·2), marked for 0.5–1.9 s and for 9–10 s (4 < 9/2); no error gives none.
+    #[test]
+    fn time_to_rel_mse_within_twice_the_measured_range() {
+        assert_eq!(time_to_rel_mse(0.04, 1.0, 0.01, (0.5, 2.0)), Ok(4.0));
+        assert_eq!(time_to_rel_mse(0.04, 1.0, 0.01, (0.5, 1.9)), Err(Some(4.0)));
+        assert_eq!(
+            time_to_rel_mse(0.04, 1.0, 0.01, (9.0, 10.0)),
+            Err(Some(4.0))
+        );
+        assert_eq!(time_to_rel_mse(0.04, 1.0, 0.01, (8.0, 10.0)), Ok(4.0));
+        assert_eq!(time_to_rel_mse(0.0, 1.0, 0.01, (0.5, 2.0)), Err(None));
+    }
 }
