@@ -11,7 +11,7 @@ use crate::report::Runs;
 use crate::report::page::{Section, num};
 use crate::report::rows::{EstimateRow, RenderRow, Rows};
 use crate::report::warp_speed::{INVERSION, MALLEY, WarpSpeed};
-use crate::stats::efficiency::{mean_ci, ratio_ci, sidak_level};
+use crate::stats::efficiency::mean_ci;
 use crate::stats::mean_test::Verdict;
 use crate::stats::variance_ci::Interval;
 use std::path::Path;
@@ -98,10 +98,12 @@ pub struct MalleyVsInversion {
     pub malley: f64,
     /// Inversion, ns per sample (median of the repeats).
     pub inversion: f64,
-    /// The ratio of the mean times per sample, Malley's over inversion's.
+    /// Malley's time over inversion's: the geometric mean of the paired repeats' ratios
+    /// (the repeats are interleaved, so each pair shares the machine's state).
     pub ratio: f64,
-    /// Its 95 % interval: each mean's Student t interval over the repeats at the Šidák
-    /// level √0.95, divided end by end ([`ratio_ci`]); `None` with fewer than 5 repeats.
+    /// Its 95 % interval: the Student t interval of the mean log ratio over the pairs
+    /// (`n − 1` degrees of freedom; timing noise taken as log-normal), exponentiated;
+    /// `None` with fewer than 5 repeats or a non-finite ratio.
     pub ratio_ci: Option<Interval>,
 }
 
@@ -124,16 +126,22 @@ pub struct Findings<'a> {
 pub fn malley_vs_inversion(speeds: &[WarpSpeed]) -> Option<MalleyVsInversion> {
     let speed = |name: &str| speeds.iter().find(|w| w.warp == name);
     let (m, i) = (speed(MALLEY)?, speed(INVERSION)?);
-    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
-    let part = sidak_level(0.95, 2);
-    let ratio_ci = mean_ci(&m.ns_replicates, part)
-        .zip(mean_ci(&i.ns_replicates, part))
-        .and_then(|((_, a), (_, b))| ratio_ci(a, b));
+    // The repeats are interleaved, so repeat k of each is a pair measured back to back.
+    let logs: Vec<f64> = m
+        .ns_replicates
+        .iter()
+        .zip(&i.ns_replicates)
+        .map(|(a, b)| (a / b).ln())
+        .collect();
+    let mean = logs.iter().sum::<f64>() / logs.len().max(1) as f64;
     Some(MalleyVsInversion {
         malley: m.ns_per_sample,
         inversion: i.ns_per_sample,
-        ratio: mean(&m.ns_replicates) / mean(&i.ns_replicates),
-        ratio_ci,
+        ratio: mean.exp(),
+        ratio_ci: mean_ci(&logs, 0.95).map(|(_, ci)| Interval {
+            lo: ci.lo.exp(),
+            hi: ci.hi.exp(),
+        }),
     })
 }
 
@@ -330,18 +338,19 @@ fn speeds(sec: &mut Section, f: &Findings<'_>) {
         sec.answer(&format!(
             "Malley's method and inversion sample the same density (cos θ/π; see the pdf \
              column and the z scores of the mean of cos θ over {} samples, seed {:#x}); \
-             Malley's method took {} ns per sample and inversion {} ns (medians); the ratio \
-             of their mean times is {:.3}, 95 % interval {} over the {} interleaved repeats.",
+             Malley's method took {} ns per sample and inversion {} ns (medians); over the \
+             {} interleaved repeats, Malley's time is {:.3} × inversion's (geometric mean of \
+             the paired ratios), 95 % interval {}.",
             f.speeds[0].samples,
             f.speed_seed,
             num(Some(v.malley)),
             num(Some(v.inversion)),
+            f.speeds[0].ns_replicates.len(),
             v.ratio,
             match v.ratio_ci {
                 Some(ci) => format!("[{:.3}, {:.3}]", ci.lo, ci.hi),
-                None => "— (fewer than 5 repeats)".to_string(),
+                None => "— (fewer than 5 repeats, or a repeat without a time)".to_string(),
             },
-            f.speeds[0].ns_replicates.len()
         ));
     }
 }
@@ -386,21 +395,28 @@ mod tests {
         }
     }
 
-    /// Malley over inversion: the ratio of the mean times 10/20 with the quotient of the
-    /// two means' t intervals (4 dof, Šidák level √0.95 each), holding 0.5; three repeats
-    /// give no interval.
+    /// Malley over inversion: paired ratios 0.5·e^{±0.1}, 0.5·e^{±0.05} and 0.5 have the
+    /// geometric mean 0.5 exactly; the interval is `0.5·exp(±t₄·s/√5)` with
+    /// `s² = 2·(0.01 + 0.0025)/4`, `t₄ = 2.7764451051977934`. A slow spell shared by a pair
+    /// (repeat 3 ten times slower for both) leaves the ratio alone. Three repeats give no
+    /// interval.
     #[test]
     fn malley_over_inversion_carries_an_interval() {
-        let a = [10.0, 11.0, 9.0, 10.0, 10.0];
-        let b = [20.0, 22.0, 18.0, 20.0, 20.0];
+        let e = f64::exp;
+        let b = [20.0, 20.0, 200.0, 20.0, 20.0];
+        let a = [
+            10.0 * e(0.1),
+            10.0 * e(-0.1),
+            100.0,
+            10.0 * e(0.05),
+            10.0 * e(-0.05),
+        ];
         let v = malley_vs_inversion(&[speed(MALLEY, &a), speed(INVERSION, &b)]).unwrap();
-        assert!((v.ratio - 0.5).abs() < 1e-15);
+        assert!((v.ratio - 0.5).abs() < 1e-15, "{}", v.ratio);
         let ci = v.ratio_ci.unwrap();
-        let part = sidak_level(0.95, 2);
-        let (_, ca) = mean_ci(&a, part).unwrap();
-        let (_, cb) = mean_ci(&b, part).unwrap();
-        assert_eq!((ci.lo, ci.hi), (ca.lo / cb.hi, ca.hi / cb.lo));
-        assert!(ci.contains(0.5) && ci.lo > 0.35 && ci.hi < 0.7, "{ci:?}");
+        let half = 2.7764451051977934 * (2.0 * (0.01 + 0.0025) / 4.0 / 5.0f64).sqrt();
+        assert!((ci.lo / (0.5 * e(-half)) - 1.0).abs() < 1e-9, "{ci:?}");
+        assert!((ci.hi / (0.5 * e(half)) - 1.0).abs() < 1e-9, "{ci:?}");
         let v = malley_vs_inversion(&[speed(MALLEY, &a[..3]), speed(INVERSION, &b[..3])]);
         assert_eq!(v.unwrap().ratio_ci, None);
     }

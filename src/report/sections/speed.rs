@@ -220,7 +220,7 @@ pub fn findings(rows: &Rows) -> Findings {
 fn interval(ci: Option<Interval>) -> String {
     match ci {
         Some(i) => format!("[{}, {}]", num(Some(i.lo)), num(Some(i.hi))),
-        None => "—".to_string(),
+        None => "— (needs 5 runs)".to_string(),
     }
 }
 
