@@ -11,7 +11,9 @@ use crate::report::Runs;
 use crate::report::page::{Section, num};
 use crate::report::rows::{EstimateRow, RenderRow, Rows};
 use crate::report::warp_speed::{INVERSION, MALLEY, WarpSpeed};
+use crate::stats::efficiency::mean_ci;
 use crate::stats::mean_test::Verdict;
+use crate::stats::variance_ci::Interval;
 use std::path::Path;
 
 /// The experiment.
@@ -92,10 +94,17 @@ pub struct Measured {
 /// Malley's method against inversion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MalleyVsInversion {
-    /// Malley's method, ns per sample.
+    /// Malley's method, ns per sample (median of the repeats).
     pub malley: f64,
-    /// Inversion, ns per sample.
+    /// Inversion, ns per sample (median of the repeats).
     pub inversion: f64,
+    /// Malley's time over inversion's: the geometric mean of the paired repeats' ratios
+    /// (the repeats are interleaved, so each pair shares the machine's state).
+    pub ratio: f64,
+    /// Its 95 % interval: the Student t interval of the mean log ratio over the pairs
+    /// (`n − 1` degrees of freedom; timing noise taken as log-normal), exponentiated;
+    /// `None` with fewer than 5 repeats or a non-finite ratio.
+    pub ratio_ci: Option<Interval>,
 }
 
 /// What the section shows.
@@ -115,15 +124,24 @@ pub struct Findings<'a> {
 
 /// Malley's method against inversion in `speeds`.
 pub fn malley_vs_inversion(speeds: &[WarpSpeed]) -> Option<MalleyVsInversion> {
-    let speed = |name: &str| {
-        speeds
-            .iter()
-            .find(|w| w.warp == name)
-            .map(|w| w.ns_per_sample)
-    };
+    let speed = |name: &str| speeds.iter().find(|w| w.warp == name);
+    let (m, i) = (speed(MALLEY)?, speed(INVERSION)?);
+    // The repeats are interleaved, so repeat k of each is a pair measured back to back.
+    let logs: Vec<f64> = m
+        .ns_replicates
+        .iter()
+        .zip(&i.ns_replicates)
+        .map(|(a, b)| (a / b).ln())
+        .collect();
+    let mean = logs.iter().sum::<f64>() / logs.len().max(1) as f64;
     Some(MalleyVsInversion {
-        malley: speed(MALLEY)?,
-        inversion: speed(INVERSION)?,
+        malley: m.ns_per_sample,
+        inversion: i.ns_per_sample,
+        ratio: mean.exp(),
+        ratio_ci: mean_ci(&logs, 0.95).map(|(_, ci)| Interval {
+            lo: ci.lo.exp(),
+            hi: ci.hi.exp(),
+        }),
     })
 }
 
@@ -320,12 +338,19 @@ fn speeds(sec: &mut Section, f: &Findings<'_>) {
         sec.answer(&format!(
             "Malley's method and inversion sample the same density (cos θ/π; see the pdf \
              column and the z scores of the mean of cos θ over {} samples, seed {:#x}); \
-             Malley's method took {} ns per sample and inversion {} ns, a ratio of {:.2}.",
+             Malley's method took {} ns per sample and inversion {} ns (medians); over the \
+             {} interleaved repeats, Malley's time is {:.3} × inversion's (geometric mean of \
+             the paired ratios), 95 % interval {}.",
             f.speeds[0].samples,
             f.speed_seed,
             num(Some(v.malley)),
             num(Some(v.inversion)),
-            v.malley / v.inversion
+            f.speeds[0].ns_replicates.len(),
+            v.ratio,
+            match v.ratio_ci {
+                Some(ci) => format!("[{:.3}, {:.3}]", ci.lo, ci.hi),
+                None => "— (fewer than 5 repeats, or a repeat without a time)".to_string(),
+            },
         ));
     }
 }
@@ -355,6 +380,46 @@ fn gain_text(g: &Gain) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn speed(warp: &'static str, ns: &[f64]) -> WarpSpeed {
+        WarpSpeed {
+            warp,
+            ns_per_sample: ns[ns.len() / 2],
+            ns_replicates: ns.to_vec(),
+            mean_cos: 0.0,
+            std_error: 0.0,
+            exact_cos: 0.0,
+            z: 0.0,
+            max_pdf_error: 0.0,
+            samples: 1,
+        }
+    }
+
+    /// Malley over inversion: paired ratios 0.5·e^{±0.1}, 0.5·e^{±0.05} and 0.5 have the
+    /// geometric mean 0.5 exactly; the interval is `0.5·exp(±t₄·s/√5)` with
+    /// `s² = 2·(0.01 + 0.0025)/4`, `t₄ = 2.7764451051977934`. A slow spell shared by a pair
+    /// (repeat 3 ten times slower for both) leaves the ratio alone. Three repeats give no
+    /// interval.
+    #[test]
+    fn malley_over_inversion_carries_an_interval() {
+        let e = f64::exp;
+        let b = [20.0, 20.0, 200.0, 20.0, 20.0];
+        let a = [
+            10.0 * e(0.1),
+            10.0 * e(-0.1),
+            100.0,
+            10.0 * e(0.05),
+            10.0 * e(-0.05),
+        ];
+        let v = malley_vs_inversion(&[speed(MALLEY, &a), speed(INVERSION, &b)]).unwrap();
+        assert!((v.ratio - 0.5).abs() < 1e-15, "{}", v.ratio);
+        let ci = v.ratio_ci.unwrap();
+        let half = 2.7764451051977934 * (2.0 * (0.01 + 0.0025) / 4.0 / 5.0f64).sqrt();
+        assert!((ci.lo / (0.5 * e(-half)) - 1.0).abs() < 1e-9, "{ci:?}");
+        assert!((ci.hi / (0.5 * e(half)) - 1.0).abs() < 1e-9, "{ci:?}");
+        let v = malley_vs_inversion(&[speed(MALLEY, &a[..3]), speed(INVERSION, &b[..3])]);
+        assert_eq!(v.unwrap().ratio_ci, None);
+    }
     use crate::report::rows::CaseParams;
 
     fn estimate(estimator: &str, exponent: f64, rel_variance: f64) -> EstimateRow {
