@@ -156,8 +156,8 @@ const BATCH: usize = 4096;
 /// Samples per CPU-time measurement (about 0.2–2 s of CPU for the slowest warps).
 const CPU_SAMPLES: u64 = 20_000_000;
 
-/// The budget warps (and the Malley/inversion pair) by CPU time; the sample's density is
-/// accumulated so that nothing is optimised away.
+/// The budget warps (and the Malley/inversion pair, the lobe and the spherical polygons) by
+/// CPU time; the sample's density is accumulated so that nothing is optimised away.
 fn cpu_table() {
     let mut rng = batch_rng(SEED, 1);
     cpu_ns("rng (two uniforms)", CPU_SAMPLES, || {
@@ -204,6 +204,23 @@ fn cpu_table() {
     cpu_2d(
         "cosine-power-lobe n=10",
         &CosinePowerLobe::new(10.0, DVec3::new(0.3, -0.2, 1.0)).unwrap(),
+        pdf_plus_x,
+    );
+    cpu_2d("uniform-sphere", &UniformSphere, pdf_plus_x);
+    cpu_2d(
+        "spherical-triangle",
+        &SphericalTriangle::new(
+            DVec3::ZERO,
+            DVec3::new(-0.5, -0.5, 1.0),
+            DVec3::new(0.5, -0.5, 1.0),
+            DVec3::new(0.0, 0.5, 1.0),
+        )
+        .unwrap(),
+        pdf_plus_x,
+    );
+    cpu_2d(
+        "spherical-rectangle",
+        &SphericalRectangle::new(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y).unwrap(),
         pdf_plus_x,
     );
     let x3 = |x: &DVec3| x.x;

@@ -7,8 +7,11 @@
 use super::param::Listed;
 use crate::error::ParamError;
 use crate::harness::Sampler;
+use crate::harness::sampler::charted_cell_probabilities;
 use crate::params::Params;
 use crate::stats::chart::Chi2Chart;
+use crate::stats::chi2::{CellProbabilities, Layout};
+use crate::stats::quadrature::Tolerance;
 use crate::warp::{Measure, Warp};
 use glam::{DVec2, DVec3};
 
@@ -81,6 +84,16 @@ pub trait DynWarp: Send + Sync {
     fn invert(&self, x: DVec3) -> Option<DVec2>;
     /// How its samples are binned for the chi-square test.
     fn chart(&self) -> Chi2Chart;
+    /// The probability of every cell of `layout` under [`DynWarp::pdf`] charted by `chart`
+    /// ([`Sampler::cell_probabilities`]).
+    fn cell_probabilities(
+        &self,
+        chart: &Chi2Chart,
+        layout: &Layout,
+        tol: Tolerance,
+    ) -> CellProbabilities {
+        charted_cell_probabilities(chart, layout, tol, |x| self.pdf(x))
+    }
 }
 
 /// A warp is tested as a [`Sampler`]: its name, its `u` dimensions, one sample per input.
@@ -101,6 +114,14 @@ impl<T: DynWarp + ?Sized> Sampler for T {
     }
     fn chart(&self) -> Chi2Chart {
         DynWarp::chart(self)
+    }
+    fn cell_probabilities(
+        &self,
+        chart: &Chi2Chart,
+        layout: &Layout,
+        tol: Tolerance,
+    ) -> CellProbabilities {
+        DynWarp::cell_probabilities(self, chart, layout, tol)
     }
 }
 
@@ -199,6 +220,16 @@ where
     }
     fn chart(&self) -> Chi2Chart {
         self.chart.clone()
+    }
+    fn cell_probabilities(
+        &self,
+        chart: &Chi2Chart,
+        layout: &Layout,
+        tol: Tolerance,
+    ) -> CellProbabilities {
+        // The concrete warp's density, inlined into the quadrature.
+        let warp = &self.warp;
+        charted_cell_probabilities(chart, layout, tol, |x| warp.pdf(W::X::extract(x)))
     }
 }
 

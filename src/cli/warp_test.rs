@@ -12,6 +12,7 @@ use crate::harness::warp_test::{
 };
 use crate::params::Params;
 use crate::stats::sidak::sidak_alpha;
+use rayon::prelude::*;
 use std::path::PathBuf;
 
 /// The largest `--samples` accepted: `10⁸`. The test keeps every sample's point in memory
@@ -97,9 +98,12 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
     let alpha = sidak_alpha(FAMILY_ALPHA, tests);
     // Under --all each warp draws its own stream (`suite_seed`), so the suite's tests are
     // independent as Šidák's correction assumes; `seed` stays the run's, `stream_seed` is
-    // the warp's.
+    // the warp's. The warps run in parallel (each also runs its own batches and cells in
+    // parallel) and are collected in catalog order: every report depends on its stream
+    // alone, so the output is the same whatever the thread count.
+    let pairs = params.pairs().clone();
     let reports: Vec<WarpTestReport> = targets
-        .iter()
+        .par_iter()
         .map(|w| {
             if args.all {
                 let s = suite_seed(args.seed, w.info().name);
@@ -109,7 +113,7 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
             } else {
                 warp_test(
                     w.as_ref(),
-                    params.pairs().clone(),
+                    pairs.clone(),
                     args.samples,
                     args.seed,
                     alpha,

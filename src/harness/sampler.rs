@@ -7,7 +7,27 @@
 //! `u.x` (its `u.y` is 0 and unused).
 
 use crate::stats::chart::Chi2Chart;
+use crate::stats::chi2::{self, CellProbabilities, Layout};
+use crate::stats::quadrature::Tolerance;
 use glam::{DVec2, DVec3};
+
+/// The probability of every cell of `layout` under the density `pdf` (in the measure of
+/// `chart`), integrated in chart coordinates: `∫_cell pdf(x(s))·J(s) ds` by
+/// [`chi2::cell_probabilities`], a non-finite value counting as `0`. Generic over `pdf`, so
+/// that a concrete density is inlined into the quadrature's loops (the expected counts
+/// evaluate it millions of times); the values are the same whichever way it is called.
+pub fn charted_cell_probabilities<P: Fn(DVec3) -> f64 + Sync>(
+    chart: &Chi2Chart,
+    layout: &Layout,
+    tol: Tolerance,
+    pdf: P,
+) -> CellProbabilities {
+    let density = |s: DVec2| {
+        let v = pdf(chart.from_chart(s)) * chart.jacobian(s);
+        if v.is_finite() { v } else { 0.0 }
+    };
+    chi2::cell_probabilities(layout, &density, tol)
+}
 
 /// A sampler under test: a map from uniform inputs to samples with a claimed density.
 ///
@@ -40,5 +60,17 @@ pub trait Sampler: Send + Sync {
     fn outside_support(&self, x: DVec3) -> bool {
         let _ = x;
         false
+    }
+
+    /// The probability of every cell of `layout` under [`pdf`](Sampler::pdf), charted by
+    /// `chart` ([`charted_cell_probabilities`]). mclab's own warps override it with their
+    /// concrete density (the same values, computed without a dynamic call per point).
+    fn cell_probabilities(
+        &self,
+        chart: &Chi2Chart,
+        layout: &Layout,
+        tol: Tolerance,
+    ) -> CellProbabilities {
+        charted_cell_probabilities(chart, layout, tol, |x| self.pdf(x))
     }
 }

@@ -248,11 +248,7 @@ pub fn expected_probabilities<S: Sampler + ?Sized>(
     if let Chi2Chart::Discrete { pmf } = chart {
         return (pmf.clone(), chi2::MIN_SUM_TOLERANCE);
     }
-    let density = |s: DVec2| {
-        let v = sampler.pdf(chart.from_chart(s)) * chart.jacobian(s);
-        if v.is_finite() { v } else { 0.0 }
-    };
-    let cp = chi2::cell_probabilities(layout, &density, CELL_TOLERANCE);
+    let cp = sampler.cell_probabilities(chart, layout, CELL_TOLERANCE);
     let tol = cp.sum_tolerance();
     (cp.p, tol)
 }

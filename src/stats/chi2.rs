@@ -334,9 +334,9 @@ impl CellProbabilities {
 /// let cp = cell_probabilities(&layout, &|x: DVec2| 2.0 * x.x, Tolerance::default());
 /// assert!((cp.p[0] - 0.25).abs() < 1e-15 && (cp.p[1] - 0.75).abs() < 1e-15);
 /// ```
-pub fn cell_probabilities(
+pub fn cell_probabilities<F: Fn(DVec2) -> f64 + Sync + ?Sized>(
     layout: &Layout,
-    density: &(dyn Fn(DVec2) -> f64 + Sync),
+    density: &F,
     tol: Tolerance,
 ) -> CellProbabilities {
     let results: Vec<(f64, f64, bool)> = match layout {

@@ -2,7 +2,7 @@
 
 use super::{Measure, Sampled, Warp};
 use crate::error::{ParamError, finite_vec3};
-use crate::math::{ONE_MINUS_EPSILON, PI, safe_sqrt, sum_of_products};
+use crate::math::{ONE_MINUS_EPSILON, PI, safe_sqrt};
 use glam::{DVec2, DVec3};
 
 /// How far outside a great-circle plane (as a dot product with its unit normal) a direction
@@ -139,6 +139,11 @@ pub struct SphericalTriangle {
     t_ac: DVec3,
     /// The angle at `A`, `cos |AB|` and `1 − cos |AB| = |B − A|²/2`.
     alpha: f64,
+    /// `sin α` and `cos α` of the angle at `A`.
+    sin_alpha: f64,
+    cos_alpha: f64,
+    /// `Ω/(4π)`: `u.x` times this is the sampled area's half-angle `Â/2` in turns.
+    half_area_turns: f64,
     cos_c: f64,
     one_minus_cos_c: f64,
     solid_angle: f64,
@@ -208,6 +213,9 @@ impl SphericalTriangle {
             n_ca,
             t_ac,
             alpha,
+            sin_alpha: alpha.sin(),
+            cos_alpha: alpha.cos(),
+            half_area_turns: solid_angle / (4.0 * PI),
             cos_c,
             one_minus_cos_c,
             solid_angle,
@@ -276,15 +284,26 @@ impl Warp for SphericalTriangle {
         // 1 − q = (v (1 − cos Â) + u sin Â)/((1 − cos Â + sin α sin(α − Â)(1 − cos c)) sin α),
         // u = 2 sin(Â/2) sin(α − Â/2), v = 2 sin(Â/2) cos(α − Â/2) − sin α (1 − cos c),
         // so that no step cancels when the triangle is small.
-        let area = u.x * self.solid_angle;
-        let (sin_a, _) = self.alpha.sin_cos();
-        let sh = (0.5 * area).sin();
+        // Every angle from the one pair (sin, cos) of Â/2 by the angle-sum identities:
+        // sin Â = 2 sin(Â/2) cos(Â/2), 1 − cos Â = 2 sin²(Â/2),
+        // sin(α − Â/2) = sin α cos(Â/2) − cos α sin(Â/2),
+        // cos(α − Â/2) = cos α cos(Â/2) + sin α sin(Â/2),
+        // sin(α − Â) = sin(α − Â/2) cos(Â/2) − cos(α − Â/2) sin(Â/2).
+        // `Â/2 = 2π·t` with `t = u.x·Ω/(4π) ∈ [0, ½)`, and `sin_cos_2pi` is accurate
+        // relative to the sine itself near 0, so small triangles keep their digits.
+        let (sh, ch) = crate::math::sin_cos_2pi(u.x * self.half_area_turns);
+        let (sin_a, cos_a) = (self.sin_alpha, self.cos_alpha);
         let omc_area = 2.0 * sh * sh;
-        let (s_half, c_half) = (self.alpha - 0.5 * area).sin_cos();
+        let sin_area = 2.0 * sh * ch;
+        let s_half = sin_a * ch - cos_a * sh;
+        let c_half = cos_a * ch + sin_a * sh;
+        let sin_alpha_minus_area = s_half * ch - c_half * sh;
         let uu = 2.0 * sh * s_half;
         let v = 2.0 * sh * c_half - sin_a * self.one_minus_cos_c;
-        let num = sum_of_products(v, omc_area, uu, area.sin());
-        let den = (omc_area + sin_a * (self.alpha - area).sin() * self.one_minus_cos_c) * sin_a;
+        // Two plain products: `v` and `uu` carry a rounding each already, so a fused sum
+        // (a libm call without a target FMA unit) would not make `num` more accurate.
+        let num = v * omc_area + uu * sin_area;
+        let den = (omc_area + sin_a * sin_alpha_minus_area * self.one_minus_cos_c) * sin_a;
         let delta = num / den;
         let delta = if delta.is_finite() {
             delta.clamp(0.0, 2.0)

@@ -269,6 +269,10 @@ impl Warp for Tabulated1D {
 pub struct Tabulated2D {
     conditional: Vec<Tabulated1D>,
     marginal: Tabulated1D,
+    /// `pdf_y(j)·pdf_x(i | j)` of cell `(i, j)`, row-major: the product [`Warp::pdf`] returns
+    /// (the same product of the same two factors the sample carries), looked up instead of
+    /// recomputed from two tables per call.
+    cell_pdf: Vec<f64>,
     min: DVec2,
     max: DVec2,
 }
@@ -310,9 +314,18 @@ impl Tabulated2D {
             .map_err(|e| e.within("x "))?;
         let rows = conditional.iter().map(|c| c.integral()).collect();
         let marginal = Tabulated1D::checked(rows, min.y, max.y).map_err(|e| e.within("y "))?;
+        let cell_pdf = conditional
+            .iter()
+            .enumerate()
+            .flat_map(|(j, row)| {
+                let pdf_y = marginal.bin_pdf(j);
+                (0..nu).map(move |i| pdf_y * row.bin_pdf(i))
+            })
+            .collect();
         Ok(Self {
             conditional,
             marginal,
+            cell_pdf,
             min,
             max,
         })
@@ -349,11 +362,14 @@ impl Warp for Tabulated2D {
     }
 
     fn pdf(&self, p: DVec2) -> f64 {
-        let pdf_y = self.marginal.pdf(p.y);
-        if pdf_y == 0.0 {
+        // Every row shares the x support and bin count, so row 0 locates the column.
+        let column = &self.conditional[0];
+        if !(self.marginal.min..=self.marginal.max).contains(&p.y)
+            || !(column.min..=column.max).contains(&p.x)
+        {
             return 0.0;
         }
-        pdf_y * self.conditional[self.marginal.bin(p.y)].pdf(p.x)
+        self.cell_pdf[self.marginal.bin(p.y) * column.len() + column.bin(p.x)]
     }
 
     fn invert(&self, p: DVec2) -> Option<DVec2> {
