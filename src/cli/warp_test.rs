@@ -111,13 +111,7 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
                 r.seed = args.seed;
                 r
             } else {
-                warp_test(
-                    w.as_ref(),
-                    pairs.clone(),
-                    args.samples,
-                    args.seed,
-                    alpha,
-                )
+                warp_test(w.as_ref(), pairs.clone(), args.samples, args.seed, alpha)
             }
         })
         .collect();

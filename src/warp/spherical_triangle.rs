@@ -98,7 +98,7 @@ pub(crate) fn angle_between(u: DVec3, v: DVec3) -> f64 {
 /// from chords (`1 − B·Ĉ = |Ĉ − B|²/2`) and tangents from edge vectors, so only the chord
 /// `|B − A|` of unit vectors is left inexact: errors grow as `ε/s`. Measured round-trip
 /// error `max|u − invert(sample(u))|` (`tests::accuracy_against_size`, 41² points,
-/// `u.y ≥ 0.05`): `1.4·10⁻¹⁵` at `s = 10⁻¹`, `2.2·10⁻¹³` at `10⁻³`, `1.7·10⁻¹¹` at `10⁻⁵`,
+/// `u.y ≥ 0.05`): `1.6·10⁻¹⁵` at `s = 10⁻¹`, `2.2·10⁻¹³` at `10⁻³`, `1.7·10⁻¹¹` at `10⁻⁵`,
 /// `1.8·10⁻⁹` at `10⁻⁷`. A sample that rounding would put outside the triangle (beyond
 /// the inside test's few-ulp tolerance) is moved towards the centroid direction by the
 /// smallest power-of-ten fraction that brings it inside, so output is always finite, unit
