@@ -20,6 +20,11 @@ use std::path::PathBuf;
 /// 16 GB at `10⁹`), so the limit is what fits in a few GB of memory.
 pub const MAX_SAMPLES: u64 = 100_000_000;
 
+/// The most `--samples` at which `--all` tests its warps in parallel: several warps' points
+/// in memory at once (16 bytes a sample each, up to one warp per task a worker holds) stay
+/// within a few hundred MB.
+pub const PARALLEL_SUITE_SAMPLES: u64 = 4_000_000;
+
 /// Arguments of `mclab warp-test`.
 #[derive(Debug, clap::Args)]
 pub struct WarpTestArgs {
@@ -98,23 +103,26 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
     let alpha = sidak_alpha(FAMILY_ALPHA, tests);
     // Under --all each warp draws its own stream (`suite_seed`), so the suite's tests are
     // independent as Šidák's correction assumes; `seed` stays the run's, `stream_seed` is
-    // the warp's. The warps run in parallel (each also runs its own batches and cells in
-    // parallel) and are collected in catalog order: every report depends on its stream
-    // alone, so the output is the same whatever the thread count.
+    // the warp's. Up to `PARALLEL_SUITE_SAMPLES` the warps run in parallel (each also runs
+    // its own batches and cells in parallel), collected in catalog order; above it one at
+    // a time, so that only one warp's points are held at once. Every report depends on its
+    // stream alone, so the output is the same either way and whatever the thread count.
     let pairs = params.pairs().clone();
-    let reports: Vec<WarpTestReport> = targets
-        .par_iter()
-        .map(|w| {
-            if args.all {
-                let s = suite_seed(args.seed, w.info().name);
-                let mut r = warp_test(w.as_ref(), Default::default(), args.samples, s, alpha);
-                r.seed = args.seed;
-                r
-            } else {
-                warp_test(w.as_ref(), pairs.clone(), args.samples, args.seed, alpha)
-            }
-        })
-        .collect();
+    let run = |w: &dyn DynWarp| {
+        if args.all {
+            let s = suite_seed(args.seed, w.info().name);
+            let mut r = warp_test(w, Default::default(), args.samples, s, alpha);
+            r.seed = args.seed;
+            r
+        } else {
+            warp_test(w, pairs.clone(), args.samples, args.seed, alpha)
+        }
+    };
+    let reports: Vec<WarpTestReport> = if args.samples <= PARALLEL_SUITE_SAMPLES {
+        targets.par_iter().map(|w| run(w.as_ref())).collect()
+    } else {
+        targets.iter().map(|w| run(w.as_ref())).collect()
+    };
     finish(&args, reports, tests)
 }
 
