@@ -23,7 +23,8 @@ impl Frame {
 
     /// A frame whose +z is the unit vector `n`, by the branchless construction of
     /// Duff et al. 2017 ("Building an orthonormal basis, revisited", JCGT 6(1)).
-    /// `n` must be of unit length.
+    /// `n` must be of unit length. Always inlined: the tracer's vector kernels call it.
+    #[inline(always)]
     pub fn from_z(n: DVec3) -> Frame {
         debug_assert!(
             (n.length() - 1.0).abs() < 1e-9,
@@ -44,7 +45,7 @@ impl Frame {
     }
 
     /// Local vector `v` in world coordinates.
-    #[inline]
+    #[inline(always)]
     pub fn from_local(&self, v: DVec3) -> DVec3 {
         self.x * v.x + self.y * v.y + self.z * v.z
     }

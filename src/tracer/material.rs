@@ -142,7 +142,9 @@ impl Material {
     }
 
     /// `f(wo, wi)` for the non-delta BSDFs (`0` for delta BSDFs and for `wi` below `n`).
-    #[inline]
+    /// Always inlined: with a constant `bsdf` (the wavefront's diffuse lanes) only its arm
+    /// remains.
+    #[inline(always)]
     pub fn f(&self, wo: DVec3, wi: DVec3, n: DVec3) -> f64 {
         if wi.dot(n) <= 0.0 {
             return 0.0;
@@ -177,8 +179,9 @@ impl Material {
     /// Samples `wi` from the BSDF's own distribution: cosine-weighted hemisphere (diffuse),
     /// the cosine-power lobe about the mirror direction (Phong), the mirror direction, or
     /// reflection/refraction chosen with probability `F`/`1 − F` by `uc` (dielectric).
-    /// `None` when the sampled direction falls below the surface (weight zero).
-    #[inline]
+    /// `None` when the sampled direction falls below the surface (weight zero). Always
+    /// inlined, as [`Material::f`] is.
+    #[inline(always)]
     pub fn sample(&self, wo: DVec3, n: DVec3, u: DVec2, uc: f64) -> Option<BsdfSample> {
         match self.bsdf {
             Bsdf::Diffuse { albedo } => {

@@ -37,13 +37,20 @@ pub const P_ERROR_REL: f64 = 32.0 * f64::EPSILON;
 /// bound `p_error` per component) in direction `w`: `p` moved along `±n` by
 /// `|n|·p_error`, to the side `w` points to, each component rounded away from `p`
 /// (pbrt-v4 §6.8.6, "Robust spawned ray origins").
+///
+/// Written with selects, not branches, so that it inlines into the wavefront's vector
+/// kernels as well as into the per-pixel integrators: every path spawns rays by this one
+/// function. `p` must be finite (hit points are).
 #[inline(always)]
 pub fn offset_ray_origin(p: DVec3, p_error: DVec3, n: DVec3, w: DVec3) -> DVec3 {
     let d = n.abs().dot(p_error);
-    let mut offset = n * d;
-    if w.dot(n) < 0.0 {
-        offset = -offset;
-    }
+    let offset = n * d;
+    let flip = w.dot(n) < 0.0;
+    let offset = DVec3::new(
+        if flip { -offset.x } else { offset.x },
+        if flip { -offset.y } else { offset.y },
+        if flip { -offset.z } else { offset.z },
+    );
     let po = p + offset;
     DVec3::new(
         round_away(po.x, offset.x),
@@ -52,16 +59,32 @@ pub fn offset_ray_origin(p: DVec3, p_error: DVec3, n: DVec3, w: DVec3) -> DVec3 
     )
 }
 
-/// `x` moved one ulp in the direction of `offset` (unchanged where `offset = 0`).
-#[inline]
+/// `x` moved one ulp in the direction of `offset` (unchanged where `offset = 0`): for finite
+/// `x` exactly `f64::next_up` / `f64::next_down`, computed on the bits by integer selects
+/// (the next float of `±0` is the smallest subnormal of the sign of the move).
+#[inline(always)]
 fn round_away(x: f64, offset: f64) -> f64 {
-    if offset > 0.0 {
-        x.next_up()
-    } else if offset < 0.0 {
-        x.next_down()
+    debug_assert!(x.is_finite(), "spawned ray origins are finite");
+    const SIGN: u64 = 1 << 63;
+    let b = x.to_bits();
+    let abs = b & !SIGN;
+    let positive = b == abs;
+    let up = if abs == 0 {
+        1
+    } else if positive {
+        b.wrapping_add(1)
     } else {
-        x
-    }
+        b.wrapping_sub(1)
+    };
+    let down = if abs == 0 {
+        SIGN | 1
+    } else if positive {
+        b.wrapping_sub(1)
+    } else {
+        b.wrapping_add(1)
+    };
+    let r = if offset > 0.0 { up } else { b };
+    f64::from_bits(if offset < 0.0 { down } else { r })
 }
 
 #[cfg(test)]
@@ -76,5 +99,39 @@ mod tests {
         let down = offset_ray_origin(p, e, DVec3::Z, DVec3::new(0.0, 0.3, -1.0).normalize());
         assert!(up.z > 0.0 && down.z < 0.0);
         assert_eq!((up.x, up.y), (p.x, p.y));
+    }
+
+    /// `round_away` is `f64::next_up` / `next_down`, bit for bit, at zeros of both signs,
+    /// subnormals, ±1, the largest finite values and ordinary numbers; would catch a wrong
+    /// step at a sign change or at zero.
+    #[test]
+    fn round_away_is_next_up_and_next_down() {
+        let xs = [
+            0.0,
+            -0.0,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            1.0,
+            -1.0,
+            -7.25,
+            3e5,
+            f64::MAX,
+            f64::MIN,
+        ];
+        for x in xs {
+            assert_eq!(
+                round_away(x, 1.0).to_bits(),
+                x.next_up().to_bits(),
+                "{x} up"
+            );
+            assert_eq!(
+                round_away(x, -1.0).to_bits(),
+                x.next_down().to_bits(),
+                "{x} down"
+            );
+            assert_eq!(round_away(x, 0.0).to_bits(), x.to_bits(), "{x} stays");
+        }
     }
 }

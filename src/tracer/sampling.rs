@@ -16,7 +16,9 @@ use glam::{DVec2, DVec3};
 /// A cosine-weighted direction about the unit normal `n` and its solid-angle density
 /// `cos θ/π`, by [`CosineHemisphereInversion`]: the same density as Malley's method
 /// ([`CosineHemisphere`]) without its division, wedge branch and second square root.
-#[inline]
+/// Always inlined (as are the warp and the frame), so that the wavefront's vector kernels
+/// call it as the per-pixel integrators do.
+#[inline(always)]
 pub fn cosine_hemisphere(n: DVec3, u: DVec2) -> (DVec3, f64) {
     let s = CosineHemisphereInversion.sample(u);
     (Frame::from_z(n).from_local(s.x), s.pdf)
@@ -112,11 +114,7 @@ impl AreaSampler {
     pub fn sample(&self, u: DVec2) -> (DVec3, f64) {
         let s = match self {
             AreaSampler::Sphere(w) => w.sample(u),
-            AreaSampler::Disk { polar, axes, .. } => {
-                let s = polar.sample(u);
-                let [c, x, y] = *axes;
-                return (c + s.x.x * x + s.x.y * y, s.pdf);
-            }
+            AreaSampler::Disk { polar, axes, .. } => return disk_point(polar, axes, u),
             AreaSampler::Parallelogram(w) => w.sample(u),
             AreaSampler::Triangle(w) => w.sample(u),
         };
@@ -133,4 +131,15 @@ impl AreaSampler {
             AreaSampler::Triangle(w) => 1.0 / w.area(),
         }
     }
+}
+
+/// A uniform point on a disk and its area density `1/(πr²)`: the polar map `polar`
+/// ([`UniformDiskPolar`]: `r·√u₀`, azimuth `2π·u₁`) placed by `axes = [center, x, y]` (the
+/// disk's center and in-plane axes). [`AreaSampler::sample`]'s disk arm, and the wavefront's
+/// disk-light sample: one definition, always inlined into both.
+#[inline(always)]
+pub fn disk_point(polar: &UniformDiskPolar, axes: &[DVec3; 3], u: DVec2) -> (DVec3, f64) {
+    let s = polar.sample(u);
+    let [c, x, y] = *axes;
+    (c + s.x.x * x + s.x.y * y, s.pdf)
 }

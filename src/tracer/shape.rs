@@ -267,13 +267,12 @@ impl Shape {
         let p = ray.at(t);
         // p moved onto the plane through c with unit normal n.
         let planar = |c: DVec3, n: DVec3, extent: f64| {
-            let p = p - n * (p - c).dot(n);
-            let m = p.abs().max_element().max(c.abs().max_element());
+            let (p, e) = planar_hit_point(p, c, n, c.abs().max_element(), extent);
             Hit {
                 t,
                 p,
                 n,
-                p_error: DVec3::splat(P_ERROR_REL * (m + extent)),
+                p_error: DVec3::splat(e),
             }
         };
         match *self {
@@ -307,9 +306,7 @@ impl Shape {
             Shape::Sphere { center, radius, .. } => sphere_t(ray, center, radius, t_max),
             Shape::Disk { center, n, radius } => {
                 let t = plane_t(ray, center, n, t_max)?;
-                let p = ray.at(t) - center;
-                let r2 = p.length_squared() - crate::math::sqr(p.dot(n));
-                (r2 <= radius * radius).then_some(t)
+                inside_disk(ray.at(t) - center, n, radius).then_some(t)
             }
             Shape::Rectangle {
                 center,
@@ -319,9 +316,7 @@ impl Shape {
                 ..
             } => {
                 let t = plane_t(ray, center, n, t_max)?;
-                let p = ray.at(t) - center;
-                let (a, b) = (p.dot(dual_u), p.dot(dual_v));
-                (a.abs() <= 0.5 && b.abs() <= 0.5).then_some(t)
+                inside_parallelogram(ray.at(t) - center, dual_u, dual_v).then_some(t)
             }
             Shape::Triangle {
                 p: v, n_winding, ..
@@ -371,15 +366,64 @@ fn sphere_t(ray: &Ray, center: DVec3, radius: f64, t_max: f64) -> Option<f64> {
 /// The parameter where `ray` meets the plane through `c` with normal `n`, if in `(0, t_max)`.
 #[inline(always)]
 fn plane_t(ray: &Ray, c: DVec3, n: DVec3, t_max: f64) -> Option<f64> {
-    let denom = ray.d.dot(n);
-    let num = (c - ray.o).dot(n);
-    // t = num/denom > 0 needs equal signs, t < t_max needs |num| < t_max·|denom|: reject
-    // before dividing (most shadow-ray tests end here).
-    if denom == 0.0 || (num > 0.0) != (denom > 0.0) || num.abs() >= t_max * denom.abs() {
+    let (num, denom) = plane_terms(ray.o, ray.d, c, n);
+    // Rejected before dividing (most shadow-ray tests end here).
+    if plane_rejects(num, denom, t_max) {
         return None;
     }
     let t = num / denom;
     (t > 0.0 && t < t_max).then_some(t)
+}
+
+/// The ray `o + t·d` and the plane through `c` with normal `n`: `(num, denom)` with the
+/// crossing at `t = num/denom`, `num = (c − o)·n`, `denom = d·n`.
+#[inline(always)]
+pub(crate) fn plane_terms(o: DVec3, d: DVec3, c: DVec3, n: DVec3) -> (f64, f64) {
+    ((c - o).dot(n), d.dot(n))
+}
+
+/// Whether the crossing `t = num/denom` of [`plane_terms`] is provably outside `(0, t_max)`
+/// without dividing: the ray is parallel (`denom = 0`), the signs differ (`t ≤ 0`), or
+/// `|num| ≥ t_max·|denom|` (`t ≥ t_max`). By selects, for the wavefront's kernels and
+/// [`Shape::intersect_t`] alike.
+#[inline(always)]
+pub(crate) fn plane_rejects(num: f64, denom: f64, t_max: f64) -> bool {
+    (denom == 0.0) | ((num > 0.0) != (denom > 0.0)) | (num.abs() >= t_max * denom.abs())
+}
+
+/// Whether the point `p` (relative to the center) of a parallelogram's plane lies in it:
+/// its coordinates in the dual basis of the edges within `[−½, ½]`.
+#[inline(always)]
+pub(crate) fn inside_parallelogram(p: DVec3, dual_u: DVec3, dual_v: DVec3) -> bool {
+    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
+    (a.abs() <= 0.5) & (b.abs() <= 0.5)
+}
+
+/// Whether the point `p` (relative to the center) of a disk's plane (unit normal `n`) lies
+/// in the disk of `radius`: `|p|² − (p·n)² ≤ r²` (the in-plane part, robust to `p` a little
+/// off the plane).
+#[inline(always)]
+pub(crate) fn inside_disk(p: DVec3, n: DVec3, radius: f64) -> bool {
+    let r2 = p.length_squared() - crate::math::sqr(p.dot(n));
+    r2 <= radius * radius
+}
+
+/// A planar hit: the point `p` re-projected onto the plane through `c` (unit normal `n`,
+/// `c_max = |c|∞`) and its error bound `P_ERROR_REL·(max(|p|∞, |c|∞) + extent)` per
+/// component ([`Shape::p_error`]; `extent` is a disk's radius, else `0`).
+#[inline(always)]
+pub(crate) fn planar_hit_point(
+    p: DVec3,
+    c: DVec3,
+    n: DVec3,
+    c_max: f64,
+    extent: f64,
+) -> (DVec3, f64) {
+    let p = p - n * (p - c).dot(n);
+    let m = p.abs().max_element();
+    // `max` by a select: the same value for these non-negative, non-NaN numbers.
+    let m = if m > c_max { m } else { c_max };
+    (p, P_ERROR_REL * (m + extent))
 }
 
 #[cfg(test)]

@@ -31,21 +31,22 @@
 // every array as its own argument (see `kernel!`).
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
-use super::integrator::{Integrator, IntegratorKind, Mutant};
+use super::integrator::light::unshadowed;
+use super::integrator::{Integrator, IntegratorKind, Mutant, emitted_toward};
 use super::light::Light;
-use super::material::Bsdf;
-#[cfg(doc)]
-use super::ray::offset_ray_origin;
-use super::ray::{P_ERROR_REL, Ray};
-use super::sampling::AreaSampler;
-use super::scene::Scene;
-use super::shape::Shape;
+use super::material::{Bsdf, Material};
+use super::ray::{Ray, offset_ray_origin};
+use super::sampling::{AreaSampler, disk_point};
+use super::scene::{Scene, toward_area_sample};
+use super::shape::{
+    Shape, inside_disk, inside_parallelogram, planar_hit_point, plane_rejects, plane_terms,
+};
 use super::tiling::{SPP_BATCH, TILE};
 use crate::math::simd::{Width, with_width};
-use crate::math::{INV_PI, sin_cos_2pi};
 use crate::points::lanes::xoshiro_step;
 use crate::points::stream::{batch_state, stream_seed, unit_f64};
 use crate::stats::moments::Moments;
+use crate::warp::disk::UniformDiskPolar;
 use glam::{DVec2, DVec3};
 
 /// Lanes of a wave: the pixels of a full tile.
@@ -74,21 +75,21 @@ struct WaveObject {
     /// `|center|∞`.
     center_max: f64,
     emission: f64,
+    /// The object's material (diffuse) and its albedo.
+    material: Material,
     albedo: f64,
-    two_sided: bool,
     /// Bit `k` set when object `k` can block a shadow ray from this object to the light.
     occluders: u64,
 }
 
-/// The scene's one light: an emitting disk sampled uniformly by area (polar map).
+/// The scene's one light: an emitting disk sampled uniformly by area (polar map), as
+/// [`AreaSampler`]'s disk arm samples it ([`disk_point`]).
 #[derive(Debug, Clone, Copy)]
 struct WaveDiskLight {
-    center: DVec3,
-    x: DVec3,
-    y: DVec3,
+    polar: UniformDiskPolar,
+    /// Center and in-plane axes.
+    axes: [DVec3; 3],
     n: DVec3,
-    radius: f64,
-    pdf_area: f64,
     emission: f64,
 }
 
@@ -97,9 +98,7 @@ struct WaveDiskLight {
 pub struct Wavefront {
     objects: Vec<WaveObject>,
     light: WaveDiskLight,
-    kind: IntegratorKind,
-    max_depth: u32,
-    rr_start: u32,
+    integrator: Integrator,
 }
 
 /// The per-lane state of a wave (structure of arrays).
@@ -230,7 +229,7 @@ fn set3(a: &mut [[f64; L]; 3], i: usize, v: DVec3) {
 
 /// [`Shape::intersect_t`] of a planar shape (`center`, `n`, inside test `inside` of the hit
 /// point relative to `center`) without branches: `t` and whether it counts (`0 < t <
-/// t_max` and inside), by the same operations as the per-pixel test.
+/// t_max` and inside), by the shape's own leaves ([`plane_terms`], [`plane_rejects`]).
 #[inline(always)]
 fn plane_hit(
     center: DVec3,
@@ -240,78 +239,21 @@ fn plane_hit(
     t_max: f64,
     inside: impl Fn(DVec3) -> bool,
 ) -> (f64, bool) {
-    let denom = d.dot(n);
-    let num = (center - o).dot(n);
-    let reject =
-        (denom == 0.0) | ((num > 0.0) != (denom > 0.0)) | (num.abs() >= t_max * denom.abs());
+    let (num, denom) = plane_terms(o, d, center, n);
+    let reject = plane_rejects(num, denom, t_max);
     let t = num / denom;
-    let p = (o + d * t) - center;
+    let p = Ray { o, d }.at(t) - center;
     (t, !reject & (t > 0.0) & (t < t_max) & inside(p))
 }
 
-/// `x` moved one ulp in the direction of `offset` (`f64::next_up`/`next_down` for finite
-/// `x`, unchanged where `offset = 0`), by integer selects.
+/// The diffuse material of albedo `albedo` (what every wavefront object is): built per lane,
+/// so that [`Material::f`] and [`Material::sample`] reduce to their diffuse arm.
 #[inline(always)]
-fn round_away(x: f64, offset: f64) -> f64 {
-    const SIGN: u64 = 1 << 63;
-    let b = x.to_bits();
-    let abs = b & !SIGN;
-    let positive = b == abs;
-    let up = if abs == 0 {
-        1
-    } else if positive {
-        b.wrapping_add(1)
-    } else {
-        b.wrapping_sub(1)
-    };
-    let down = if abs == 0 {
-        SIGN | 1
-    } else if positive {
-        b.wrapping_sub(1)
-    } else {
-        b.wrapping_add(1)
-    };
-    let r = if offset > 0.0 { up } else { b };
-    f64::from_bits(if offset < 0.0 { down } else { r })
-}
-
-/// [`offset_ray_origin`] without branches (the same bits for finite input).
-#[inline(always)]
-fn offset_origin(p: DVec3, p_error: f64, n: DVec3, w: DVec3) -> DVec3 {
-    let d = n.abs().dot(DVec3::splat(p_error));
-    let offset = n * d;
-    let flip = w.dot(n) < 0.0;
-    let offset = DVec3::new(
-        pick(flip, -offset.x, offset.x),
-        pick(flip, -offset.y, offset.y),
-        pick(flip, -offset.z, offset.z),
-    );
-    let po = p + offset;
-    DVec3::new(
-        round_away(po.x, offset.x),
-        round_away(po.y, offset.y),
-        round_away(po.z, offset.z),
-    )
-}
-
-/// [`cosine_hemisphere`](super::sampling::cosine_hemisphere) written out (the inversion map, then `Frame::from_z(n)`), the same
-/// operations in the same order, so that it inlines into the vector copies (the library
-/// function stays a call per lane there).
-#[inline(always)]
-fn cosine_direction(n: DVec3, u: DVec2) -> (DVec3, f64) {
-    // `CosineHemisphereInversion::sample` and `spherical_direction_turns`.
-    let z = (1.0 - u.x).sqrt();
-    let pdf = z * INV_PI;
-    let st = u.x.sqrt().clamp(-1.0, 1.0);
-    let (sp, cp) = sin_cos_2pi(u.y);
-    let local = DVec3::new(st * cp, st * sp, z.clamp(-1.0, 1.0));
-    // `Frame::from_z(n).from_local(local)`.
-    let sign = 1.0f64.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    let x = DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    let y = DVec3::new(b, sign + n.y * n.y * a, -n.y);
-    (x * local.x + y * local.y + n * local.z, pdf)
+fn diffuse(albedo: f64) -> Material {
+    Material {
+        bsdf: Bsdf::Diffuse { albedo },
+        two_sided: false,
+    }
 }
 
 #[inline(always)]
@@ -351,13 +293,10 @@ impl Wavefront {
             return None;
         };
         let light = match (scene.objects()[lo].shape, scene.area_sampler(lo)?) {
-            (Shape::Disk { n, radius, .. }, s @ AreaSampler::Disk { axes, .. }) => WaveDiskLight {
-                center: axes[0],
-                x: axes[1],
-                y: axes[2],
+            (Shape::Disk { n, .. }, &AreaSampler::Disk { polar, axes, .. }) => WaveDiskLight {
+                polar,
+                axes,
                 n,
-                radius,
-                pdf_area: s.sample(DVec2::ZERO).1,
                 emission: scene.objects()[lo].emission,
             },
             _ => return None,
@@ -395,17 +334,15 @@ impl Wavefront {
                 extent,
                 center_max: center.abs().max_element(),
                 emission: o.emission,
+                material: o.material,
                 albedo,
-                two_sided: o.material.two_sided,
                 occluders,
             });
         }
         Some(Wavefront {
             objects,
             light,
-            kind: integrator.kind,
-            max_depth: integrator.settings.max_depth,
-            rr_start: integrator.settings.rr_start,
+            integrator: *integrator,
         })
     }
 
@@ -578,7 +515,7 @@ impl Wavefront {
     #[inline(always)]
     fn vertex(&self, width: Width, st: &mut Lanes, n: usize, depth: u32) -> u64 {
         let n = n.min(L);
-        let light_only = self.kind == IntegratorKind::Light;
+        let light_only = self.integrator.kind == IntegratorKind::Light;
         // Control: emission, shading normal, which lanes sample the light.
         for i in 0..n {
             st.live[i] = false;
@@ -590,31 +527,21 @@ impl Wavefront {
             let o = &self.objects[obj as usize];
             let ng = get3(&st.gn, i);
             let wo = -get3(&st.d, i);
-            let c = wo.dot(ng);
             if depth == 1 {
-                // `emitted`: one-sided along the geometric normal.
-                let e = if o.emission > 0.0 && c > 0.0 {
-                    o.emission
-                } else {
-                    0.0
-                };
+                let e = emitted_toward(o.emission, wo, ng);
                 st.l[i] = if light_only {
                     e
                 } else {
                     st.l[i] + st.beta[i] * e
                 };
             }
-            if !light_only && depth > self.max_depth {
+            if !light_only && depth > self.integrator.settings.max_depth {
                 continue;
             }
-            let ns = if c > 0.0 {
-                ng
-            } else if c < 0.0 && o.two_sided {
-                -ng
-            } else {
+            let Some(ns) = o.material.shading_normal(ng, wo) else {
                 continue;
             };
-            if o.albedo == 0.0 {
+            if o.material.is_black() {
                 continue;
             }
             set3(&mut st.sn, i, ns);
@@ -646,36 +573,38 @@ impl Wavefront {
         bsdf_kernel(
             width,
             n,
+            &st.d,
             &st.sn,
             &st.u[0],
             &st.u[1],
+            &st.u[2],
             &st.live,
             &st.albedo,
             &mut st.wi,
             &mut st.more,
         );
-        // Roulette (`Integrator::roulette`): a number is drawn where `pc < 1`.
-        if depth >= self.rr_start {
-            for i in 0..n {
-                let pc = st.albedo[i].clamp(0.05, 0.95);
-                st.live[i] = st.more[i] & (pc < 1.0);
-            }
+        // Roulette (`Integrator::roulette`): a number is drawn where `pc < 1`; the
+        // diffuse weight `f·cos/pdf` is the albedo.
+        let it = self.integrator;
+        for i in 0..n {
+            let pc = it.continuation_probability(depth, st.albedo[i]);
+            st.live[i] = st.more[i] & (pc < 1.0);
+        }
+        if st.live[..n].iter().any(|&l| l) {
             let [u0, _, _] = &mut st.u;
             draw1_masked(width, &mut st.s, &st.live, n, u0);
-            roulette_kernel(
-                width,
-                n,
-                &st.albedo,
-                &st.live,
-                &st.u[0],
-                &mut st.more,
-                &mut st.beta,
-            );
-        } else {
-            for i in 0..n {
-                st.beta[i] *= st.albedo[i] * 1.0;
-            }
         }
+        roulette_kernel(
+            width,
+            n,
+            it,
+            depth,
+            &st.albedo,
+            &st.live,
+            &st.u[0],
+            &mut st.more,
+            &mut st.beta,
+        );
         spawn_kernel(
             width, n, &st.p, &st.perr, &st.gn, &st.wi, &mut st.o, &mut st.d,
         );
@@ -695,6 +624,7 @@ impl Wavefront {
             self.light,
             u0,
             u1,
+            &st.d,
             &st.p,
             &st.perr,
             &st.gn,
@@ -728,9 +658,10 @@ impl Wavefront {
     }
 }
 
-/// The inputs of [`light_kernel`] at the vertex: hit point, its error, geometric and
-/// shading normals, albedo, and which lanes sample.
+/// The inputs of [`light_kernel`] at the vertex: the incoming ray's direction, hit point,
+/// its error, geometric and shading normals, albedo, and which lanes sample.
 type VertexIn<'a> = (
+    &'a [[f64; L]; 3],
     &'a [[f64; L]; 3],
     &'a [f64; L],
     &'a [[f64; L]; 3],
@@ -757,37 +688,27 @@ fn light_body(
     n: usize,
     lt: WaveDiskLight,
     (u0, u1): (&[f64; L], &[f64; L]),
-    (p, perr, gn, sn, albedo, live): VertexIn<'_>,
+    (d, p, perr, gn, sn, albedo, live): VertexIn<'_>,
     (wi_out, val, more, t, o_out): LightOut<'_>,
 ) {
     for i in 0..n.min(L) {
-        // The polar map of the disk: r = R·√u₀, azimuth 2π·u₁.
-        let r = lt.radius * u0[i].sqrt();
-        let (s, c) = sin_cos_2pi(u1[i]);
-        let (sx, sy) = (r * c, r * s);
-        let q = lt.center + sx * lt.x + sy * lt.y;
+        // `Scene::sample_light` for the one disk light (selection probability 1), then
+        // `light::direct`'s contribution before the shadow test.
+        let (q, pdf_area) = disk_point(&lt.polar, &lt.axes, DVec2::new(u0[i], u1[i]));
         let pi = get3(p, i);
-        let d = q - pi;
-        let cq = -lt.n.dot(d);
-        let d2 = d.length_squared();
-        let dist = d2.sqrt();
-        let wi = d * (1.0 / dist);
-        let pdf = lt.pdf_area * d2 * dist / cq;
+        let (wi, pdf, dist, faces) = toward_area_sample(pi, q, lt.n, pdf_area);
         let ns = get3(sn, i);
-        let cos = wi.dot(ns);
-        let f = albedo[i] * INV_PI;
-        let ok = live[i]
-            & (cq > 0.0)
-            & (d2 > 0.0)
-            & (pdf > 0.0)
-            & pdf.is_finite()
-            & (cos > 0.0)
-            & (f > 0.0);
+        let (c, needs_ray) = unshadowed(&diffuse(albedo[i]), -get3(d, i), ns, wi, lt.emission, pdf);
+        let ok = live[i] & faces & (pdf > 0.0) & pdf.is_finite() & needs_ray;
         set3(wi_out, i, wi);
-        val[i] = pick(ok, f * cos * lt.emission / pdf, 0.0);
+        val[i] = pick(ok, c, 0.0);
         more[i] = ok;
         t[i] = dist;
-        set3(o_out, i, offset_origin(pi, perr[i], get3(gn, i), wi));
+        set3(
+            o_out,
+            i,
+            offset_ray_origin(pi, DVec3::splat(perr[i]), get3(gn, i), wi),
+        );
     }
 }
 
@@ -850,20 +771,6 @@ type ShadowRays<'a> = (
     &'a [f64; L],
     &'a [u64; L],
 );
-
-/// A parallelogram's inside test of `p` relative to its center (dual basis of its edges).
-#[inline(always)]
-fn inside_rect(p: DVec3, dual_u: DVec3, dual_v: DVec3) -> bool {
-    let (a, b) = (p.dot(dual_u), p.dot(dual_v));
-    (a.abs() <= 0.5) & (b.abs() <= 0.5)
-}
-
-/// A disk's inside test of `p` relative to its center (normal `n`).
-#[inline(always)]
-fn inside_disk(p: DVec3, n: DVec3, radius: f64) -> bool {
-    let r2 = p.length_squared() - crate::math::sqr(p.dot(n));
-    r2 <= radius * radius
-}
 
 kernel! {
     /// One uniform number into each of `a` and `b`, in that order, for each lane below `n`.
@@ -957,7 +864,7 @@ kernel! {
         cmax: &mut [f64; L],
     ) {
         let out = (t, hit, gn, gc, extent, cmax);
-        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_rect(p, dual_u, dual_v));
+        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_parallelogram(p, dual_u, dual_v));
     }
 }
 
@@ -1001,12 +908,9 @@ kernel! {
         for i in 0..n.min(L) {
             let (oi, di) = (get3(o, i), get3(d, i));
             let (c, nn) = (get3(gc, i), get3(gn, i));
-            let p = Ray { o: oi, d: di }.at(t[i]);
-            let p = p - nn * (p - c).dot(nn);
-            let m = p.abs().max_element();
-            let m = if m > cmax[i] { m } else { cmax[i] };
+            let (p, e) = planar_hit_point(Ray { o: oi, d: di }.at(t[i]), c, nn, cmax[i], extent[i]);
             set3(p_out, i, p);
-            perr[i] = P_ERROR_REL * (m + extent[i]);
+            perr[i] = e;
         }
     }
 }
@@ -1018,6 +922,7 @@ kernel! {
         lt: WaveDiskLight,
         u0: &[f64; L],
         u1: &[f64; L],
+        d: &[[f64; L]; 3],
         p: &[[f64; L]; 3],
         perr: &[f64; L],
         gn: &[[f64; L]; 3],
@@ -1030,7 +935,7 @@ kernel! {
         t: &mut [f64; L],
         o: &mut [[f64; L]; 3],
     ) {
-        let vertex = (p, perr, gn, sn, albedo, live);
+        let vertex = (d, p, perr, gn, sn, albedo, live);
         light_body(n, lt, (u0, u1), vertex, (wi, val, more, t, o));
     }
 }
@@ -1051,7 +956,7 @@ kernel! {
         val: &mut [f64; L],
     ) {
         let rays = (o, d, t, occ);
-        blocked_body(n, k, center, normal, rays, val, move |p| inside_rect(p, dual_u, dual_v));
+        blocked_body(n, k, center, normal, rays, val, move |p| inside_parallelogram(p, dual_u, dual_v));
     }
 }
 
@@ -1075,13 +980,15 @@ kernel! {
 }
 
 kernel! {
-    /// The BSDF sample (cosine-weighted about the shading normal) of every lane, and
-    /// whether its path goes on.
+    /// The BSDF sample of every lane ([`Material::sample`] of its diffuse material by `u`
+    /// and `uc`), and whether its path goes on (a sample of weight `> 0`).
     fn bsdf_kernel(
         n: usize,
+        d: &[[f64; L]; 3],
         sn: &[[f64; L]; 3],
         u0: &[f64; L],
         u1: &[f64; L],
+        uc: &[f64; L],
         live: &[bool; L],
         albedo: &[f64; L],
         wi_out: &mut [[f64; L]; 3],
@@ -1089,18 +996,25 @@ kernel! {
     ) {
         for i in 0..n.min(L) {
             let ns = get3(sn, i);
-            let (wi, pdf) = cosine_direction(ns, DVec2::new(u0[i], u1[i]));
+            let s = diffuse(albedo[i]).sample(-get3(d, i), ns, DVec2::new(u0[i], u1[i]), uc[i]);
+            let (wi, ok) = match s {
+                Some(s) => (s.wi, s.weight > 0.0),
+                None => (DVec3::ZERO, false),
+            };
             set3(wi_out, i, wi);
-            more[i] = live[i] & (pdf > 0.0) & (wi.dot(ns) > 0.0) & (albedo[i] > 0.0);
+            more[i] = live[i] & ok;
         }
     }
 }
 
 kernel! {
-    /// Roulette (`Integrator::roulette`) by the number `u0` where `live`, and the
-    /// throughput update.
+    /// Roulette ([`Integrator::roulette`]: [`Integrator::continuation_probability`] of the
+    /// weight `albedo` at vertex `depth`, played by [`Integrator::survival`] with the number
+    /// `u0` where `live`, i.e. where `pc < 1`), and the throughput update `β·(w·factor)`.
     fn roulette_kernel(
         n: usize,
+        it: Integrator,
+        depth: u32,
         albedo: &[f64; L],
         live: &[bool; L],
         u0: &[f64; L],
@@ -1108,11 +1022,10 @@ kernel! {
         beta: &mut [f64; L],
     ) {
         for i in 0..n.min(L) {
-            let pc = albedo[i].clamp(0.05, 0.95);
-            let survive = !live[i] | (u0[i] < pc);
-            let rr = pick(live[i], 1.0 / pc, 1.0);
-            more[i] &= survive;
-            beta[i] *= albedo[i] * rr;
+            let pc = it.continuation_probability(depth, albedo[i]);
+            let (survives, factor) = it.survival(pc, u0[i]);
+            more[i] &= !live[i] | survives;
+            beta[i] *= albedo[i] * pick(live[i], factor, 1.0);
         }
     }
 }
@@ -1130,7 +1043,7 @@ kernel! {
     ) {
         for i in 0..n.min(L) {
             let w = get3(wi, i);
-            set3(o, i, offset_origin(get3(p, i), perr[i], get3(gn, i), w));
+            set3(o, i, offset_ray_origin(get3(p, i), DVec3::splat(perr[i]), get3(gn, i), w));
             set3(d, i, w);
         }
     }
@@ -1206,75 +1119,6 @@ mod tests {
             for _ in 0..100 {
                 draw_all(&mut s, 4, &mut out);
                 assert_eq!(out[3].to_bits(), uniform(&mut rng).to_bits());
-            }
-        }
-    }
-
-    /// The written-out cosine sample is `cosine_hemisphere`, bit for bit, about normals of
-    /// either sign of `z` (both branches of the frame) and at the ends of `u`.
-    #[test]
-    fn cosine_direction_is_cosine_hemisphere() {
-        use crate::tracer::sampling::cosine_hemisphere;
-        let ns = [
-            DVec3::Z,
-            -DVec3::Z,
-            DVec3::new(0.6, 0.0, -0.8),
-            DVec3::new(1.0, 2.0, 2.0) / 3.0,
-            DVec3::new(0.0, 1.0, 0.0),
-        ];
-        let us = [
-            0.0,
-            0.25,
-            0.5,
-            0.123_456_789,
-            crate::math::ONE_MINUS_EPSILON,
-        ];
-        for n in ns {
-            for &a in &us {
-                for &b in &us {
-                    let u = DVec2::new(a, b);
-                    let (w, p) = cosine_direction(n, u);
-                    let (w2, p2) = cosine_hemisphere(n, u);
-                    assert_eq!(
-                        w.to_array().map(f64::to_bits),
-                        w2.to_array().map(f64::to_bits)
-                    );
-                    assert_eq!(p.to_bits(), p2.to_bits());
-                }
-            }
-        }
-    }
-
-    /// The branch-free spawn is `offset_ray_origin`, bit for bit, including zero and
-    /// negative components, points at zero and tiny errors.
-    #[test]
-    fn offset_origin_is_offset_ray_origin() {
-        use crate::tracer::ray::offset_ray_origin;
-        let ps = [
-            DVec3::ZERO,
-            DVec3::new(1.0, -2.0, 0.0),
-            DVec3::new(-1e-300, 3e5, -7.25),
-            DVec3::new(0.5, 0.0, -0.0),
-        ];
-        let ns = [
-            DVec3::Z,
-            -DVec3::Z,
-            DVec3::new(0.6, 0.0, -0.8),
-            DVec3::new(1.0, 2.0, 2.0) / 3.0,
-        ];
-        let ws = [DVec3::Z, -DVec3::Z, DVec3::X, DVec3::new(0.0, 0.6, 0.8)];
-        for p in ps {
-            for n in ns {
-                for w in ws {
-                    for e in [0.0, 1e-15, 7e-12] {
-                        let a = offset_origin(p, e, n, w);
-                        let b = offset_ray_origin(p, DVec3::splat(e), n, w);
-                        assert_eq!(
-                            a.to_array().map(f64::to_bits),
-                            b.to_array().map(f64::to_bits)
-                        );
-                    }
-                }
             }
         }
     }

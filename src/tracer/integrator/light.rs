@@ -49,12 +49,8 @@ pub(crate) fn direct(
     let Some(ls) = scene.sample_light(v.hit.p, ul, u) else {
         return (0.0, 0.0, 0.0, false);
     };
-    let cos = ls.wi.dot(n);
-    if cos <= 0.0 || ls.li <= 0.0 {
-        return (0.0, ls.pdf, 0.0, ls.delta);
-    }
-    let f = m.f(v.wo, ls.wi, n);
-    if f <= 0.0 || !unoccluded(scene, v, &ls, rays) {
+    let (c, needs_ray) = unshadowed(m, v.wo, n, ls.wi, ls.li, ls.pdf);
+    if !needs_ray || !unoccluded(scene, v, &ls, rays) {
         return (0.0, ls.pdf, 0.0, ls.delta);
     }
     let pb = if with_bsdf_pdf {
@@ -62,5 +58,23 @@ pub(crate) fn direct(
     } else {
         0.0
     };
-    (f * cos * ls.li / ls.pdf, ls.pdf, pb, ls.delta)
+    (c, ls.pdf, pb, ls.delta)
+}
+
+/// The contribution `f·cos θ·Li/pdf` of a light sample (direction `wi`, radiance `li`,
+/// density `pdf`) at a vertex of non-delta material `m` (shading normal `n`, outgoing `wo`)
+/// before its shadow test, and whether it needs one (`cos θ > 0`, `Li > 0`, `f > 0`; where
+/// not, the contribution is `0`). Without branches: [`direct`]'s and the wavefront's.
+#[inline(always)]
+pub(crate) fn unshadowed(
+    m: &Material,
+    wo: DVec3,
+    n: DVec3,
+    wi: DVec3,
+    li: f64,
+    pdf: f64,
+) -> (f64, bool) {
+    let cos = wi.dot(n);
+    let f = m.f(wo, wi, n);
+    (f * cos * li / pdf, (cos > 0.0) & (li > 0.0) & (f > 0.0))
 }

@@ -150,7 +150,7 @@ impl Integrator {
     }
 
     /// The roulette survival probability at vertex `depth` for throughput factor `w`.
-    #[inline]
+    #[inline(always)]
     pub fn continuation_probability(&self, depth: u32, w: f64) -> f64 {
         if depth < self.settings.rr_start {
             1.0
@@ -160,23 +160,38 @@ impl Integrator {
     }
 
     /// Plays roulette: the factor to multiply the throughput by (`1/pc` on survival, with
-    /// the mutant that forgets it), or `None` when the path ends.
+    /// the mutant that forgets it), or `None` when the path ends. A number is drawn only
+    /// where `pc < 1`.
     #[inline]
     pub(crate) fn roulette(&self, depth: u32, w: f64, sampler: &mut Sampler) -> Option<f64> {
         let pc = self.continuation_probability(depth, w);
         if pc >= 1.0 {
             return Some(1.0);
         }
-        if sampler.get_1d() < pc {
-            if self.mutant == Mutant::ForgetContinuationWeight {
-                Some(1.0)
-            } else {
-                Some(1.0 / pc)
-            }
-        } else {
-            None
-        }
+        let (survives, factor) = self.survival(pc, sampler.get_1d());
+        survives.then_some(factor)
     }
+
+    /// Roulette with survival probability `pc < 1` played by the uniform number `u`:
+    /// whether the path survives (`u < pc`) and the factor its throughput is multiplied by
+    /// on survival (`1/pc`; `1` for the mutant that forgets it). Without branches, for the
+    /// wavefront's kernels and [`Integrator::roulette`] alike.
+    #[inline(always)]
+    pub(crate) fn survival(&self, pc: f64, u: f64) -> (bool, f64) {
+        let factor = if self.mutant == Mutant::ForgetContinuationWeight {
+            1.0
+        } else {
+            1.0 / pc
+        };
+        (u < pc, factor)
+    }
+}
+
+/// Radiance `e` emitted toward `wo` by a surface of geometric normal `ng`: one-sided, `e`
+/// where `wo·ng > 0`, else `0`.
+#[inline(always)]
+pub(crate) fn emitted_toward(e: f64, wo: DVec3, ng: DVec3) -> f64 {
+    if e > 0.0 && wo.dot(ng) > 0.0 { e } else { 0.0 }
 }
 
 /// A surface point reached by a ray, seen from direction `wo`.
@@ -191,12 +206,7 @@ impl Vertex {
     /// Emitted radiance toward `wo` (one-sided, along the geometric normal).
     #[inline]
     pub fn emitted(&self, scene: &Scene) -> f64 {
-        let e = scene.objects()[self.object].emission;
-        if e > 0.0 && self.wo.dot(self.hit.n) > 0.0 {
-            e
-        } else {
-            0.0
-        }
+        emitted_toward(scene.objects()[self.object].emission, self.wo, self.hit.n)
     }
 
     /// A ray leaving the vertex along `w`.

@@ -165,20 +165,11 @@ impl Scene {
             return s;
         }
         let (q, pdf_area) = self.area_samplers[object].as_ref()?.sample(u);
-        let nq = o.shape.normal_at(q);
-        let d = q - p;
-        // One-sided emission: the light must face p.
-        let c = -nq.dot(d);
-        let d2 = d.length_squared();
-        if c <= 0.0 || d2 <= 0.0 {
-            return None;
-        }
-        let dist = d2.sqrt();
-        // The area density in solid angle, pdf_A·d²/cos θq with cos θq = c/d.
-        Some(LightSample {
-            wi: d * (1.0 / dist),
+        let (wi, pdf, dist, ok) = toward_area_sample(p, q, o.shape.normal_at(q), pdf_area);
+        ok.then_some(LightSample {
+            wi,
             li: o.emission,
-            pdf: pdf_area * d2 * dist / c,
+            pdf,
             t_max: dist,
             object: Some(object),
             light,
@@ -239,4 +230,26 @@ impl Scene {
             }
         }
     }
+}
+
+/// The point `q` (unit normal `nq`, sampled with area density `pdf_area`) of a one-sided
+/// emitter seen from `p`: the unit direction `wi` from `p` to `q`, its density per unit
+/// solid angle `pdf_A·d²/cos θq = pdf_A·d³/(−nq·(q − p))` (the area-to-solid-angle
+/// Jacobian, pbrt-v4 §4.2.3, with `cos θq = −nq·(q − p)/d`), the distance `d`, and whether
+/// the sample counts (the emitter faces `p`, `d > 0`). Without branches: the light sample
+/// of [`Scene::sample_light`] for area-sampled lights and of the wavefront's vector kernels.
+#[inline(always)]
+pub(crate) fn toward_area_sample(
+    p: DVec3,
+    q: DVec3,
+    nq: DVec3,
+    pdf_area: f64,
+) -> (DVec3, f64, f64, bool) {
+    let d = q - p;
+    // One-sided emission: the light must face p.
+    let c = -nq.dot(d);
+    let d2 = d.length_squared();
+    let dist = d2.sqrt();
+    let wi = d * (1.0 / dist);
+    (wi, pdf_area * d2 * dist / c, dist, (c > 0.0) & (d2 > 0.0))
 }
