@@ -1,7 +1,7 @@
 //! The wavefront renderer gives the same bits as the per-pixel path wherever it applies:
 //! every (tile, batch) unit's per-pixel moments and ray count, on `shadow.toml` and
 //! variants of it (partial tiles, a short last batch, roulette from the first vertex, one
-//! bounce, a one-sided blocker, a tiny light), for `light` and `nee`; its AVX2 and baseline
+//! bounce, a one-sided blocker, a tiny light), for `light`, `bsdf` and `nee`; its AVX2 and baseline
 //! copies agree; and it declines the scenes and integrators it does not handle.
 
 use mclab::math::simd::Width;
@@ -13,6 +13,13 @@ use mclab::tracer::wavefront::Wavefront;
 use std::path::Path;
 
 const SEED: u64 = 0x5eed_3a7e;
+
+/// The integrators the wavefront runs.
+const WAVE: [IntegratorKind; 3] = [
+    IntegratorKind::Light,
+    IntegratorKind::Bsdf,
+    IntegratorKind::Nee,
+];
 
 fn scene(file: &str, extra: &[&str]) -> Scene {
     let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
@@ -47,7 +54,7 @@ fn same_bits_as_the_per_pixel_path() {
         let mut sets = vec!["camera.width=37", "camera.height=29"];
         sets.extend_from_slice(extra);
         let s = scene("shadow.toml", &sets);
-        for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
+        for kind in WAVE {
             let it = integrator(&s, kind);
             let w = Wavefront::new(&s, &it).expect("shadow.toml is a wavefront scene");
             for (t, &tile) in tiles(37, 29).iter().enumerate() {
@@ -67,7 +74,7 @@ fn same_bits_as_the_per_pixel_path() {
             }
         }
     }
-    assert_eq!(units, 6 * 2 * 6 * 3);
+    assert_eq!(units, 6 * 3 * 6 * 3);
 }
 
 /// The AVX2 copy (picked at run time) and the baseline copy give the same bits; and a whole
@@ -83,7 +90,7 @@ fn both_compiled_copies_and_the_render_agree() {
             "integrator.max_depth=5",
         ],
     );
-    for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
+    for kind in WAVE {
         let it = integrator(&s, kind);
         let w = Wavefront::new(&s, &it).unwrap();
         for &tile in &tiles(24, 20) {
@@ -109,19 +116,24 @@ fn both_compiled_copies_and_the_render_agree() {
     }
 }
 
-/// The wavefront takes only what it handles: `light` and `nee` without mutants on scenes of
+/// The wavefront takes only what it handles: `light`, `bsdf` and `nee` without mutants on scenes of
 /// rectangles and disks, diffuse, one disk light, no environment.
 #[test]
 fn declines_what_it_does_not_handle() {
     let s = scene("shadow.toml", &[]);
     for kind in IntegratorKind::ALL {
         let it = integrator(&s, kind);
-        let expected = matches!(kind, IntegratorKind::Light | IntegratorKind::Nee);
+        let expected = WAVE.contains(&kind);
         assert_eq!(Wavefront::new(&s, &it).is_some(), expected, "{kind:?}");
     }
     let mut it = integrator(&s, IntegratorKind::Nee);
     it.mutant = Mutant::NeeCountsLightTwice;
     assert!(Wavefront::new(&s, &it).is_none());
+    for mutant in [Mutant::BsdfWrongPdf, Mutant::ForgetContinuationWeight] {
+        let mut it = integrator(&s, IntegratorKind::Bsdf);
+        it.mutant = mutant;
+        assert!(Wavefront::new(&s, &it).is_none(), "{mutant:?}");
+    }
     for file in [
         "caustic.toml",
         "cornell.toml",
@@ -130,7 +142,7 @@ fn declines_what_it_does_not_handle() {
         "veach-mis.toml",
     ] {
         let s = scene(file, &[]);
-        for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
+        for kind in WAVE {
             assert!(
                 Wavefront::new(&s, &integrator(&s, kind)).is_none(),
                 "{file}"
@@ -145,7 +157,7 @@ fn declines_what_it_does_not_handle() {
 }
 
 /// Every compiled copy this CPU can run (baseline, AVX2, AVX-512) gives the per-pixel path's
-/// bits, for `light` and `nee` with roulette from the first vertex, on partial tiles. Would
+/// bits, for `light`, `bsdf` and `nee` with roulette from the first vertex, on partial tiles. Would
 /// catch a copy whose kernels fuse, reorder or mask differently.
 #[test]
 fn every_width_gives_the_per_pixel_bits() {
@@ -160,7 +172,7 @@ fn every_width_gives_the_per_pixel_bits() {
         ],
     );
     let mut ran = 0;
-    for kind in [IntegratorKind::Light, IntegratorKind::Nee] {
+    for kind in WAVE {
         let it = integrator(&s, kind);
         let w = Wavefront::new(&s, &it).unwrap();
         for &tile in &tiles(21, 19) {
@@ -177,5 +189,5 @@ fn every_width_gives_the_per_pixel_bits() {
         }
     }
     // The baseline always runs.
-    assert!(ran >= 2 * 4);
+    assert!(ran >= 3 * 4);
 }

@@ -7,25 +7,39 @@
 //! Lane `i` of a wave is pixel `i` of the tile (row-major). Sample `j` of every pixel of
 //! the tile is one wave: the camera rays of all lanes are generated, then every shape is
 //! intersected by one loop over the lanes (plane test, inside test and the nearest-hit
-//! update as selects, no branches), then the light samples and shadow rays likewise, then
-//! (`nee`) the BSDF samples, roulette and the continuation rays, bounce after bounce, the
-//! lanes whose paths ended removed in between (stable compaction). Each lane draws its
-//! uniform numbers from its own pixel's stream ([`crate::tracer::tiling::pixel_batch_rng`])
-//! in exactly the order the per-pixel integrator does, and every lane performs the same
-//! IEEE-754 operations in the same order as [`crate::tracer::integrator`]'s scalar code (the
-//! same `glam` and `math` functions, called per lane), so a tile's moments are the same
-//! bits either way (tested in `tests/tracer_wavefront.rs`). Each stage's loop is a kernel
-//! (`kernel!`) compiled for the x86-64 baseline, AVX2 (4 lanes) and AVX-512 (8 lanes), with
-//! every array it reads or writes as its own argument, so LLVM knows they do not overlap
-//! and vectorises it; the render loop around them runs inside
+//! update as selects, no branches), then (`light`, `nee`) the light samples and shadow rays
+//! likewise, then (`bsdf`, `nee`) the BSDF samples, roulette and the continuation rays,
+//! bounce after bounce, the lanes whose paths ended removed in between (stable compaction).
+//! Each lane draws its uniform numbers from its own pixel's stream
+//! ([`crate::tracer::tiling::pixel_batch_rng`]) in exactly the order the per-pixel
+//! integrator does.
+//!
+//! The wavefront is a way of running the integrators of [`crate::tracer::integrator`], not a
+//! copy of them: every leaf a stage computes is the function the per-pixel integrator calls,
+//! called per lane — the plane and inside tests and the planar hit point
+//! ([`crate::tracer::shape`]), the disk light's area sample
+//! ([`crate::tracer::sampling::disk_point`]) and its solid-angle density
+//! (`scene::toward_area_sample`), the light sample's contribution
+//! (`integrator::light::unshadowed`), [`Material::f`], [`Material::sample`] and
+//! [`Material::shading_normal`], the ray offset ([`offset_ray_origin`]), emission
+//! (`integrator::emitted_toward`) and roulette ([`Integrator::continuation_probability`],
+//! `Integrator::survival`). Those leaves are written with selects rather than branches and
+//! always inlined, so they vectorise inside the kernels. What is the wavefront's own is the
+//! order of work: stages over lanes instead of one path after another. Every lane performs
+//! the same IEEE-754 operations in the same order as the per-pixel path, so a tile's moments
+//! are the same bits either way (tested in `tests/tracer_wavefront.rs`).
+//!
+//! Each stage's loop is a kernel (`kernel!`) compiled for the x86-64 baseline, AVX2 (4
+//! lanes) and AVX-512 (8 lanes), with every array it reads or writes as its own argument, so
+//! LLVM knows they do not overlap and vectorises it; the render loop around them runs inside
 //! [`crate::math::simd::with_width`] for the widest copy the CPU has. No fused
 //! multiply-add is enabled, so every copy gives the same bits on every machine (tested).
 //!
 //! Which scenes: every shape a rectangle or a disk, every material diffuse, exactly one
 //! light, an emitting disk (area-sampled by the polar map, as [`Scene::sample_light`] does
-//! for disks), no environment, at most 64 shapes; integrators `light` and `nee` without a
-//! mutant. [`Wavefront::new`] returns `None` for anything else, and the render falls back
-//! to the per-pixel path.
+//! for disks), no environment, at most 64 shapes; integrators `light`, `bsdf` and `nee`
+//! without a mutant. [`Wavefront::new`] returns `None` for anything else, and the render
+//! falls back to the per-pixel path.
 
 // Lane loops index several arrays by the lane on purpose (structure of arrays); kernels take
 // every array as its own argument (see `kernel!`).
@@ -280,8 +294,10 @@ impl Wavefront {
     /// assert_eq!(w.tile_batch(&scene, 4, 1, tile, 0), tile_batch_scalar(&scene, &it, 4, 1, tile, 0));
     /// ```
     pub fn new(scene: &Scene, integrator: &Integrator) -> Option<Wavefront> {
-        if !matches!(integrator.kind, IntegratorKind::Light | IntegratorKind::Nee)
-            || integrator.mutant != Mutant::None
+        if !matches!(
+            integrator.kind,
+            IntegratorKind::Light | IntegratorKind::Bsdf | IntegratorKind::Nee
+        ) || integrator.mutant != Mutant::None
             || scene.environment().is_some()
             || scene.lights().len() != 1
             || scene.objects().len() > 64
@@ -516,6 +532,10 @@ impl Wavefront {
     fn vertex(&self, width: Width, st: &mut Lanes, n: usize, depth: u32) -> u64 {
         let n = n.min(L);
         let light_only = self.integrator.kind == IntegratorKind::Light;
+        // `bsdf` takes no light sample and counts emission at every vertex; `nee` counts it
+        // at the camera vertex only (every vertex here is diffuse, so a light sample was
+        // taken before any later one).
+        let bsdf_only = self.integrator.kind == IntegratorKind::Bsdf;
         // Control: emission, shading normal, which lanes sample the light.
         for i in 0..n {
             st.live[i] = false;
@@ -527,7 +547,7 @@ impl Wavefront {
             let o = &self.objects[obj as usize];
             let ng = get3(&st.gn, i);
             let wo = -get3(&st.d, i);
-            if depth == 1 {
+            if depth == 1 || bsdf_only {
                 let e = emitted_toward(o.emission, wo, ng);
                 st.l[i] = if light_only {
                     e
@@ -549,21 +569,24 @@ impl Wavefront {
             st.occ[i] = o.occluders;
             st.live[i] = true;
         }
-        // `ul` (the one light is chosen whatever it is), then the point on the light.
-        {
-            let [u0, u1, u2] = &mut st.u;
-            draw3_masked(width, &mut st.s, &st.live, n, u2, u0, u1);
-        }
-        let shadow = self.direct(width, st, n);
-        if light_only {
-            for i in 0..n {
-                st.l[i] += st.val[i];
-                st.more[i] = false;
+        let mut shadow = 0;
+        if !bsdf_only {
+            // `ul` (the one light is chosen whatever it is), then the point on the light.
+            {
+                let [u0, u1, u2] = &mut st.u;
+                draw3_masked(width, &mut st.s, &st.live, n, u2, u0, u1);
             }
-            return shadow;
-        }
-        for i in 0..n {
-            st.l[i] = pick(st.live[i], st.l[i] + st.beta[i] * st.val[i], st.l[i]);
+            shadow = self.direct(width, st, n);
+            if light_only {
+                for i in 0..n {
+                    st.l[i] += st.val[i];
+                    st.more[i] = false;
+                }
+                return shadow;
+            }
+            for i in 0..n {
+                st.l[i] = pick(st.live[i], st.l[i] + st.beta[i] * st.val[i], st.l[i]);
+            }
         }
         // BSDF sample (`u`, then `uc`): cosine-weighted about the shading normal.
         {
