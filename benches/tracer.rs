@@ -1,13 +1,19 @@
-//! Samples per second of each integrator on `shadow.toml` at 256 × 256, 4 spp, on all
-//! threads (`nee` and `mis` with `max_depth = 5`, i.e. five bounces). Budget, both threads
-//! of a 2-core machine: `light` ≥ 15 M samples/s, `nee` ≥ 6 M samples/s.
+//! The tracer's speed.
 //!
-//! Two groups: `tracer/shadow-256` is criterion's wall clock; `tracer/shadow-256-cpu`
-//! measures the process's CPU time (`CLOCK_PROCESS_CPUTIME_ID`, every thread), so its
-//! throughput is samples per CPU-second and does not depend on what else the machine runs;
-//! twice it is the rate of two fully busy threads. Run:
-//! `cargo bench --bench tracer -- --warm-up-time 1 --measurement-time 3`
-//! (results, machine and date in docs/performance.md).
+//! `tracer/shadow-256` and `tracer/shadow-256-cpu`: samples per second of each integrator on
+//! `shadow.toml` at 256 × 256, 4 spp, on all threads (`nee` and `mis` with `max_depth = 5`,
+//! i.e. five bounces); `tracer/shadow-256` is criterion's wall clock, `-cpu` the process's
+//! CPU time (`CLOCK_PROCESS_CPUTIME_ID`, every thread), so its throughput is samples per
+//! CPU-second and does not depend on what else the machine runs; twice it is the rate of two
+//! fully busy threads. The side-by-side peer is `benches/peers/mitsuba_shadow.py`.
+//!
+//! `tracer/rays/SCENE`: rays per second (camera, continuation and shadow rays, as
+//! `mclab render --json` counts them) of each integrator on each shipped scene at 128 × 128,
+//! 4 spp, `max_depth = 5`, on all threads; the throughput is the render's ray count, which
+//! depends on the seed alone. Comparing each row with its `shadow` row is the bench table of
+//! docs/performance.md.
+//!
+//! Run: `cargo bench --bench tracer -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -44,6 +50,45 @@ fn bench<M: Measurement>(c: &mut Criterion<M>, group: &str) {
 
 fn wall(c: &mut Criterion) {
     bench(c, "tracer/shadow-256");
+}
+
+/// The shipped scenes of `experiments/scenes/`.
+const SCENES: [&str; 6] = [
+    "shadow",
+    "cornell",
+    "veach-mis",
+    "caustic",
+    "environment",
+    "point-light",
+];
+
+/// Rays per second of every integrator on every shipped scene (module documentation).
+fn rays(c: &mut Criterion) {
+    const RAYS_SPP: u64 = 4;
+    for name in SCENES {
+        let path = format!("experiments/scenes/{name}.toml");
+        let sets = [
+            "camera.width=128".to_string(),
+            "camera.height=128".to_string(),
+            "integrator.max_depth=5".to_string(),
+        ];
+        let scene = Scene::load(Path::new(&path), &sets).unwrap();
+        let mut g = c.benchmark_group(format!("tracer/rays/{name}"));
+        g.sample_size(10);
+        for kind in IntegratorKind::ALL {
+            let it = Integrator {
+                kind,
+                settings: scene.settings,
+                mutant: Mutant::None,
+            };
+            let n = render(&scene, &it, RAYS_SPP, 1, &|| {}).rays;
+            g.throughput(Throughput::Elements(n));
+            g.bench_function(kind.name(), |b| {
+                b.iter(|| black_box(render(&scene, &it, RAYS_SPP, 1, &|| {})))
+            });
+        }
+        g.finish();
+    }
 }
 
 fn cpu(c: &mut Criterion<CpuTime>) {
@@ -150,7 +195,7 @@ impl ValueFormatter for CpuFormatter {
     }
 }
 
-criterion_group!(wall_clock, wall);
+criterion_group!(wall_clock, wall, rays);
 criterion_group! {
     name = cpu_time;
     config = Criterion::default().with_measurement(CpuTime);

@@ -1,7 +1,7 @@
 //! The wavefront renderer gives the same bits as the per-pixel path wherever it applies:
 //! every (tile, batch) unit's per-pixel moments and ray count, on `shadow.toml` and
 //! variants of it (partial tiles, a short last batch, roulette from the first vertex, one
-//! bounce, a one-sided blocker, a tiny light), for `light`, `bsdf` and `nee`; its AVX2 and baseline
+//! bounce, a one-sided blocker, a tiny light), for `light`, `bsdf`, `nee` and `mis`; its AVX2 and baseline
 //! copies agree; and it declines the scenes and integrators it does not handle.
 
 use mclab::math::simd::Width;
@@ -15,10 +15,11 @@ use std::path::Path;
 const SEED: u64 = 0x5eed_3a7e;
 
 /// The integrators the wavefront runs.
-const WAVE: [IntegratorKind; 3] = [
+const WAVE: [IntegratorKind; 4] = [
     IntegratorKind::Light,
     IntegratorKind::Bsdf,
     IntegratorKind::Nee,
+    IntegratorKind::Mis,
 ];
 
 fn scene(file: &str, extra: &[&str]) -> Scene {
@@ -74,7 +75,7 @@ fn same_bits_as_the_per_pixel_path() {
             }
         }
     }
-    assert_eq!(units, 6 * 3 * 6 * 3);
+    assert_eq!(units, 6 * 4 * 6 * 3);
 }
 
 /// The AVX2 copy (picked at run time) and the baseline copy give the same bits; and a whole
@@ -116,7 +117,7 @@ fn both_compiled_copies_and_the_render_agree() {
     }
 }
 
-/// The wavefront takes only what it handles: `light`, `bsdf` and `nee` without mutants on scenes of
+/// The wavefront takes only what it handles: `light`, `bsdf`, `nee` and `mis` without mutants on scenes of
 /// rectangles and disks, diffuse, one disk light, no environment.
 #[test]
 fn declines_what_it_does_not_handle() {
@@ -157,7 +158,7 @@ fn declines_what_it_does_not_handle() {
 }
 
 /// Every compiled copy this CPU can run (baseline, AVX2, AVX-512) gives the per-pixel path's
-/// bits, for `light`, `bsdf` and `nee` with roulette from the first vertex, on partial tiles. Would
+/// bits, for `light`, `bsdf`, `nee` and `mis` with roulette from the first vertex, on partial tiles. Would
 /// catch a copy whose kernels fuse, reorder or mask differently.
 #[test]
 fn every_width_gives_the_per_pixel_bits() {
@@ -189,5 +190,5 @@ fn every_width_gives_the_per_pixel_bits() {
         }
     }
     // The baseline always runs.
-    assert!(ran >= 3 * 4);
+    assert!(ran >= 4 * 4);
 }

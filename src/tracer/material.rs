@@ -164,8 +164,8 @@ impl Material {
     }
 
     /// The solid-angle density with which [`Material::sample`] picks `wi` (`0` for delta
-    /// BSDFs).
-    #[inline]
+    /// BSDFs). Always inlined, as [`Material::f`] is.
+    #[inline(always)]
     pub fn pdf(&self, wo: DVec3, wi: DVec3, n: DVec3) -> f64 {
         match self.bsdf {
             Bsdf::Diffuse { .. } => sampling::cosine_hemisphere_pdf(wi.dot(n)),

@@ -7,8 +7,8 @@
 //! Lane `i` of a wave is pixel `i` of the tile (row-major). Sample `j` of every pixel of
 //! the tile is one wave: the camera rays of all lanes are generated, then every shape is
 //! intersected by one loop over the lanes (plane test, inside test and the nearest-hit
-//! update as selects, no branches), then (`light`, `nee`) the light samples and shadow rays
-//! likewise, then (`bsdf`, `nee`) the BSDF samples, roulette and the continuation rays,
+//! update as selects, no branches), then (`light`, `nee`, `mis`) the light samples and shadow
+//! rays likewise, then (`bsdf`, `nee`, `mis`) the BSDF samples, roulette and the continuation rays,
 //! bounce after bounce, the lanes whose paths ended removed in between (stable compaction).
 //! Each lane draws its uniform numbers from its own pixel's stream
 //! ([`crate::tracer::tiling::pixel_batch_rng`]) in exactly the order the per-pixel
@@ -37,8 +37,8 @@
 //!
 //! Which scenes: every shape a rectangle or a disk, every material diffuse, exactly one
 //! light, an emitting disk (area-sampled by the polar map, as [`Scene::sample_light`] does
-//! for disks), no environment, at most 64 shapes; integrators `light`, `bsdf` and `nee`
-//! without a mutant. [`Wavefront::new`] returns `None` for anything else, and the render
+//! for disks), no environment, at most 64 shapes; integrators `light`, `bsdf`, `nee` and
+//! `mis` without a mutant. [`Wavefront::new`] returns `None` for anything else, and the render
 //! falls back to the per-pixel path.
 
 // Lane loops index several arrays by the lane on purpose (structure of arrays); kernels take
@@ -46,12 +46,12 @@
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
 use super::integrator::light::unshadowed;
-use super::integrator::{Integrator, IntegratorKind, Mutant, emitted_toward};
+use super::integrator::{Integrator, IntegratorKind, Mutant, emitted_toward, power_heuristic};
 use super::light::Light;
 use super::material::{Bsdf, Material};
 use super::ray::{Ray, offset_ray_origin};
 use super::sampling::{AreaSampler, disk_point};
-use super::scene::{Scene, toward_area_sample};
+use super::scene::{Scene, area_light_pdf, toward_area_sample};
 use super::shape::{
     Shape, inside_disk, inside_parallelogram, planar_hit_point, plane_rejects, plane_terms,
 };
@@ -113,6 +113,10 @@ pub struct Wavefront {
     objects: Vec<WaveObject>,
     light: WaveDiskLight,
     integrator: Integrator,
+    /// For `mis`: the light's selection probability and area density as
+    /// [`Scene::light_pdf`] takes them (`LightSelector::pmf`, `AreaSampler::pdf_area`).
+    light_pmf: f64,
+    light_pdf_area: f64,
 }
 
 /// The per-lane state of a wave (structure of arrays).
@@ -152,6 +156,12 @@ struct Lanes {
     wi: [[f64; L]; 3],
     /// Whether a lane's path goes on after this vertex.
     more: [bool; L],
+    /// `mis`: the light sample's density; the BSDF sample's density; the previous vertex
+    /// and the BSDF density of the ray that left it.
+    lpdf: [f64; L],
+    bpdf: [f64; L],
+    prev: [[f64; L]; 3],
+    pb: [f64; L],
 }
 
 /// A lane kernel compiled once per [`Width`], each copy its own non-inlined function taking
@@ -296,7 +306,10 @@ impl Wavefront {
     pub fn new(scene: &Scene, integrator: &Integrator) -> Option<Wavefront> {
         if !matches!(
             integrator.kind,
-            IntegratorKind::Light | IntegratorKind::Bsdf | IntegratorKind::Nee
+            IntegratorKind::Light
+                | IntegratorKind::Bsdf
+                | IntegratorKind::Nee
+                | IntegratorKind::Mis
         ) || integrator.mutant != Mutant::None
             || scene.environment().is_some()
             || scene.lights().len() != 1
@@ -359,6 +372,8 @@ impl Wavefront {
             objects,
             light,
             integrator: *integrator,
+            light_pmf: scene.selector().pmf(0),
+            light_pdf_area: scene.area_sampler(lo)?.pdf_area(),
         })
     }
 
@@ -536,6 +551,9 @@ impl Wavefront {
         // at the camera vertex only (every vertex here is diffuse, so a light sample was
         // taken before any later one).
         let bsdf_only = self.integrator.kind == IntegratorKind::Bsdf;
+        // `mis` counts emission at every vertex, weighted by the power heuristic after the
+        // first (every vertex here is diffuse, none is delta).
+        let mis = self.integrator.kind == IntegratorKind::Mis;
         // Control: emission, shading normal, which lanes sample the light.
         for i in 0..n {
             st.live[i] = false;
@@ -547,7 +565,23 @@ impl Wavefront {
             let o = &self.objects[obj as usize];
             let ng = get3(&st.gn, i);
             let wo = -get3(&st.d, i);
-            if depth == 1 || bsdf_only {
+            if mis {
+                let e = emitted_toward(o.emission, wo, ng);
+                if e > 0.0 {
+                    let w = if depth == 1 {
+                        1.0
+                    } else {
+                        let pl = area_light_pdf(
+                            self.light_pdf_area,
+                            get3(&st.prev, i),
+                            get3(&st.p, i),
+                            ng,
+                        );
+                        power_heuristic(st.pb[i], self.light_pmf * pl)
+                    };
+                    st.l[i] += st.beta[i] * e * w;
+                }
+            } else if depth == 1 || bsdf_only {
                 let e = emitted_toward(o.emission, wo, ng);
                 st.l[i] = if light_only {
                     e
@@ -584,8 +618,15 @@ impl Wavefront {
                 }
                 return shadow;
             }
-            for i in 0..n {
-                st.l[i] = pick(st.live[i], st.l[i] + st.beta[i] * st.val[i], st.l[i]);
+            if mis {
+                mis_direct_kernel(
+                    width, n, &st.d, &st.sn, &st.wi, &st.albedo, &st.val, &st.lpdf, &st.beta,
+                    &mut st.l,
+                );
+            } else {
+                for i in 0..n {
+                    st.l[i] = pick(st.live[i], st.l[i] + st.beta[i] * st.val[i], st.l[i]);
+                }
             }
         }
         // BSDF sample (`u`, then `uc`): cosine-weighted about the shading normal.
@@ -604,6 +645,7 @@ impl Wavefront {
             &st.live,
             &st.albedo,
             &mut st.wi,
+            &mut st.bpdf,
             &mut st.more,
         );
         // Roulette (`Integrator::roulette`): a number is drawn where `pc < 1`; the
@@ -628,6 +670,12 @@ impl Wavefront {
             &mut st.more,
             &mut st.beta,
         );
+        if mis {
+            // The vertex and the BSDF density of the ray leaving it, for the weight of the
+            // emission that ray finds.
+            st.prev = st.p;
+            st.pb = st.bpdf;
+        }
         spawn_kernel(
             width, n, &st.p, &st.perr, &st.gn, &st.wi, &mut st.o, &mut st.d,
         );
@@ -656,6 +704,7 @@ impl Wavefront {
             &st.live,
             &mut st.wi,
             &mut st.val,
+            &mut st.lpdf,
             &mut st.more,
             &mut st.t,
             &mut st.o,
@@ -698,6 +747,7 @@ type VertexIn<'a> = (
 type LightOut<'a> = (
     &'a mut [[f64; L]; 3],
     &'a mut [f64; L],
+    &'a mut [f64; L],
     &'a mut [bool; L],
     &'a mut [f64; L],
     &'a mut [[f64; L]; 3],
@@ -712,7 +762,7 @@ fn light_body(
     lt: WaveDiskLight,
     (u0, u1): (&[f64; L], &[f64; L]),
     (d, p, perr, gn, sn, albedo, live): VertexIn<'_>,
-    (wi_out, val, more, t, o_out): LightOut<'_>,
+    (wi_out, val, lpdf, more, t, o_out): LightOut<'_>,
 ) {
     for i in 0..n.min(L) {
         // `Scene::sample_light` for the one disk light (selection probability 1), then
@@ -725,6 +775,7 @@ fn light_body(
         let ok = live[i] & faces & (pdf > 0.0) & pdf.is_finite() & needs_ray;
         set3(wi_out, i, wi);
         val[i] = pick(ok, c, 0.0);
+        lpdf[i] = pdf;
         more[i] = ok;
         t[i] = dist;
         set3(
@@ -954,12 +1005,13 @@ kernel! {
         live: &[bool; L],
         wi: &mut [[f64; L]; 3],
         val: &mut [f64; L],
+        lpdf: &mut [f64; L],
         more: &mut [bool; L],
         t: &mut [f64; L],
         o: &mut [[f64; L]; 3],
     ) {
         let vertex = (d, p, perr, gn, sn, albedo, live);
-        light_body(n, lt, (u0, u1), vertex, (wi, val, more, t, o));
+        light_body(n, lt, (u0, u1), vertex, (wi, val, lpdf, more, t, o));
     }
 }
 
@@ -1015,16 +1067,18 @@ kernel! {
         live: &[bool; L],
         albedo: &[f64; L],
         wi_out: &mut [[f64; L]; 3],
+        pdf_out: &mut [f64; L],
         more: &mut [bool; L],
     ) {
         for i in 0..n.min(L) {
             let ns = get3(sn, i);
             let s = diffuse(albedo[i]).sample(-get3(d, i), ns, DVec2::new(u0[i], u1[i]), uc[i]);
-            let (wi, ok) = match s {
-                Some(s) => (s.wi, s.weight > 0.0),
-                None => (DVec3::ZERO, false),
+            let (wi, pdf, ok) = match s {
+                Some(s) => (s.wi, s.pdf, s.weight > 0.0),
+                None => (DVec3::ZERO, 0.0, false),
             };
             set3(wi_out, i, wi);
+            pdf_out[i] = pdf;
             more[i] = live[i] & ok;
         }
     }
@@ -1049,6 +1103,31 @@ kernel! {
             let (survives, factor) = it.survival(pc, u0[i]);
             more[i] &= !live[i] | survives;
             beta[i] *= albedo[i] * pick(live[i], factor, 1.0);
+        }
+    }
+}
+
+kernel! {
+    /// `mis`'s light sample at every lane (`mis::li`): the contribution `val` (zero where
+    /// the sample missed or was blocked) weighted by the power heuristic of its light density
+    /// `lpdf` against the BSDF's density of its direction ([`Material::pdf`]), added where
+    /// `val > 0`.
+    fn mis_direct_kernel(
+        n: usize,
+        d: &[[f64; L]; 3],
+        sn: &[[f64; L]; 3],
+        wi: &[[f64; L]; 3],
+        albedo: &[f64; L],
+        val: &[f64; L],
+        lpdf: &[f64; L],
+        beta: &[f64; L],
+        l: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let pb = diffuse(albedo[i]).pdf(-get3(d, i), get3(wi, i), get3(sn, i));
+            let w = power_heuristic(lpdf[i], pb);
+            let c = val[i];
+            l[i] = pick(c > 0.0, l[i] + beta[i] * c * w, l[i]);
         }
     }
 }
@@ -1085,6 +1164,10 @@ fn move_lane(st: &mut Lanes, i: usize, w: usize) {
     }
     st.beta[w] = st.beta[i];
     st.l[w] = st.l[i];
+    for k in 0..3 {
+        st.prev[k][w] = st.prev[k][i];
+    }
+    st.pb[w] = st.pb[i];
 }
 
 thread_local! {
@@ -1119,6 +1202,10 @@ fn lanes() -> Box<Lanes> {
         val: [0.0; L],
         wi: [[0.0; L]; 3],
         more: [false; L],
+        lpdf: [0.0; L],
+        bpdf: [0.0; L],
+        prev: [[0.0; L]; 3],
+        pb: [0.0; L],
     })
 }
 

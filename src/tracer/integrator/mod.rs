@@ -253,8 +253,9 @@ pub(crate) fn unoccluded(scene: &Scene, v: &Vertex, ls: &LightSample, rays: &mut
 }
 
 /// The power heuristic with exponent 2 (Veach and Guibas 1995, "Optimally combining
-/// sampling techniques for Monte Carlo rendering"): `a²/(a² + b²)`.
-#[inline]
+/// sampling techniques for Monte Carlo rendering"): `a²/(a² + b²)`. Always inlined (the
+/// wavefront's `mis` kernel calls it per lane).
+#[inline(always)]
 pub fn power_heuristic(a: f64, b: f64) -> f64 {
     if a.is_infinite() {
         return 1.0;

@@ -219,11 +219,7 @@ impl Scene {
                 let pdf = match (cone, rect, &self.area_samplers[object]) {
                     (Some(c), _, _) => c.pdf(wi),
                     (None, Some(r), _) => r.pdf(wi),
-                    (None, None, Some(a)) => {
-                        let d = h.p - p;
-                        let d2 = d.length_squared();
-                        area_to_solid_angle(a.pdf_area(), d2, h.n.dot(d).abs() / d2.sqrt())
-                    }
+                    (None, None, Some(a)) => area_light_pdf(a.pdf_area(), p, h.p, h.n),
                     (None, None, None) => 0.0,
                 };
                 self.selector.pmf(i) * pdf
@@ -252,4 +248,15 @@ pub(crate) fn toward_area_sample(
     let dist = d2.sqrt();
     let wi = d * (1.0 / dist);
     (wi, pdf_area * d2 * dist / c, dist, (c > 0.0) & (d2 > 0.0))
+}
+
+/// The solid-angle density at `p` of area sampling (density `pdf_area`) toward the point `q`
+/// of normal `nq`: `pdf_A·d²/|cos θq|` with `d = |q − p|` (pbrt-v4 §4.2.3), `0` where it
+/// is degenerate ([`area_to_solid_angle`]). [`Scene::light_pdf`]'s area arm, and the
+/// wavefront's `mis` weight of emission found by BSDF sampling.
+#[inline(always)]
+pub(crate) fn area_light_pdf(pdf_area: f64, p: DVec3, q: DVec3, nq: DVec3) -> f64 {
+    let d = q - p;
+    let d2 = d.length_squared();
+    area_to_solid_angle(pdf_area, d2, nq.dot(d).abs() / d2.sqrt())
 }

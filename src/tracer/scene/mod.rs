@@ -23,7 +23,7 @@ mod spec;
 
 pub use build::MAX_EMITTED;
 pub use error::SceneError;
-pub(crate) use light_sampling::toward_area_sample;
+pub(crate) use light_sampling::{area_light_pdf, toward_area_sample};
 pub use object::SceneObject;
 pub use occluders::{MAX_OCCLUDER_ENTRIES, Occluders};
 pub use overrides::{apply_override, parse_value};
