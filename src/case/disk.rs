@@ -1,6 +1,9 @@
 //! A one-sided Lambertian disk light: irradiance at the origin in closed form.
 
-use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case, fmt_vec};
+use super::{
+    Kernel, KernelHit, LightHit, LightKernel, cap_cosine_integral, cos_sin_between,
+    delegate_light_case, fmt_vec,
+};
 use crate::error::{ParamError, direction, finite_vec3, in_range, positive};
 use crate::math::{Frame, PI, TWO_PI, sqr};
 use glam::DVec3;
@@ -256,30 +259,32 @@ impl DiskLight {
 
     /// The ray from the origin along unit `wi` against the disk (either side).
     pub fn intersect(&self, wi: DVec3) -> Option<LightHit> {
-        let denom = self.normal.dot(wi);
-        if denom == 0.0 {
-            return None;
-        }
-        let t = self.normal.dot(self.center) / denom;
-        if !(t > 0.0 && t.is_finite()) {
-            return None;
-        }
-        let point = t * wi;
-        if (point - self.center).length_squared() > self.radius * self.radius {
-            return None;
-        }
-        Some(LightHit {
-            distance: t,
-            point,
-            cos_light: -denom,
+        let h = self.kernel_value().hit(wi);
+        h.hit.then(|| LightHit {
+            distance: h.distance,
+            point: h.distance * wi,
+            cos_light: h.cos_light,
         })
     }
 
     /// The radiance arriving at the origin from unit direction `wi`.
     pub fn radiance(&self, wi: DVec3) -> f64 {
-        match self.intersect(wi) {
-            Some(hit) if hit.cos_light > 0.0 => self.radiance,
-            _ => 0.0,
+        self.kernel_value().radiance(wi)
+    }
+
+    /// The disk's [`DiskKernel`], as a [`Kernel`].
+    pub fn kernel(&self) -> Option<Kernel> {
+        Some(Kernel::Disk(self.kernel_value()))
+    }
+
+    fn kernel_value(&self) -> DiskKernel {
+        DiskKernel {
+            center: self.center,
+            normal: self.normal,
+            plane: self.normal.dot(self.center),
+            radius2: self.radius * self.radius,
+            radiance: self.radiance,
+            receiver_normal: self.receiver_normal,
         }
     }
 
@@ -363,6 +368,61 @@ impl DiskLight {
 }
 
 delegate_light_case!(DiskLight);
+
+/// A [`DiskLight`]'s ray test and integrand, branch-free ([`LightKernel`]).
+///
+/// # Formula
+///
+/// The ray `t·wi` meets the disk's plane `m·p = m·c` at `t = (m·c)/(m·wi)`; it hits the disk
+/// when `m·wi ≠ 0`, `t` is positive and finite and `|t·wi − c|² ≤ r²`, and the emitting side
+/// when also `cos θ′ = −m·wi > 0`. Every quantity is computed for every direction and the
+/// decision is a select, so a loop over directions vectorises.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiskKernel {
+    center: DVec3,
+    normal: DVec3,
+    /// `m·c`.
+    plane: f64,
+    /// `r²`.
+    radius2: f64,
+    radiance: f64,
+    receiver_normal: DVec3,
+}
+
+impl DiskKernel {
+    /// `L` where the ray along `wi` hits the emitting side, else `0`.
+    #[inline(always)]
+    pub fn radiance(&self, wi: DVec3) -> f64 {
+        let h = self.hit(wi);
+        if h.hit && h.cos_light > 0.0 {
+            self.radiance
+        } else {
+            0.0
+        }
+    }
+}
+
+impl LightKernel for DiskKernel {
+    #[inline(always)]
+    fn integrand(&self, wi: DVec3) -> f64 {
+        self.radiance(wi) * self.receiver_normal.dot(wi).max(0.0)
+    }
+
+    #[inline(always)]
+    fn hit(&self, wi: DVec3) -> KernelHit {
+        let denom = self.normal.dot(wi);
+        let t = self.plane / denom;
+        let off = t * wi - self.center;
+        KernelHit {
+            hit: denom != 0.0
+                && t > 0.0
+                && t.is_finite()
+                && off.length_squared() <= self.radius2,
+            distance: t,
+            cos_light: -denom,
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {

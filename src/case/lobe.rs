@@ -46,13 +46,12 @@ impl CosinePower {
         self.exponent
     }
 
-    /// The integrand `max(0, wi.z)ⁿ` (`0` on and below the horizon).
+    /// The integrand `max(0, wi.z)ⁿ` (`0` on and below the horizon); a select, not a
+    /// branch (the power is formed for every direction).
+    #[inline(always)]
     pub fn eval(&self, wi: DVec3) -> f64 {
-        if wi.z > 0.0 {
-            wi.z.min(1.0).powf(self.exponent)
-        } else {
-            0.0
-        }
+        let v = wi.z.min(1.0).powf(self.exponent);
+        if wi.z > 0.0 { v } else { 0.0 }
     }
 
     /// The exact value `2π/(n+1)`.
@@ -70,6 +69,24 @@ impl CosinePower {
     /// `E[Y²] = π ∫ cos²ⁿ⁻¹θ dω = π²/n`; `None` (infinite) for `n = 0`.
     pub fn cosine_hemisphere_second_moment(&self) -> Option<f64> {
         (self.exponent > 0.0).then(|| PI * PI / self.exponent)
+    }
+}
+
+/// The cosine-power integrand as a [`super::LightKernel`]: [`CosinePower::eval`]; no ray
+/// meets it.
+impl super::LightKernel for CosinePower {
+    #[inline(always)]
+    fn integrand(&self, wi: DVec3) -> f64 {
+        self.eval(wi)
+    }
+
+    #[inline(always)]
+    fn hit(&self, _wi: DVec3) -> super::KernelHit {
+        super::KernelHit {
+            hit: false,
+            distance: 0.0,
+            cos_light: 0.0,
+        }
     }
 }
 

@@ -83,6 +83,50 @@ pub trait LightCase {
     fn integrand(&self, wi: DVec3) -> f64 {
         self.radiance(wi) * self.receiver_normal().dot(wi).max(0.0)
     }
+    /// The case's integrand and ray test as a [`Kernel`]: a `Copy` value whose methods are
+    /// branch-free and give the same bits as [`LightCase::integrand`] and
+    /// [`LightCase::intersect`], for loops over a batch of directions. `None` where the case
+    /// has none (a polygon: its inside test walks the vertices); such cases run point by
+    /// point.
+    fn kernel(&self) -> Option<Kernel> {
+        None
+    }
+}
+
+/// The ray test of a [`LightKernel`]: [`LightCase::intersect`] without the `Option`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KernelHit {
+    /// Whether the ray meets the light's surface (`intersect` is `Some`).
+    pub hit: bool,
+    /// The distance to the surface along the direction (meaningful where `hit`).
+    pub distance: f64,
+    /// [`LightHit::cos_light`] (meaningful where `hit`).
+    pub cos_light: f64,
+}
+
+/// A light case's geometry as a `Copy` value with branch-free methods (selects, no early
+/// returns), so that a loop over a batch of directions vectorises; each is the one
+/// definition its case's scalar methods call too.
+pub trait LightKernel: Copy + Send + Sync {
+    /// The integrand `L(ω)·max(0, n·ω)` at unit direction `wi`, the bits of
+    /// [`LightCase::integrand`].
+    fn integrand(&self, wi: DVec3) -> f64;
+    /// The ray from the origin along unit `wi` against the light, the decision and numbers
+    /// of [`LightCase::intersect`].
+    fn hit(&self, wi: DVec3) -> KernelHit;
+}
+
+/// The [`LightKernel`] of a case, one variant per kind of case that has one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kernel {
+    /// A disk light.
+    Disk(disk::DiskKernel),
+    /// A sphere light.
+    Sphere(sphere::SphereKernel),
+    /// A uniform sky.
+    Sky(sky::SkyKernel),
+    /// The cosine-power integrand `cosⁿθ` about +z ([`CosinePower`]).
+    CosinePower(CosinePower),
 }
 
 /// Implements [`LightCase`] by delegating to the type's inherent methods of the same names.
@@ -106,6 +150,9 @@ macro_rules! delegate_light_case {
             }
             fn radiance_value(&self) -> f64 {
                 <$t>::radiance_value(self)
+            }
+            fn kernel(&self) -> Option<$crate::case::Kernel> {
+                <$t>::kernel(self)
             }
         }
     };

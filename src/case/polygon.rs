@@ -284,6 +284,11 @@ impl PolygonLight {
         }
     }
 
+    /// `None`: the inside test walks the vertices, so a polygon runs point by point.
+    pub fn kernel(&self) -> Option<super::Kernel> {
+        None
+    }
+
     /// The solid angle subtended at the origin (geometric, unclipped): the fan of
     /// triangles `(v₀, vᵢ, vᵢ₊₁)`, each by Van Oosterom and Strackee's
     /// `tan(Ω/2) = a·(b×c)/(|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|)` (signed, via

@@ -70,6 +70,14 @@ impl Sky {
         None
     }
 
+    /// The sky's [`SkyKernel`], as a [`super::Kernel`].
+    pub fn kernel(&self) -> Option<super::Kernel> {
+        Some(super::Kernel::Sky(SkyKernel {
+            radiance: self.radiance,
+            receiver_normal: self.receiver_normal,
+        }))
+    }
+
     /// The whole sphere: `4π`.
     pub fn solid_angle(&self) -> f64 {
         FOUR_PI
@@ -88,6 +96,29 @@ impl Sky {
 }
 
 delegate_light_case!(Sky);
+
+/// A [`Sky`]'s integrand `L·max(0, n·ω)` ([`super::LightKernel`]); no ray meets it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SkyKernel {
+    radiance: f64,
+    receiver_normal: DVec3,
+}
+
+impl super::LightKernel for SkyKernel {
+    #[inline(always)]
+    fn integrand(&self, wi: DVec3) -> f64 {
+        self.radiance * self.receiver_normal.dot(wi).max(0.0)
+    }
+
+    #[inline(always)]
+    fn hit(&self, _wi: DVec3) -> super::KernelHit {
+        super::KernelHit {
+            hit: false,
+            distance: 0.0,
+            cos_light: 0.0,
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {

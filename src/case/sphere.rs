@@ -1,6 +1,9 @@
 //! A Lambertian sphere light: irradiance at the origin, clipped by the receiver's horizon.
 
-use super::{LightHit, cap_cosine_integral, cos_sin_between, delegate_light_case, fmt_vec};
+use super::{
+    Kernel, KernelHit, LightHit, LightKernel, cap_cosine_integral, cos_sin_between,
+    delegate_light_case, fmt_vec,
+};
 use crate::error::{ParamError, direction, finite_vec3, positive};
 use crate::math::{PI, TWO_PI, safe_sqrt, sqr};
 use glam::DVec3;
@@ -129,34 +132,33 @@ impl SphereLight {
 
     /// The nearest intersection of the ray from the origin along unit `wi` with the sphere.
     pub fn intersect(&self, wi: DVec3) -> Option<LightHit> {
-        let c = self.center;
-        let r = self.radius;
-        let b = wi.dot(c);
-        if b <= 0.0 {
-            return None;
-        }
-        // Discriminant from the perpendicular distance, without cancellation.
-        let disc = (r - c.cross(wi).length()) * (r + c.cross(wi).length());
-        if disc < 0.0 {
-            return None;
-        }
-        let d = c.length();
-        let t = (d - r) * (d + r) / (b + disc.sqrt());
-        let point = t * wi;
-        let outward = (point - c) / r;
-        Some(LightHit {
-            distance: t,
-            point,
-            cos_light: (-wi.dot(outward)).clamp(0.0, 1.0),
+        let h = self.kernel_value().hit(wi);
+        h.hit.then(|| LightHit {
+            distance: h.distance,
+            point: h.distance * wi,
+            cos_light: h.cos_light,
         })
     }
 
     /// The radiance arriving at the origin from unit direction `wi`.
     pub fn radiance(&self, wi: DVec3) -> f64 {
-        if self.intersect(wi).is_some() {
-            self.radiance
-        } else {
-            0.0
+        self.kernel_value().radiance(wi)
+    }
+
+    /// The sphere's [`SphereKernel`], as a [`Kernel`].
+    pub fn kernel(&self) -> Option<Kernel> {
+        Some(Kernel::Sphere(self.kernel_value()))
+    }
+
+    fn kernel_value(&self) -> SphereKernel {
+        let d = self.center.length();
+        let r = self.radius;
+        SphereKernel {
+            center: self.center,
+            radius: r,
+            near: (d - r) * (d + r),
+            radiance: self.radiance,
+            receiver_normal: self.receiver_normal,
         }
     }
 
@@ -188,6 +190,57 @@ impl SphereLight {
 }
 
 delegate_light_case!(SphereLight);
+
+/// A [`SphereLight`]'s ray test and integrand, branch-free ([`LightKernel`]).
+///
+/// # Formula
+///
+/// With `b = wi·c` and `ρ = |c × wi|` (the ray's distance from the centre), the ray meets the
+/// sphere when `b > 0` and `(R − ρ)(R + ρ) ≥ 0` (the discriminant without cancellation), the
+/// nearer root being `t = (d − R)(d + R)/(b + √((R − ρ)(R + ρ)))` (the product of the roots
+/// over the larger one: no cancellation for a small or distant sphere); `cos θ′` is
+/// `−wi·(t·wi − c)/R` clamped to `[0, 1]`. Every quantity is computed for every direction and
+/// the decision is a select.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereKernel {
+    center: DVec3,
+    radius: f64,
+    /// `(d − R)(d + R)`, `d = |c|`: the product of the ray's two roots.
+    near: f64,
+    radiance: f64,
+    receiver_normal: DVec3,
+}
+
+impl SphereKernel {
+    /// `L` where the ray along `wi` meets the sphere, else `0`.
+    #[inline(always)]
+    pub fn radiance(&self, wi: DVec3) -> f64 {
+        if self.hit(wi).hit { self.radiance } else { 0.0 }
+    }
+}
+
+impl LightKernel for SphereKernel {
+    #[inline(always)]
+    fn integrand(&self, wi: DVec3) -> f64 {
+        self.radiance(wi) * self.receiver_normal.dot(wi).max(0.0)
+    }
+
+    #[inline(always)]
+    fn hit(&self, wi: DVec3) -> KernelHit {
+        let c = self.center;
+        let r = self.radius;
+        let b = wi.dot(c);
+        let rho = c.cross(wi).length();
+        let disc = (r - rho) * (r + rho);
+        let t = self.near / (b + disc.sqrt());
+        let outward = (t * wi - c) / r;
+        KernelHit {
+            hit: b > 0.0 && disc >= 0.0,
+            distance: t,
+            cos_light: (-wi.dot(outward)).clamp(0.0, 1.0),
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -2,8 +2,9 @@
 //! balance or power heuristic, and one-sample with the balance heuristic.
 
 use super::rare_branch::{BranchBound, Coupling};
-use super::technique::Technique;
-use super::{Estimator, ratio};
+use super::technique::{DirSample, Technique};
+use super::{Estimator, Tally, ratio};
+use crate::stats::moments::Moments;
 use crate::case::LightCase;
 use glam::DVec2;
 
@@ -19,16 +20,16 @@ pub enum Heuristic {
 impl Heuristic {
     /// The weight of a sample drawn with density `p_self` against the other technique's
     /// `p_other` at the same point, in a form that neither overflows nor divides `0/0`.
-    #[inline]
+    ///
+    /// A select, not a branch (the ratio is formed always), so loops over it vectorise.
+    #[inline(always)]
     pub fn weight(self, p_self: f64, p_other: f64) -> f64 {
-        if p_self <= 0.0 {
-            return 0.0;
-        }
         let r = p_other / p_self;
-        match self {
+        let w = match self {
             Heuristic::Balance => 1.0 / (1.0 + r),
             Heuristic::Power => 1.0 / (1.0 + r * r),
-        }
+        };
+        if p_self <= 0.0 { 0.0 } else { w }
     }
 
     /// An upper bound on the weighted term `w_s·f/p_s` of a sample drawn by technique `s`,
@@ -55,6 +56,15 @@ impl Heuristic {
         let m = f_max * g;
         (m.is_finite() && m >= 0.0).then_some(m)
     }
+}
+
+/// The weighted term `w(p, p_other)·f/p` of a MIS branch's draw `s` whose density under the
+/// other technique is `p_other`, `0` where the draw carries nothing (`f = 0`; then `p_other`
+/// may be anything, it is not used). A select, not a branch.
+#[inline(always)]
+pub(crate) fn mis_term(h: Heuristic, s: DirSample, p_other: f64) -> f64 {
+    let y = ratio(s.value, s.pdf) * h.weight(s.pdf, p_other);
+    if s.value == 0.0 { 0.0 } else { y }
 }
 
 /// `min(1, p_max·Ω)`: the probability that draws of density at most `p_max` land in a set
@@ -139,19 +149,59 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
         let ya = if sa.value == 0.0 {
             0.0
         } else {
-            let other = self.b.pdf(&self.light, sa.wi);
-            ratio(sa.value, sa.pdf) * self.heuristic.weight(sa.pdf, other)
+            mis_term(self.heuristic, sa, self.b.pdf(&self.light, sa.wi))
         };
         let sb = self.b.sample(&self.light, DVec2::new(u[2], u[3]));
         let yb = if sb.value == 0.0 {
             0.0
         } else {
-            let other = self.a.pdf(&self.light, sb.wi);
-            ratio(sb.value, sb.pdf) * self.heuristic.weight(sb.pdf, other)
+            mis_term(self.heuristic, sb, self.a.pdf(&self.light, sb.wi))
         };
         hits[0] += u64::from(ya != 0.0);
         hits[1] += u64::from(yb != 0.0);
         ya + yb
+    }
+
+    /// As the default, with both branches' terms of the batch from one loop each
+    /// ([`super::kernel`], vectorised) where the techniques have kernels: `Y = y_a + y_b`
+    /// and the hit counts summed from the two arrays, the same bits and counts as
+    /// [`Estimator::eval_counting`] point by point.
+    fn accumulate(&self, points: &[f64], t: &mut Tally) {
+        thread_local! {
+            /// The batch's two branch terms, kept per thread between batches.
+            static TERMS: std::cell::RefCell<(Vec<f64>, Vec<f64>)> =
+                const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+        }
+        TERMS.with_borrow_mut(|(ya, yb)| {
+            let n = points.len() / 4;
+            ya.resize(n, 0.0);
+            yb.resize(n, 0.0);
+            let batched = super::kernel::mis_batch(
+                &self.a,
+                &self.b,
+                &self.light,
+                self.heuristic,
+                points,
+                ya,
+                yb,
+            );
+            if !batched {
+                let mut hits = [0; 2];
+                for (y, u) in ya.iter_mut().zip(points.chunks_exact(4)) {
+                    *y = self.eval_counting(u, &mut hits);
+                }
+                t.branch_hits[0] += hits[0];
+                t.branch_hits[1] += hits[1];
+                t.moments.merge(&Moments::from_batch(ya));
+                return;
+            }
+            t.branch_hits[0] += ya.iter().map(|&y| u64::from(y != 0.0)).sum::<u64>();
+            t.branch_hits[1] += yb.iter().map(|&y| u64::from(y != 0.0)).sum::<u64>();
+            for (a, &b) in ya.iter_mut().zip(yb.iter()) {
+                *a += b;
+            }
+            t.moments.merge(&Moments::from_batch(ya));
+        });
     }
 
     /// Each branch's term `w_t f/p_t` is at most [`Heuristic::term_bound`] with

@@ -3,6 +3,8 @@
 //!
 //! - [`technique`]: directions at the origin with solid-angle densities (hemisphere, cosine,
 //!   light area, light solid angle).
+//! - [`kernel`]: the techniques and cases as `Copy` values with branch-free methods, and
+//!   the batch loops over them that the single-technique and MIS estimators run.
 //! - [`single`]: one technique, `Y = f(wi)/pdf(wi)`.
 //! - [`mis`]: multiple importance sampling of two techniques (Veach 1997, ch. 9):
 //!   multi-sample with the balance or power heuristic, and one-sample balance.
@@ -13,6 +15,7 @@
 //! - [`verdict`]: the [`EstimateReport`] of a finished run (its verdict, variance interval,
 //!   cost); [`crate::catalog::estimate()`] looks a case and an estimator up by name and runs them.
 
+pub mod kernel;
 pub mod line;
 pub mod lobe;
 pub mod mis;
@@ -117,14 +120,16 @@ impl Tally {
     }
 }
 
-/// `value/pdf`, and `0` where the sample carries nothing (`value = 0`) or has no density.
-#[inline]
+/// `value/pdf`, and `0` where the sample carries nothing (`value = 0`), has no density or
+/// the quotient is not finite. A select, not a branch (the quotient is formed always), so
+/// loops over it vectorise.
+#[inline(always)]
 pub fn ratio(value: f64, pdf: f64) -> f64 {
-    if value == 0.0 || pdf <= 0.0 {
+    let y = value / pdf;
+    if value == 0.0 || pdf <= 0.0 || !y.is_finite() {
         0.0
     } else {
-        let y = value / pdf;
-        if y.is_finite() { y } else { 0.0 }
+        y
     }
 }
 pub use verdict::{ALPHA, EstimateReport, MAX_SAMPLES};

@@ -183,20 +183,18 @@ impl Technique {
     pub fn sample<C: LightCase + ?Sized>(&self, light: &C, u: DVec2) -> DirSample {
         match self {
             Technique::UniformHemisphere(frame) => {
-                let s = UniformHemisphere.sample(u);
-                let wi = frame.from_local(s.x);
+                let (wi, pdf) = uniform_hemisphere_direction(frame, u);
                 DirSample {
                     wi,
-                    pdf: s.pdf,
+                    pdf,
                     value: light.integrand(wi),
                 }
             }
             Technique::CosineHemisphere(frame) => {
-                let s = CosineHemisphere.sample(u);
-                let wi = frame.from_local(s.x);
+                let (wi, pdf) = cosine_hemisphere_direction(frame, u);
                 DirSample {
                     wi,
-                    pdf: s.pdf,
+                    pdf,
                     value: light.integrand(wi),
                 }
             }
@@ -231,14 +229,7 @@ impl Technique {
                 };
                 toward_surface_point(p, pdf_a, normal, *radiance, light.receiver_normal())
             }
-            Technique::Cone(cone, l) => {
-                let s = cone.sample(u);
-                DirSample {
-                    wi: s.x,
-                    pdf: s.pdf,
-                    value: *l * light.receiver_normal().dot(s.x).max(0.0),
-                }
-            }
+            Technique::Cone(cone, l) => cone_sample(cone, *l, light.receiver_normal(), u),
             Technique::SphericalRectangle(rect, l) => {
                 let s = rect.sample(u);
                 DirSample {
@@ -308,29 +299,18 @@ impl Technique {
     }
 
     /// [`Technique::estimate`] of every point of `points` (pairs `u₀, u₁`) into `out`, the
-    /// same bits point by point. Area sampling of a disk or a parallelogram runs as one
-    /// branch-free loop ([`crate::warp::batch::batch_values`], vectorised where the CPU
-    /// allows); every other technique point by point.
+    /// same bits point by point: one branch-free loop over the technique's
+    /// [`super::kernel`] where it and the case have one (vectorised where the CPU allows),
+    /// otherwise point by point.
     pub fn estimate_batch<C: LightCase + ?Sized>(
         &self,
         light: &C,
         points: &[f64],
         out: &mut [f64],
     ) {
-        let n = light.receiver_normal();
-        match self {
-            Technique::Area {
-                surface: Surface::Disk(d),
-                radiance,
-            } => area_batch(d, d.normal(), *radiance, n, points, out),
-            Technique::Area {
-                surface: Surface::Parallelogram(r),
-                radiance,
-            } => area_batch(r, r.normal(), *radiance, n, points, out),
-            _ => {
-                for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
-                    *o = self.estimate(light, DVec2::new(u[0], u[1]));
-                }
+        if !super::kernel::single_batch(self, light, points, out) {
+            for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
+                *o = self.estimate(light, DVec2::new(u[0], u[1]));
             }
         }
     }
@@ -340,10 +320,8 @@ impl Technique {
     #[inline]
     pub fn pdf<C: LightCase + ?Sized>(&self, light: &C, wi: DVec3) -> f64 {
         match self {
-            Technique::UniformHemisphere(frame) => UniformHemisphere.pdf(frame.to_local(wi)),
-            Technique::CosineHemisphere(frame) => {
-                (frame.z.dot(wi).max(0.0) * crate::math::INV_PI).min(crate::math::INV_PI)
-            }
+            Technique::UniformHemisphere(frame) => uniform_hemisphere_pdf(frame, wi),
+            Technique::CosineHemisphere(frame) => cosine_hemisphere_pdf(frame, wi),
             Technique::Lobe(lobe) => lobe.pdf(wi),
             Technique::Area { surface, .. } => {
                 let Some(hit) = light.intersect(wi) else {
@@ -355,8 +333,7 @@ impl Technique {
                     Surface::Parallelogram(r) => 1.0 / r.area(),
                     Surface::Triangles(tris, alias) => 1.0 / (tris[0].area() / alias.pmf()[0]),
                 };
-                let cos = hit.cos_light.abs();
-                finite_or_zero(pdf_a * hit.distance * hit.distance / cos)
+                area_pdf(pdf_a, hit.distance, hit.cos_light)
             }
             Technique::Cone(cone, _) => cone.pdf(wi),
             Technique::SphericalRectangle(rect, _) => {
@@ -443,33 +420,54 @@ fn constant(omega: f64) -> [f64; 2] {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn finite_or_zero(x: f64) -> f64 {
     if x.is_finite() { x } else { 0.0 }
 }
 
-/// [`area_estimate`] of `w`'s samples at every point of `points` into `out`, for a planar
-/// light of unit `normal` (one loop, [`crate::warp::batch::batch_values`]).
-fn area_batch<W: Warp<U = DVec2, X = DVec3> + Copy>(
-    w: &W,
-    normal: DVec3,
-    radiance: f64,
-    n: DVec3,
-    points: &[f64],
-    out: &mut [f64],
-) {
-    // Everything the loop reads is copied into the closure: through references LLVM cannot
-    // hoist the loads, and turns them into gathers.
-    let w = *w;
-    crate::warp::batch::batch_values(
-        points,
-        out,
-        #[inline(always)]
-        move |u| {
-            let s = w.sample(u);
-            area_estimate(s.x, s.pdf, normal, 1.0, radiance, n)
-        },
-    );
+/// A direction uniform on the hemisphere about `frame.z` and its density `1/(2π)`.
+#[inline(always)]
+pub(crate) fn uniform_hemisphere_direction(frame: &Frame, u: DVec2) -> (DVec3, f64) {
+    let s = UniformHemisphere.sample(u);
+    (frame.from_local(s.x), s.pdf)
+}
+
+/// A cosine-weighted direction about `frame.z` (Malley) and its density `cos θ/π`.
+#[inline(always)]
+pub(crate) fn cosine_hemisphere_direction(frame: &Frame, u: DVec2) -> (DVec3, f64) {
+    let s = CosineHemisphere.sample(u);
+    (frame.from_local(s.x), s.pdf)
+}
+
+/// The uniform hemisphere's density at `wi`: `1/(2π)` on `frame.z`'s side, else `0`.
+#[inline(always)]
+pub(crate) fn uniform_hemisphere_pdf(frame: &Frame, wi: DVec3) -> f64 {
+    UniformHemisphere.pdf(frame.to_local(wi))
+}
+
+/// The cosine hemisphere's density at `wi`: `max(0, cos θ)/π`, at most `1/π`.
+#[inline(always)]
+pub(crate) fn cosine_hemisphere_pdf(frame: &Frame, wi: DVec3) -> f64 {
+    (frame.z.dot(wi).max(0.0) * crate::math::INV_PI).min(crate::math::INV_PI)
+}
+
+/// The solid-angle density `pdf_A·t²/|cos θ′|` of area sampling at a surface point at
+/// distance `t` whose normal makes `cos θ′` with the direction back (pbrt-v4 §4.2.3); `0`
+/// where it is not finite (a grazing point).
+#[inline(always)]
+pub(crate) fn area_pdf(pdf_a: f64, distance: f64, cos_light: f64) -> f64 {
+    finite_or_zero(pdf_a * distance * distance / cos_light.abs())
+}
+
+/// A draw of the cone a sphere subtends, with the integrand `L·max(0, n·wi)` there.
+#[inline(always)]
+pub(crate) fn cone_sample(cone: &SphereSolidAngle, l: f64, n: DVec3, u: DVec2) -> DirSample {
+    let s = cone.sample(u);
+    DirSample {
+        wi: s.x,
+        pdf: s.pdf,
+        value: l * n.dot(s.x).max(0.0),
+    }
 }
 
 /// `Y = L·cos θ·cos θ′/(pdf_A·d²)` of an area sample at `p` (seen from the origin) with the
@@ -478,7 +476,7 @@ fn area_batch<W: Warp<U = DVec2, X = DVec3> + Copy>(
 /// (the receiver's hemisphere, the light's emitting side) and `Y` is finite. Branch-free
 /// (selects), so a loop over it vectorises.
 #[inline(always)]
-fn area_estimate(
+pub(crate) fn area_estimate(
     p: DVec3,
     pdf_a: f64,
     normal: DVec3,
@@ -500,8 +498,8 @@ fn area_estimate(
 /// The direction to surface point `p` with the density `pdf_A·d²/|cos θ′|`
 /// ([`area_to_solid_angle`]) and the integrand there (`L·max(0, n·wi)` when the emitting side
 /// faces the origin and the point is visible).
-#[inline]
-fn toward_surface_point(p: DVec3, pdf_a: f64, normal: DVec3, radiance: f64, n: DVec3) -> DirSample {
+#[inline(always)]
+pub(crate) fn toward_surface_point(p: DVec3, pdf_a: f64, normal: DVec3, radiance: f64, n: DVec3) -> DirSample {
     let d2 = p.length_squared();
     let d = d2.sqrt();
     let wi = p / d;

@@ -1,0 +1,510 @@
+//! The techniques and light cases as `Copy` values with branch-free methods, and the batch
+//! loops over them.
+//!
+//! A [`Technique`] is an enum and a case is reached through a reference, so a loop that
+//! calls them point by point branches on the variant and reloads the case's fields at every
+//! sample. Here the variant is chosen once per batch: each technique becomes a [`DirKernel`]
+//! (a `Copy` struct holding its warp, its frame or surface and the case's
+//! [`LightKernel`]), and the loop over the batch is one generic function of that kernel,
+//! compiled for the widest vector unit the CPU has ([`crate::math::simd`]). Every method is
+//! written with selects instead of early returns, so lane `i` of a vector register carries
+//! sample `i`.
+//!
+//! Each kernel calls the same leaf functions as [`Technique::sample`], [`Technique::pdf`] and
+//! [`Technique::estimate`] (the warps' `sample`, the frame, `area_estimate`,
+//! `toward_surface_point`, `area_pdf`, [`super::ratio`], [`Heuristic::weight`]) in the same
+//! order, and the case kernels are the definitions the cases' own `radiance` and
+//! `intersect` use: a batch gives the bits of the scalar path, point for point
+//! (`tests/estimator_batch.rs`, for independent, stratified and Sobol points and every
+//! vector width). No fused multiply-add is enabled, so every width rounds alike.
+
+use super::mis::{Heuristic, mis_term};
+use super::ratio;
+use super::technique::{
+    DirSample, Surface, Technique, area_estimate, area_pdf, cone_sample,
+    cosine_hemisphere_direction, cosine_hemisphere_pdf, toward_surface_point,
+    uniform_hemisphere_direction, uniform_hemisphere_pdf,
+};
+use crate::case::{Kernel, KernelHit, LightCase, LightKernel};
+use crate::math::Frame;
+use crate::math::simd::{self, Width};
+use crate::warp::Warp;
+use crate::warp::disk::DiskArea;
+use crate::warp::lobe::CosinePowerLobe;
+use crate::warp::sphere::{SphereArea, SphereSolidAngle};
+use glam::{DVec2, DVec3};
+
+/// A technique as a `Copy` value with branch-free methods: the draw, the single-technique
+/// estimate and the density, with the bits of [`Technique::sample`], [`Technique::estimate`]
+/// and [`Technique::pdf`].
+pub(crate) trait DirKernel: Copy {
+    /// [`Technique::sample`].
+    fn sample(&self, u: DVec2) -> DirSample;
+    /// [`Technique::estimate`].
+    #[inline(always)]
+    fn estimate(&self, u: DVec2) -> f64 {
+        let s = self.sample(u);
+        ratio(s.value, s.pdf)
+    }
+    /// [`Technique::pdf`] (solid angle).
+    fn pdf(&self, wi: DVec3) -> f64;
+}
+
+/// A case without a ray test, for the single-technique loops of light techniques (whose
+/// estimate never asks the case).
+#[derive(Debug, Clone, Copy)]
+struct NoLight;
+
+impl LightKernel for NoLight {
+    #[inline(always)]
+    fn integrand(&self, _wi: DVec3) -> f64 {
+        0.0
+    }
+    #[inline(always)]
+    fn hit(&self, _wi: DVec3) -> KernelHit {
+        KernelHit {
+            hit: false,
+            distance: 0.0,
+            cos_light: 0.0,
+        }
+    }
+}
+
+/// [`Technique::UniformHemisphere`] on a case `L`.
+#[derive(Debug, Clone, Copy)]
+struct Uniform<L> {
+    frame: Frame,
+    light: L,
+}
+
+impl<L: LightKernel> DirKernel for Uniform<L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        let (wi, pdf) = uniform_hemisphere_direction(&self.frame, u);
+        DirSample {
+            wi,
+            pdf,
+            value: self.light.integrand(wi),
+        }
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        uniform_hemisphere_pdf(&self.frame, wi)
+    }
+}
+
+/// [`Technique::CosineHemisphere`] on a case `L`.
+#[derive(Debug, Clone, Copy)]
+struct Cosine<L> {
+    frame: Frame,
+    light: L,
+}
+
+impl<L: LightKernel> DirKernel for Cosine<L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        let (wi, pdf) = cosine_hemisphere_direction(&self.frame, u);
+        DirSample {
+            wi,
+            pdf,
+            value: self.light.integrand(wi),
+        }
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        cosine_hemisphere_pdf(&self.frame, wi)
+    }
+}
+
+/// [`Technique::Lobe`] on a case `L`.
+#[derive(Debug, Clone, Copy)]
+struct Lobe<L> {
+    lobe: CosinePowerLobe,
+    light: L,
+}
+
+impl<L: LightKernel> DirKernel for Lobe<L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        let s = self.lobe.sample(u);
+        DirSample {
+            wi: s.x,
+            pdf: s.pdf,
+            value: self.light.integrand(s.x),
+        }
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        self.lobe.pdf(wi)
+    }
+}
+
+/// A surface an area technique draws from: a point with its area density, and the light's
+/// normal there.
+trait AreaSurface: Copy {
+    /// A point of the surface from `u`, with its density in area.
+    fn draw(&self, u: DVec2) -> (DVec3, f64);
+    /// The normal at `p` as [`area_estimate`] takes it, and its length.
+    fn normal(&self, p: DVec3) -> (DVec3, f64);
+    /// The unit normal at `p`.
+    fn unit_normal(&self, p: DVec3) -> DVec3;
+    /// `1/area`, the density [`Technique::pdf`] converts.
+    fn inv_area(&self) -> f64;
+}
+
+/// A planar surface (disk, parallelogram): one normal everywhere.
+#[derive(Debug, Clone, Copy)]
+struct Plane<W> {
+    warp: W,
+    normal: DVec3,
+    inv_area: f64,
+}
+
+impl<W: Warp<U = DVec2, X = DVec3> + Copy> AreaSurface for Plane<W> {
+    #[inline(always)]
+    fn draw(&self, u: DVec2) -> (DVec3, f64) {
+        let s = self.warp.sample(u);
+        (s.x, s.pdf)
+    }
+    #[inline(always)]
+    fn normal(&self, _p: DVec3) -> (DVec3, f64) {
+        (self.normal, 1.0)
+    }
+    #[inline(always)]
+    fn unit_normal(&self, _p: DVec3) -> DVec3 {
+        self.normal
+    }
+    #[inline(always)]
+    fn inv_area(&self) -> f64 {
+        self.inv_area
+    }
+}
+
+/// A sphere's surface: the normal `p − c`, of length `R`.
+#[derive(Debug, Clone, Copy)]
+struct Ball {
+    warp: SphereArea,
+    inv_area: f64,
+}
+
+impl AreaSurface for Ball {
+    #[inline(always)]
+    fn draw(&self, u: DVec2) -> (DVec3, f64) {
+        let s = self.warp.sample(u);
+        (s.x, s.pdf)
+    }
+    #[inline(always)]
+    fn normal(&self, p: DVec3) -> (DVec3, f64) {
+        (p - self.warp.center(), self.warp.radius())
+    }
+    #[inline(always)]
+    fn unit_normal(&self, p: DVec3) -> DVec3 {
+        (p - self.warp.center()) / self.warp.radius()
+    }
+    #[inline(always)]
+    fn inv_area(&self) -> f64 {
+        self.inv_area
+    }
+}
+
+/// [`Technique::Area`] on a surface `S` of a case `L` (the case answers the density's ray
+/// test).
+#[derive(Debug, Clone, Copy)]
+struct Area<S, L> {
+    surface: S,
+    radiance: f64,
+    receiver_normal: DVec3,
+    light: L,
+}
+
+impl<S: AreaSurface, L: LightKernel> DirKernel for Area<S, L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        let (p, pdf_a) = self.surface.draw(u);
+        toward_surface_point(
+            p,
+            pdf_a,
+            self.surface.unit_normal(p),
+            self.radiance,
+            self.receiver_normal,
+        )
+    }
+    #[inline(always)]
+    fn estimate(&self, u: DVec2) -> f64 {
+        let (p, pdf_a) = self.surface.draw(u);
+        let (normal, normal_len) = self.surface.normal(p);
+        area_estimate(
+            p,
+            pdf_a,
+            normal,
+            normal_len,
+            self.radiance,
+            self.receiver_normal,
+        )
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        let h = self.light.hit(wi);
+        let p = area_pdf(self.surface.inv_area(), h.distance, h.cos_light);
+        if h.hit { p } else { 0.0 }
+    }
+}
+
+/// [`Technique::Cone`]: the cone a sphere subtends.
+#[derive(Debug, Clone, Copy)]
+struct Cone {
+    cone: SphereSolidAngle,
+    radiance: f64,
+    receiver_normal: DVec3,
+}
+
+impl DirKernel for Cone {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        cone_sample(&self.cone, self.radiance, self.receiver_normal, u)
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        self.cone.pdf(wi)
+    }
+}
+
+/// `out[i] = f(points[D·i .. D·i + D])` for `i` below the shorter length, compiled for the
+/// widest vector unit this CPU has ([`simd::map_with_width`]).
+#[inline(always)]
+fn map_points<const D: usize, F: Fn([f64; D]) -> f64>(points: &[f64], out: &mut [f64], f: F) {
+    let input = points.as_chunks::<D>().0;
+    let ran = Width::ALL
+        .into_iter()
+        .rev()
+        .any(|w| simd::map_with_width(w, input, out, &f));
+    debug_assert!(ran, "the baseline copy always runs");
+}
+
+/// The single-technique estimate of every point (pairs) into `out`.
+#[inline(never)]
+fn single_loop<K: DirKernel>(k: K, points: &[f64], out: &mut [f64]) {
+    map_points::<2, _>(
+        points,
+        out,
+        #[inline(always)]
+        move |u| k.estimate(DVec2::new(u[0], u[1])),
+    );
+}
+
+/// Runs `$body` with `$l` bound to the case kernel of every variant of `$k`.
+macro_rules! each_light {
+    ($k:expr, $l:ident => $body:expr) => {
+        match $k {
+            Kernel::Disk($l) => $body,
+            Kernel::Sphere($l) => $body,
+            Kernel::Sky($l) => $body,
+            Kernel::CosinePower($l) => $body,
+        }
+    };
+}
+
+/// The batch of [`Technique::estimate_batch`]: `true` when `t` on `light` has a kernel and
+/// `out` was filled by its loop, `false` (nothing written) otherwise (spherical polygons,
+/// triangles chosen by an alias table, hemisphere techniques on a polygon).
+pub(crate) fn single_batch<C: LightCase + ?Sized>(
+    t: &Technique,
+    light: &C,
+    points: &[f64],
+    out: &mut [f64],
+) -> bool {
+    let n = light.receiver_normal();
+    match t {
+        Technique::UniformHemisphere(frame) => {
+            let Some(k) = light.kernel() else {
+                return false;
+            };
+            let frame = *frame;
+            each_light!(k, light => single_loop(Uniform { frame, light }, points, out));
+        }
+        Technique::CosineHemisphere(frame) => {
+            let Some(k) = light.kernel() else {
+                return false;
+            };
+            let frame = *frame;
+            each_light!(k, light => single_loop(Cosine { frame, light }, points, out));
+        }
+        Technique::Lobe(lobe) => {
+            let Some(k) = light.kernel() else {
+                return false;
+            };
+            let lobe = *lobe;
+            each_light!(k, light => single_loop(Lobe { lobe, light }, points, out));
+        }
+        Technique::Area { surface, radiance } => {
+            let radiance = *radiance;
+            match surface {
+                Surface::Disk(d) => {
+                    single_loop(disk_area(d, radiance, n, NoLight), points, out);
+                }
+                Surface::Parallelogram(r) => {
+                    let surface = Plane {
+                        warp: *r,
+                        normal: r.normal(),
+                        inv_area: 1.0 / r.area(),
+                    };
+                    let k = Area {
+                        surface,
+                        radiance,
+                        receiver_normal: n,
+                        light: NoLight,
+                    };
+                    single_loop(k, points, out);
+                }
+                Surface::Sphere(sp) => {
+                    single_loop(sphere_area(sp, radiance, n, NoLight), points, out);
+                }
+                Surface::Triangles(..) => return false,
+            }
+        }
+        Technique::Cone(cone, l) => {
+            let k = Cone {
+                cone: *cone,
+                radiance: *l,
+                receiver_normal: n,
+            };
+            single_loop(k, points, out);
+        }
+        Technique::SphericalRectangle(..) | Technique::SphericalTriangles(..) => return false,
+    }
+    true
+}
+
+fn disk_area<L>(d: &DiskArea, radiance: f64, n: DVec3, light: L) -> Area<Plane<DiskArea>, L> {
+    Area {
+        surface: Plane {
+            warp: *d,
+            normal: d.normal(),
+            inv_area: 1.0 / d.area(),
+        },
+        radiance,
+        receiver_normal: n,
+        light,
+    }
+}
+
+fn sphere_area<L>(sp: &SphereArea, radiance: f64, n: DVec3, light: L) -> Area<Ball, L> {
+    Area {
+        surface: Ball {
+            warp: *sp,
+            inv_area: 1.0 / sp.area(),
+        },
+        radiance,
+        receiver_normal: n,
+        light,
+    }
+}
+
+/// One MIS branch of every point: `out[i]` is the weighted term of the draw of `a` from
+/// coordinates `O, O + 1` of point `i` ([`mis_term`], against `b`'s density), for points of
+/// four coordinates.
+#[inline(never)]
+fn mis_loop<const O: usize, A: DirKernel, B: DirKernel>(
+    a: A,
+    b: B,
+    h: Heuristic,
+    points: &[f64],
+    out: &mut [f64],
+) {
+    map_points::<4, _>(
+        points,
+        out,
+        #[inline(always)]
+        move |u| {
+            let s = a.sample(DVec2::new(u[O], u[O + 1]));
+            mis_term(h, s, b.pdf(s.wi))
+        },
+    );
+}
+
+/// A hemisphere technique (the first technique of the catalog's MIS estimators) on case
+/// kernel `L`.
+#[derive(Debug, Clone, Copy)]
+enum Hemi<L> {
+    Uniform(Uniform<L>),
+    Cosine(Cosine<L>),
+}
+
+fn hemi<L: LightKernel>(t: &Technique, light: L) -> Option<Hemi<L>> {
+    match t {
+        Technique::UniformHemisphere(frame) => Some(Hemi::Uniform(Uniform {
+            frame: *frame,
+            light,
+        })),
+        Technique::CosineHemisphere(frame) => Some(Hemi::Cosine(Cosine {
+            frame: *frame,
+            light,
+        })),
+        _ => None,
+    }
+}
+
+/// Both branches of multi-sample MIS with `a` drawing from `u₀, u₁` and `b` from `u₂, u₃`.
+#[inline(always)]
+fn mis_pair<A: DirKernel, B: DirKernel>(
+    a: A,
+    b: B,
+    h: Heuristic,
+    points: &[f64],
+    ya: &mut [f64],
+    yb: &mut [f64],
+) {
+    mis_loop::<0, _, _>(a, b, h, points, ya);
+    mis_loop::<2, _, _>(b, a, h, points, yb);
+}
+
+/// The batch of [`super::mis::MultiSample`]: `ya[i]`, `yb[i]` the two branches' terms of
+/// point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
+/// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
+/// otherwise.
+pub(crate) fn mis_batch<C: LightCase + ?Sized>(
+    a: &Technique,
+    b: &Technique,
+    light: &C,
+    h: Heuristic,
+    points: &[f64],
+    ya: &mut [f64],
+    yb: &mut [f64],
+) -> bool {
+    let n = light.receiver_normal();
+    macro_rules! with_first {
+        ($l:expr, $kb:expr) => {
+            match hemi(a, $l) {
+                Some(Hemi::Uniform(ka)) => mis_pair(ka, $kb, h, points, ya, yb),
+                Some(Hemi::Cosine(ka)) => mis_pair(ka, $kb, h, points, ya, yb),
+                None => return false,
+            }
+        };
+    }
+    match (light.kernel(), b) {
+        (
+            Some(Kernel::Disk(l)),
+            Technique::Area {
+                surface: Surface::Disk(d),
+                radiance,
+            },
+        ) => with_first!(l, disk_area(d, *radiance, n, l)),
+        (
+            Some(Kernel::Sphere(l)),
+            Technique::Area {
+                surface: Surface::Sphere(sp),
+                radiance,
+            },
+        ) => with_first!(l, sphere_area(sp, *radiance, n, l)),
+        (Some(Kernel::Sphere(l)), Technique::Cone(cone, radiance)) => with_first!(
+            l,
+            Cone {
+                cone: *cone,
+                radiance: *radiance,
+                receiver_normal: n,
+            }
+        ),
+        _ => return false,
+    }
+    true
+}
