@@ -414,10 +414,7 @@ impl LightKernel for DiskKernel {
         let t = self.plane / denom;
         let off = t * wi - self.center;
         KernelHit {
-            hit: denom != 0.0
-                && t > 0.0
-                && t.is_finite()
-                && off.length_squared() <= self.radius2,
+            hit: denom != 0.0 && t > 0.0 && t.is_finite() && off.length_squared() <= self.radius2,
             distance: t,
             cos_light: -denom,
         }

@@ -269,22 +269,26 @@ impl DirKernel for Cone {
     }
 }
 
-/// `out[i] = f(points[D·i .. D·i + D])` for `i` below the shorter length, compiled for the
-/// widest vector unit this CPU has ([`simd::map_with_width`]).
+/// `out[i] = f(points[D·i .. D·i + D])` for `i` below the shorter length, compiled for
+/// `width` ([`simd::map_with_width`]), or for the baseline where this CPU cannot run it.
 #[inline(always)]
-fn map_points<const D: usize, F: Fn([f64; D]) -> f64>(points: &[f64], out: &mut [f64], f: F) {
+fn map_points<const D: usize, F: Fn([f64; D]) -> f64>(
+    width: Width,
+    points: &[f64],
+    out: &mut [f64],
+    f: F,
+) {
     let input = points.as_chunks::<D>().0;
-    let ran = Width::ALL
-        .into_iter()
-        .rev()
-        .any(|w| simd::map_with_width(w, input, out, &f));
-    debug_assert!(ran, "the baseline copy always runs");
+    if !simd::map_with_width(width, input, out, &f) {
+        simd::map_with_width(Width::Baseline, input, out, &f);
+    }
 }
 
 /// The single-technique estimate of every point (pairs) into `out`.
 #[inline(never)]
-fn single_loop<K: DirKernel>(k: K, points: &[f64], out: &mut [f64]) {
+fn single_loop<K: DirKernel>(width: Width, k: K, points: &[f64], out: &mut [f64]) {
     map_points::<2, _>(
+        width,
         points,
         out,
         #[inline(always)]
@@ -308,6 +312,7 @@ macro_rules! each_light {
 /// `out` was filled by its loop, `false` (nothing written) otherwise (spherical polygons,
 /// triangles chosen by an alias table, hemisphere techniques on a polygon).
 pub(crate) fn single_batch<C: LightCase + ?Sized>(
+    width: Width,
     t: &Technique,
     light: &C,
     points: &[f64],
@@ -320,27 +325,27 @@ pub(crate) fn single_batch<C: LightCase + ?Sized>(
                 return false;
             };
             let frame = *frame;
-            each_light!(k, light => single_loop(Uniform { frame, light }, points, out));
+            each_light!(k, light => single_loop(width, Uniform { frame, light }, points, out));
         }
         Technique::CosineHemisphere(frame) => {
             let Some(k) = light.kernel() else {
                 return false;
             };
             let frame = *frame;
-            each_light!(k, light => single_loop(Cosine { frame, light }, points, out));
+            each_light!(k, light => single_loop(width, Cosine { frame, light }, points, out));
         }
         Technique::Lobe(lobe) => {
             let Some(k) = light.kernel() else {
                 return false;
             };
             let lobe = *lobe;
-            each_light!(k, light => single_loop(Lobe { lobe, light }, points, out));
+            each_light!(k, light => single_loop(width, Lobe { lobe, light }, points, out));
         }
         Technique::Area { surface, radiance } => {
             let radiance = *radiance;
             match surface {
                 Surface::Disk(d) => {
-                    single_loop(disk_area(d, radiance, n, NoLight), points, out);
+                    single_loop(width, disk_area(d, radiance, n, NoLight), points, out);
                 }
                 Surface::Parallelogram(r) => {
                     let surface = Plane {
@@ -354,10 +359,10 @@ pub(crate) fn single_batch<C: LightCase + ?Sized>(
                         receiver_normal: n,
                         light: NoLight,
                     };
-                    single_loop(k, points, out);
+                    single_loop(width, k, points, out);
                 }
                 Surface::Sphere(sp) => {
-                    single_loop(sphere_area(sp, radiance, n, NoLight), points, out);
+                    single_loop(width, sphere_area(sp, radiance, n, NoLight), points, out);
                 }
                 Surface::Triangles(..) => return false,
             }
@@ -368,7 +373,7 @@ pub(crate) fn single_batch<C: LightCase + ?Sized>(
                 radiance: *l,
                 receiver_normal: n,
             };
-            single_loop(k, points, out);
+            single_loop(width, k, points, out);
         }
         Technique::SphericalRectangle(..) | Technique::SphericalTriangles(..) => return false,
     }
@@ -405,6 +410,7 @@ fn sphere_area<L>(sp: &SphereArea, radiance: f64, n: DVec3, light: L) -> Area<Ba
 /// four coordinates.
 #[inline(never)]
 fn mis_loop<const O: usize, A: DirKernel, B: DirKernel>(
+    width: Width,
     a: A,
     b: B,
     h: Heuristic,
@@ -412,6 +418,7 @@ fn mis_loop<const O: usize, A: DirKernel, B: DirKernel>(
     out: &mut [f64],
 ) {
     map_points::<4, _>(
+        width,
         points,
         out,
         #[inline(always)]
@@ -447,6 +454,7 @@ fn hemi<L: LightKernel>(t: &Technique, light: L) -> Option<Hemi<L>> {
 /// Both branches of multi-sample MIS with `a` drawing from `u₀, u₁` and `b` from `u₂, u₃`.
 #[inline(always)]
 fn mis_pair<A: DirKernel, B: DirKernel>(
+    width: Width,
     a: A,
     b: B,
     h: Heuristic,
@@ -454,8 +462,8 @@ fn mis_pair<A: DirKernel, B: DirKernel>(
     ya: &mut [f64],
     yb: &mut [f64],
 ) {
-    mis_loop::<0, _, _>(a, b, h, points, ya);
-    mis_loop::<2, _, _>(b, a, h, points, yb);
+    mis_loop::<0, _, _>(width, a, b, h, points, ya);
+    mis_loop::<2, _, _>(width, b, a, h, points, yb);
 }
 
 /// The batch of [`super::mis::MultiSample`]: `ya[i]`, `yb[i]` the two branches' terms of
@@ -463,6 +471,7 @@ fn mis_pair<A: DirKernel, B: DirKernel>(
 /// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
 /// otherwise.
 pub(crate) fn mis_batch<C: LightCase + ?Sized>(
+    width: Width,
     a: &Technique,
     b: &Technique,
     light: &C,
@@ -475,8 +484,8 @@ pub(crate) fn mis_batch<C: LightCase + ?Sized>(
     macro_rules! with_first {
         ($l:expr, $kb:expr) => {
             match hemi(a, $l) {
-                Some(Hemi::Uniform(ka)) => mis_pair(ka, $kb, h, points, ya, yb),
-                Some(Hemi::Cosine(ka)) => mis_pair(ka, $kb, h, points, ya, yb),
+                Some(Hemi::Uniform(ka)) => mis_pair(width, ka, $kb, h, points, ya, yb),
+                Some(Hemi::Cosine(ka)) => mis_pair(width, ka, $kb, h, points, ya, yb),
                 None => return false,
             }
         };
@@ -507,4 +516,249 @@ pub(crate) fn mis_batch<C: LightCase + ?Sized>(
         _ => return false,
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{CosinePower, DiskLight, SphereLight};
+    use crate::estimator::Estimator;
+    use crate::estimator::lobe::LobeTarget;
+    use crate::estimator::mis::MultiSample;
+    use crate::math::ONE_MINUS_EPSILON;
+    use crate::points::{PointSet, stream::batch_rng};
+
+    const SEED: u64 = 0x5eed_ba7c;
+
+    /// 4096 points of `dims` numbers from each point set, the corners of the unit cube
+    /// (`0` and `1 − 2⁻⁵³`) and the centre first.
+    fn point_sets(dims: usize) -> Vec<(PointSet, Vec<f64>)> {
+        let e = ONE_MINUS_EPSILON;
+        let mut corners = Vec::new();
+        for c in 0..(1usize << dims) {
+            corners.extend((0..dims).map(|j| if c >> j & 1 == 1 { e } else { 0.0 }));
+        }
+        corners.extend(std::iter::repeat_n(0.5, dims));
+        PointSet::ALL
+            .into_iter()
+            .map(|p| {
+                let mut pts = Vec::new();
+                p.fill(&mut batch_rng(SEED, 3), 4096, dims, &mut pts);
+                let mut all = corners.clone();
+                all.extend(pts);
+                (p, all)
+            })
+            .collect()
+    }
+
+    fn disks() -> Vec<DiskLight> {
+        let z = DVec3::Z;
+        vec![
+            // The budget's disk: r = 0.5 at distance 1.
+            DiskLight::new(DVec3::Z, -z, 0.5, 1.0, z).unwrap(),
+            DiskLight::new(
+                DVec3::new(0.7, 0.2, 2.0),
+                DVec3::new(0.3, -0.2, -1.0),
+                0.9,
+                1.0,
+                z,
+            )
+            .unwrap(),
+            // Cut by the horizon, tilted receiver.
+            DiskLight::new(
+                DVec3::new(1.0, 0.0, 0.2),
+                DVec3::new(-1.0, 0.0, -0.3),
+                0.8,
+                2.0,
+                DVec3::new(0.1, 0.2, 1.0),
+            )
+            .unwrap(),
+        ]
+    }
+
+    fn spheres() -> Vec<SphereLight> {
+        vec![
+            SphereLight::new(DVec3::new(0.0, 0.0, 2.0), 0.5, 1.0, DVec3::Z).unwrap(),
+            SphereLight::new(DVec3::new(2.0, 0.0, 0.3), 0.8, 1.0, DVec3::Z).unwrap(),
+        ]
+    }
+
+    /// Points whose batch value differs in any bit from `Technique::estimate` at `width`.
+    fn single_mismatches<C: LightCase>(w: Width, t: &Technique, light: &C, pts: &[f64]) -> usize {
+        let mut out = vec![0.0; pts.len() / 2];
+        assert!(
+            single_batch(w, t, light, pts, &mut out),
+            "{t:?} has a kernel"
+        );
+        out.iter()
+            .zip(pts.chunks_exact(2))
+            .filter(|(y, u)| y.to_bits() != t.estimate(light, DVec2::new(u[0], u[1])).to_bits())
+            .count()
+    }
+
+    /// Points whose `y_a + y_b` or branch hits differ from `eval_counting` at `width`.
+    fn mis_mismatches<C: LightCase + Send + Sync + Clone>(
+        w: Width,
+        e: &MultiSample<C>,
+        pts: &[f64],
+    ) -> usize {
+        let n = pts.len() / 4;
+        let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
+        assert!(mis_batch(
+            w,
+            &e.a,
+            &e.b,
+            &e.light,
+            e.heuristic,
+            pts,
+            &mut ya,
+            &mut yb
+        ));
+        (0..n)
+            .filter(|&i| {
+                let mut hits = [0; 2];
+                let y = e.eval_counting(&pts[4 * i..4 * i + 4], &mut hits);
+                let got = [u64::from(ya[i] != 0.0), u64::from(yb[i] != 0.0)];
+                (ya[i] + yb[i]).to_bits() != y.to_bits() || got != hits
+            })
+            .count()
+    }
+
+    /// Every single-technique kernel gives `Technique::estimate`'s bits at every point, on
+    /// every vector width this CPU runs, for independent, stratified and Sobol points; the
+    /// same comparison catches a technique swapped for another (cosine for uniform) and a
+    /// radiance one ulp off (the last bit of every non-zero value) at these 4096 points.
+    #[test]
+    fn single_kernels_are_the_scalar_bits() {
+        let sets = point_sets(2);
+        let sky = crate::case::Sky::new(1.5, DVec3::new(0.2, 0.0, 1.0)).unwrap();
+        let lobe = LobeTarget(CosinePower::new(7.5).unwrap());
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for d in disks() {
+                    let n = d.receiver_normal();
+                    let area = Technique::disk_area(&d).unwrap();
+                    for t in [
+                        Technique::uniform_hemisphere(n),
+                        Technique::cosine_hemisphere(n),
+                        area.clone(),
+                    ] {
+                        assert_eq!(single_mismatches(w, &t, &d, pts), 0, "{w:?} {p:?} {t:?}");
+                    }
+                    // Mutants: cosine sampling run where uniform is asked; the radiance
+                    // one ulp high.
+                    let mut out = vec![0.0; pts.len() / 2];
+                    single_batch(w, &Technique::cosine_hemisphere(n), &d, pts, &mut out);
+                    let uniform = Technique::uniform_hemisphere(n);
+                    let swapped = out
+                        .iter()
+                        .zip(pts.chunks_exact(2))
+                        .filter(|(y, u)| {
+                            y.to_bits() != uniform.estimate(&d, DVec2::new(u[0], u[1])).to_bits()
+                        })
+                        .count();
+                    assert!(swapped > 100, "{w:?} {p:?} swapped technique: {swapped}");
+                    let Technique::Area { surface, radiance } = area else {
+                        unreachable!()
+                    };
+                    let ulp = Technique::Area {
+                        surface,
+                        radiance: f64::from_bits(radiance.to_bits() + 1),
+                    };
+                    let mut bumped = vec![0.0; pts.len() / 2];
+                    single_batch(w, &ulp, &d, pts, &mut bumped);
+                    let off = bumped
+                        .iter()
+                        .zip(pts.chunks_exact(2))
+                        .filter(|(y, u)| {
+                            y.to_bits()
+                                != Technique::disk_area(&d)
+                                    .unwrap()
+                                    .estimate(&d, DVec2::new(u[0], u[1]))
+                                    .to_bits()
+                        })
+                        .count();
+                    assert!(off > 100, "{w:?} {p:?} one ulp of radiance: {off}");
+                }
+                for s in spheres() {
+                    let n = s.receiver_normal();
+                    for t in [
+                        Technique::uniform_hemisphere(n),
+                        Technique::cosine_hemisphere(n),
+                        Technique::sphere_area(&s).unwrap(),
+                        Technique::sphere_cone(&s).unwrap(),
+                    ] {
+                        assert_eq!(single_mismatches(w, &t, &s, pts), 0, "{w:?} {p:?} {t:?}");
+                    }
+                }
+                for t in [
+                    Technique::uniform_hemisphere(sky.receiver_normal()),
+                    Technique::cosine_hemisphere(sky.receiver_normal()),
+                ] {
+                    assert_eq!(single_mismatches(w, &t, &sky, pts), 0, "{w:?} {p:?} sky");
+                }
+                for t in [
+                    Technique::uniform_hemisphere(DVec3::Z),
+                    Technique::cosine_hemisphere(DVec3::Z),
+                    Technique::Lobe(CosinePowerLobe::local(7.5).unwrap()),
+                ] {
+                    assert_eq!(single_mismatches(w, &t, &lobe, pts), 0, "{w:?} {p:?} lobe");
+                }
+            }
+        }
+    }
+
+    /// Both MIS branches' kernels give `eval_counting`'s value and hits at every point, for
+    /// both heuristics, on every width and point set; a MIS run with the other heuristic is
+    /// caught at these 4096 points.
+    #[test]
+    fn mis_kernels_are_the_scalar_bits() {
+        let sets = point_sets(4);
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for h in [Heuristic::Balance, Heuristic::Power] {
+                    for d in disks() {
+                        let n = d.receiver_normal();
+                        for a in [
+                            Technique::cosine_hemisphere(n),
+                            Technique::uniform_hemisphere(n),
+                        ] {
+                            let e = MultiSample::new(
+                                d.clone(),
+                                a,
+                                Technique::disk_area(&d).unwrap(),
+                                h,
+                            );
+                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
+                        }
+                    }
+                    for s in spheres() {
+                        let n = s.receiver_normal();
+                        for b in [
+                            Technique::sphere_area(&s).unwrap(),
+                            Technique::sphere_cone(&s).unwrap(),
+                        ] {
+                            let e =
+                                MultiSample::new(s.clone(), Technique::cosine_hemisphere(n), b, h);
+                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
+                        }
+                    }
+                }
+                // Mutant: the batch computed with the power heuristic, checked against balance.
+                let d = &disks()[0];
+                let a = Technique::cosine_hemisphere(d.receiver_normal());
+                let b = Technique::disk_area(d).unwrap();
+                let n = pts.len() / 4;
+                let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
+                mis_batch(w, &a, &b, d, Heuristic::Power, pts, &mut ya, &mut yb);
+                let balance = MultiSample::new(d.clone(), a, b, Heuristic::Balance);
+                let off = (0..n)
+                    .filter(|&i| {
+                        (ya[i] + yb[i]).to_bits() != balance.eval(&pts[4 * i..4 * i + 4]).to_bits()
+                    })
+                    .count();
+                assert!(off > 1000, "{w:?} {p:?} other heuristic: {off}");
+            }
+        }
+    }
 }

@@ -4,8 +4,8 @@
 use super::rare_branch::{BranchBound, Coupling};
 use super::technique::{DirSample, Technique};
 use super::{Estimator, Tally, ratio};
-use crate::stats::moments::Moments;
 use crate::case::LightCase;
+use crate::stats::moments::Moments;
 use glam::DVec2;
 
 /// A MIS weighting heuristic.
@@ -177,6 +177,7 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
             ya.resize(n, 0.0);
             yb.resize(n, 0.0);
             let batched = super::kernel::mis_batch(
+                crate::math::simd::Width::widest(),
                 &self.a,
                 &self.b,
                 &self.light,

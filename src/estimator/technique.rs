@@ -308,7 +308,8 @@ impl Technique {
         points: &[f64],
         out: &mut [f64],
     ) {
-        if !super::kernel::single_batch(self, light, points, out) {
+        let width = crate::math::simd::Width::widest();
+        if !super::kernel::single_batch(width, self, light, points, out) {
             for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
                 *o = self.estimate(light, DVec2::new(u[0], u[1]));
             }
@@ -499,7 +500,13 @@ pub(crate) fn area_estimate(
 /// ([`area_to_solid_angle`]) and the integrand there (`L·max(0, n·wi)` when the emitting side
 /// faces the origin and the point is visible).
 #[inline(always)]
-pub(crate) fn toward_surface_point(p: DVec3, pdf_a: f64, normal: DVec3, radiance: f64, n: DVec3) -> DirSample {
+pub(crate) fn toward_surface_point(
+    p: DVec3,
+    pdf_a: f64,
+    normal: DVec3,
+    radiance: f64,
+    n: DVec3,
+) -> DirSample {
     let d2 = p.length_squared();
     let d = d2.sqrt();
     let wi = p / d;
