@@ -1,7 +1,10 @@
-//! Criterion benches: ns per sample of every estimator on the default disk case
-//! (`center = 0,0,2`, `radius = 0.5`), the whole sample loop included (points, estimator,
-//! moments); light-area also on 1 and 2 threads. Budget: light-area ≤ 15 ns per sample on
-//! one thread, ≥ 1.8× faster on two. Run:
+//! Criterion benches: ns per sample of the five disk estimators of the budget table
+//! (light-area, cosine-hemisphere, uniform-hemisphere, mis-balance, mis-power) on the disk
+//! `radius = 0.5`, `center = 0,0,1` (`mclab estimate disk --param radius=0.5 --param
+//! center=0,0,1`), the whole sample loop included (points, estimator, moments), each on 1 and
+//! 2 threads: one group row per estimator and thread count. The peer is
+//! `benches/peers/numpy_estimators.py` (the same five in NumPy). Before the groups, every
+//! estimator's CPU time per sample on a one-thread pool. Run:
 //! `cargo bench --bench estimators -- --warm-up-time 1 --measurement-time 3`
 //! (results, machine and date in docs/performance.md).
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -47,23 +50,32 @@ fn cpu_table(case: &Case, params: &Params) {
     }
 }
 
+/// The budget's disk: `mclab estimate disk --param radius=0.5 --param center=0,0,1`.
+const BUDGET_DISK: [(&str, &str); 2] = [("radius", "0.5"), ("center", "0,0,1")];
+
+/// The five estimators of the budget table, each on 1 and 2 threads.
+const BUDGET_ESTIMATORS: [&str; 5] = [
+    "light-area",
+    "cosine-hemisphere",
+    "uniform-hemisphere",
+    "mis-balance",
+    "mis-power",
+];
+
 fn benches(c: &mut Criterion) {
-    let params = Params::default();
+    let params = Params::from_pairs(BUDGET_DISK);
     let case = cases::build("disk", &params).unwrap();
     cpu_table(&case, &params);
-    let mut g = c.benchmark_group("disk");
+    let mut g = c.benchmark_group("disk-r0.5-d1");
     g.throughput(Throughput::Elements(SAMPLES));
     g.sample_size(10);
-    for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        for name in estimators::applicable_names(&case) {
-            if threads == 2 && name != "light-area" {
-                continue;
-            }
-            let e = estimators::build(&case, name, &params).unwrap();
+    for name in BUDGET_ESTIMATORS {
+        let e = estimators::build(&case, name, &params).unwrap();
+        for threads in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             g.bench_function(format!("{name}/{threads}t"), |b| {
                 b.iter(|| pool.install(|| black_box(run(&e, PointSet::Independent, SAMPLES, SEED))))
             });
