@@ -18,7 +18,7 @@
 //! (`tests/estimator_batch.rs`, for independent, stratified and Sobol points and every
 //! vector width). No fused multiply-add is enabled, so every width rounds alike.
 
-use super::mis::{Heuristic, mis_term};
+use super::mis::{Heuristic, MultiSample, mis_term};
 use super::ratio;
 use super::technique::{
     DirSample, Surface, Technique, area_estimate, area_pdf, cone_sample,
@@ -470,16 +470,14 @@ fn mis_pair<A: DirKernel, B: DirKernel>(
 /// point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
 /// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
 /// otherwise.
-pub(crate) fn mis_batch<C: LightCase + ?Sized>(
+pub(crate) fn mis_batch<C: LightCase>(
     width: Width,
-    a: &Technique,
-    b: &Technique,
-    light: &C,
-    h: Heuristic,
+    est: &MultiSample<C>,
     points: &[f64],
     ya: &mut [f64],
     yb: &mut [f64],
 ) -> bool {
+    let (a, b, light, h) = (&est.a, &est.b, &est.light, est.heuristic);
     let n = light.receiver_normal();
     macro_rules! with_first {
         ($l:expr, $kb:expr) => {
@@ -524,7 +522,6 @@ mod tests {
     use crate::case::{CosinePower, DiskLight, SphereLight};
     use crate::estimator::Estimator;
     use crate::estimator::lobe::LobeTarget;
-    use crate::estimator::mis::MultiSample;
     use crate::math::ONE_MINUS_EPSILON;
     use crate::points::{PointSet, stream::batch_rng};
 
@@ -604,16 +601,8 @@ mod tests {
     ) -> usize {
         let n = pts.len() / 4;
         let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
-        assert!(mis_batch(
-            w,
-            &e.a,
-            &e.b,
-            &e.light,
-            e.heuristic,
-            pts,
-            &mut ya,
-            &mut yb
-        ));
+        let (ya, yb): (&mut [f64], &mut [f64]) = (&mut ya, &mut yb);
+        assert!(mis_batch(w, e, pts, ya, yb));
         (0..n)
             .filter(|&i| {
                 let mut hits = [0; 2];
@@ -750,7 +739,8 @@ mod tests {
                 let b = Technique::disk_area(d).unwrap();
                 let n = pts.len() / 4;
                 let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
-                mis_batch(w, &a, &b, d, Heuristic::Power, pts, &mut ya, &mut yb);
+                let power = MultiSample::new(d.clone(), a.clone(), b.clone(), Heuristic::Power);
+                mis_batch(w, &power, pts, &mut ya, &mut yb);
                 let balance = MultiSample::new(d.clone(), a, b, Heuristic::Balance);
                 let off = (0..n)
                     .filter(|&i| {

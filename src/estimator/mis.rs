@@ -176,16 +176,8 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
             let n = points.len() / 4;
             ya.resize(n, 0.0);
             yb.resize(n, 0.0);
-            let batched = super::kernel::mis_batch(
-                crate::math::simd::Width::widest(),
-                &self.a,
-                &self.b,
-                &self.light,
-                self.heuristic,
-                points,
-                ya,
-                yb,
-            );
+            let batched =
+                super::kernel::mis_batch(crate::math::simd::Width::widest(), self, points, ya, yb);
             if !batched {
                 let mut hits = [0; 2];
                 for (y, u) in ya.iter_mut().zip(points.chunks_exact(4)) {
