@@ -12,13 +12,12 @@
 //!
 //! Each kernel calls the same leaf functions as [`Technique::sample`], [`Technique::pdf`] and
 //! [`Technique::estimate`] (the warps' `sample`, the frame, `area_estimate`,
-//! `toward_surface_point`, `area_pdf`, [`super::ratio`], [`Heuristic::weight`]) in the same
+//! `toward_surface_point`, `area_pdf`, [`super::ratio`], `mis::Heuristic::weight`) in the same
 //! order, and the case kernels are the definitions the cases' own `radiance` and
 //! `intersect` use: a batch gives the bits of the scalar path, point for point
 //! (`tests/estimator_batch.rs`, for independent, stratified and Sobol points and every
 //! vector width). No fused multiply-add is enabled, so every width rounds alike.
 
-use super::mis::{Heuristic, MultiSample, mis_term};
 use super::ratio;
 use super::technique::{
     DirSample, Surface, Technique, area_estimate, area_pdf, cone_sample,
@@ -308,7 +307,8 @@ macro_rules! each_light {
     };
 }
 
-/// The batch of [`Technique::estimate_batch`]: `true` when `t` on `light` has a kernel and
+/// The single-technique batch of `t` on `light` ([`Technique::estimate`] of every point,
+/// pairs `u₀, u₁`, into `out`): `true` when `t` on `light` has a kernel and
 /// `out` was filled by its loop, `false` (nothing written) otherwise (spherical polygons,
 /// triangles chosen by an alias table, hemisphere techniques on a polygon).
 pub(crate) fn single_batch<C: LightCase + ?Sized>(
@@ -405,15 +405,15 @@ fn sphere_area<L>(sp: &SphereArea, radiance: f64, n: DVec3, light: L) -> Area<Ba
     }
 }
 
-/// One MIS branch of every point: `out[i]` is the weighted term of the draw of `a` from
-/// coordinates `O, O + 1` of point `i` ([`mis_term`], against `b`'s density), for points of
-/// four coordinates.
+/// One MIS branch of every point: `out[i]` is `term(s, p_b)` of the draw `s` of `a` from
+/// coordinates `O, O + 1` of point `i` and `b`'s density there (the weighted term of
+/// `mis::mis_term`), for points of four coordinates.
 #[inline(never)]
-fn mis_loop<const O: usize, A: DirKernel, B: DirKernel>(
+fn mis_loop<const O: usize, A: DirKernel, B: DirKernel, T: Fn(DirSample, f64) -> f64 + Copy>(
     width: Width,
     a: A,
     b: B,
-    h: Heuristic,
+    term: T,
     points: &[f64],
     out: &mut [f64],
 ) {
@@ -424,7 +424,7 @@ fn mis_loop<const O: usize, A: DirKernel, B: DirKernel>(
         #[inline(always)]
         move |u| {
             let s = a.sample(DVec2::new(u[O], u[O + 1]));
-            mis_term(h, s, b.pdf(s.wi))
+            term(s, b.pdf(s.wi))
         },
     );
 }
@@ -453,37 +453,36 @@ fn hemi<L: LightKernel>(t: &Technique, light: L) -> Option<Hemi<L>> {
 
 /// Both branches of multi-sample MIS with `a` drawing from `u₀, u₁` and `b` from `u₂, u₃`.
 #[inline(always)]
-fn mis_pair<A: DirKernel, B: DirKernel>(
+fn mis_pair<A: DirKernel, B: DirKernel, T: Fn(DirSample, f64) -> f64 + Copy>(
     width: Width,
     a: A,
     b: B,
-    h: Heuristic,
+    term: T,
     points: &[f64],
-    ya: &mut [f64],
-    yb: &mut [f64],
+    (ya, yb): (&mut [f64], &mut [f64]),
 ) {
-    mis_loop::<0, _, _>(width, a, b, h, points, ya);
-    mis_loop::<2, _, _>(width, b, a, h, points, yb);
+    mis_loop::<0, _, _, _>(width, a, b, term, points, ya);
+    mis_loop::<2, _, _, _>(width, b, a, term, points, yb);
 }
 
-/// The batch of [`super::mis::MultiSample`]: `ya[i]`, `yb[i]` the two branches' terms of
-/// point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
+/// The batch of multi-sample MIS of `a` and `b` (`mis::MultiSample`): `out.0[i]`, `out.1[i]`
+/// the two branches' terms `term(s, p_other)` of point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
 /// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
 /// otherwise.
-pub(crate) fn mis_batch<C: LightCase>(
+pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Copy>(
     width: Width,
-    est: &MultiSample<C>,
+    (a, b): (&Technique, &Technique),
+    light: &C,
+    term: T,
     points: &[f64],
-    ya: &mut [f64],
-    yb: &mut [f64],
+    out: (&mut [f64], &mut [f64]),
 ) -> bool {
-    let (a, b, light, h) = (&est.a, &est.b, &est.light, est.heuristic);
     let n = light.receiver_normal();
     macro_rules! with_first {
         ($l:expr, $kb:expr) => {
             match hemi(a, $l) {
-                Some(Hemi::Uniform(ka)) => mis_pair(width, ka, $kb, h, points, ya, yb),
-                Some(Hemi::Cosine(ka)) => mis_pair(width, ka, $kb, h, points, ya, yb),
+                Some(Hemi::Uniform(ka)) => mis_pair(width, ka, $kb, term, points, out),
+                Some(Hemi::Cosine(ka)) => mis_pair(width, ka, $kb, term, points, out),
                 None => return false,
             }
         };
@@ -517,10 +516,9 @@ pub(crate) fn mis_batch<C: LightCase>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::case::{CosinePower, DiskLight, SphereLight};
-    use crate::estimator::Estimator;
     use crate::estimator::lobe::LobeTarget;
     use crate::math::ONE_MINUS_EPSILON;
     use crate::points::{PointSet, stream::batch_rng};
@@ -529,7 +527,7 @@ mod tests {
 
     /// 4096 points of `dims` numbers from each point set, the corners of the unit cube
     /// (`0` and `1 − 2⁻⁵³`) and the centre first.
-    fn point_sets(dims: usize) -> Vec<(PointSet, Vec<f64>)> {
+    pub(crate) fn point_sets(dims: usize) -> Vec<(PointSet, Vec<f64>)> {
         let e = ONE_MINUS_EPSILON;
         let mut corners = Vec::new();
         for c in 0..(1usize << dims) {
@@ -548,7 +546,7 @@ mod tests {
             .collect()
     }
 
-    fn disks() -> Vec<DiskLight> {
+    pub(crate) fn disks() -> Vec<DiskLight> {
         let z = DVec3::Z;
         vec![
             // The budget's disk: r = 0.5 at distance 1.
@@ -573,7 +571,7 @@ mod tests {
         ]
     }
 
-    fn spheres() -> Vec<SphereLight> {
+    pub(crate) fn spheres() -> Vec<SphereLight> {
         vec![
             SphereLight::new(DVec3::new(0.0, 0.0, 2.0), 0.5, 1.0, DVec3::Z).unwrap(),
             SphereLight::new(DVec3::new(2.0, 0.0, 0.3), 0.8, 1.0, DVec3::Z).unwrap(),
@@ -590,26 +588,6 @@ mod tests {
         out.iter()
             .zip(pts.chunks_exact(2))
             .filter(|(y, u)| y.to_bits() != t.estimate(light, DVec2::new(u[0], u[1])).to_bits())
-            .count()
-    }
-
-    /// Points whose `y_a + y_b` or branch hits differ from `eval_counting` at `width`.
-    fn mis_mismatches<C: LightCase + Send + Sync + Clone>(
-        w: Width,
-        e: &MultiSample<C>,
-        pts: &[f64],
-    ) -> usize {
-        let n = pts.len() / 4;
-        let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
-        let (ya, yb): (&mut [f64], &mut [f64]) = (&mut ya, &mut yb);
-        assert!(mis_batch(w, e, pts, ya, yb));
-        (0..n)
-            .filter(|&i| {
-                let mut hits = [0; 2];
-                let y = e.eval_counting(&pts[4 * i..4 * i + 4], &mut hits);
-                let got = [u64::from(ya[i] != 0.0), u64::from(yb[i] != 0.0)];
-                (ya[i] + yb[i]).to_bits() != y.to_bits() || got != hits
-            })
             .count()
     }
 
@@ -693,61 +671,6 @@ mod tests {
                 ] {
                     assert_eq!(single_mismatches(w, &t, &lobe, pts), 0, "{w:?} {p:?} lobe");
                 }
-            }
-        }
-    }
-
-    /// Both MIS branches' kernels give `eval_counting`'s value and hits at every point, for
-    /// both heuristics, on every width and point set; a MIS run with the other heuristic is
-    /// caught at these 4096 points.
-    #[test]
-    fn mis_kernels_are_the_scalar_bits() {
-        let sets = point_sets(4);
-        for w in Width::ALL.into_iter().filter(|w| w.available()) {
-            for (p, pts) in &sets {
-                for h in [Heuristic::Balance, Heuristic::Power] {
-                    for d in disks() {
-                        let n = d.receiver_normal();
-                        for a in [
-                            Technique::cosine_hemisphere(n),
-                            Technique::uniform_hemisphere(n),
-                        ] {
-                            let e = MultiSample::new(
-                                d.clone(),
-                                a,
-                                Technique::disk_area(&d).unwrap(),
-                                h,
-                            );
-                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
-                        }
-                    }
-                    for s in spheres() {
-                        let n = s.receiver_normal();
-                        for b in [
-                            Technique::sphere_area(&s).unwrap(),
-                            Technique::sphere_cone(&s).unwrap(),
-                        ] {
-                            let e =
-                                MultiSample::new(s.clone(), Technique::cosine_hemisphere(n), b, h);
-                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
-                        }
-                    }
-                }
-                // Mutant: the batch computed with the power heuristic, checked against balance.
-                let d = &disks()[0];
-                let a = Technique::cosine_hemisphere(d.receiver_normal());
-                let b = Technique::disk_area(d).unwrap();
-                let n = pts.len() / 4;
-                let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
-                let power = MultiSample::new(d.clone(), a.clone(), b.clone(), Heuristic::Power);
-                mis_batch(w, &power, pts, &mut ya, &mut yb);
-                let balance = MultiSample::new(d.clone(), a, b, Heuristic::Balance);
-                let off = (0..n)
-                    .filter(|&i| {
-                        (ya[i] + yb[i]).to_bits() != balance.eval(&pts[4 * i..4 * i + 4]).to_bits()
-                    })
-                    .count();
-                assert!(off > 1000, "{w:?} {p:?} other heuristic: {off}");
             }
         }
     }

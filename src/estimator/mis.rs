@@ -176,8 +176,16 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
             let n = points.len() / 4;
             ya.resize(n, 0.0);
             yb.resize(n, 0.0);
-            let batched =
-                super::kernel::mis_batch(crate::math::simd::Width::widest(), self, points, ya, yb);
+            let h = self.heuristic;
+            let batched = super::kernel::mis_batch(
+                crate::math::simd::Width::widest(),
+                (&self.a, &self.b),
+                &self.light,
+                #[inline(always)]
+                move |s, p| mis_term(h, s, p),
+                points,
+                (ya, yb),
+            );
             if !batched {
                 let mut hits = [0; 2];
                 for (y, u) in ya.iter_mut().zip(points.chunks_exact(4)) {
@@ -326,5 +334,102 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
                 coupling: Coupling::Exclusive,
             })
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimator::kernel::mis_batch;
+    use crate::estimator::kernel::tests::{disks, point_sets, spheres};
+    use crate::math::simd::Width;
+
+    /// Points whose `y_a + y_b` or branch hits differ from `eval_counting` at `width`.
+    fn mis_mismatches<C: LightCase + Send + Sync + Clone>(
+        w: Width,
+        e: &MultiSample<C>,
+        pts: &[f64],
+    ) -> usize {
+        let n = pts.len() / 4;
+        let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
+        let (ya, yb): (&mut [f64], &mut [f64]) = (&mut ya, &mut yb);
+        assert!(mis_batch(
+            w,
+            (&e.a, &e.b),
+            &e.light,
+            move |s, p| mis_term(e.heuristic, s, p),
+            pts,
+            (ya, yb)
+        ));
+        (0..n)
+            .filter(|&i| {
+                let mut hits = [0; 2];
+                let y = e.eval_counting(&pts[4 * i..4 * i + 4], &mut hits);
+                let got = [u64::from(ya[i] != 0.0), u64::from(yb[i] != 0.0)];
+                (ya[i] + yb[i]).to_bits() != y.to_bits() || got != hits
+            })
+            .count()
+    }
+
+    /// Both MIS branches' kernels give `eval_counting`'s value and hits at every point, for
+    /// both heuristics, on every width and point set; a MIS run with the other heuristic is
+    /// caught at these 4096 points.
+    #[test]
+    fn mis_kernels_are_the_scalar_bits() {
+        let sets = point_sets(4);
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for h in [Heuristic::Balance, Heuristic::Power] {
+                    for d in disks() {
+                        let n = d.receiver_normal();
+                        for a in [
+                            Technique::cosine_hemisphere(n),
+                            Technique::uniform_hemisphere(n),
+                        ] {
+                            let e = MultiSample::new(
+                                d.clone(),
+                                a,
+                                Technique::disk_area(&d).unwrap(),
+                                h,
+                            );
+                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
+                        }
+                    }
+                    for s in spheres() {
+                        let n = s.receiver_normal();
+                        for b in [
+                            Technique::sphere_area(&s).unwrap(),
+                            Technique::sphere_cone(&s).unwrap(),
+                        ] {
+                            let e =
+                                MultiSample::new(s.clone(), Technique::cosine_hemisphere(n), b, h);
+                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
+                        }
+                    }
+                }
+                // Mutant: the batch computed with the power heuristic, checked against balance.
+                let d = &disks()[0];
+                let a = Technique::cosine_hemisphere(d.receiver_normal());
+                let b = Technique::disk_area(d).unwrap();
+                let n = pts.len() / 4;
+                let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
+                let power = MultiSample::new(d.clone(), a.clone(), b.clone(), Heuristic::Power);
+                mis_batch(
+                    w,
+                    (&power.a, &power.b),
+                    d,
+                    move |s, p| mis_term(Heuristic::Power, s, p),
+                    pts,
+                    (&mut ya, &mut yb),
+                );
+                let balance = MultiSample::new(d.clone(), a, b, Heuristic::Balance);
+                let off = (0..n)
+                    .filter(|&i| {
+                        (ya[i] + yb[i]).to_bits() != balance.eval(&pts[4 * i..4 * i + 4]).to_bits()
+                    })
+                    .count();
+                assert!(off > 1000, "{w:?} {p:?} other heuristic: {off}");
+            }
+        }
     }
 }

@@ -54,7 +54,9 @@ impl<C: LightCase + Send + Sync> Estimator for Single<C> {
         self.technique.estimate(&self.light, DVec2::new(u[0], u[1]))
     }
 
-    /// As the default, with the batch's values from [`Technique::estimate_batch`].
+    /// As the default, with the batch's values from one loop over the technique's kernel
+    /// ([`super::kernel`], vectorised) where it and the case have one, else point by point:
+    /// the same bits as [`Technique::estimate`] point by point.
     fn accumulate(&self, points: &[f64], t: &mut Tally) {
         thread_local! {
             /// The batch's values, kept per thread between batches (every one is overwritten).
@@ -62,7 +64,12 @@ impl<C: LightCase + Send + Sync> Estimator for Single<C> {
         }
         YS.with_borrow_mut(|ys| {
             ys.resize(points.len() / 2, 0.0);
-            self.technique.estimate_batch(&self.light, points, ys);
+            let width = crate::math::simd::Width::widest();
+            if !super::kernel::single_batch(width, &self.technique, &self.light, points, ys) {
+                for (o, u) in ys.iter_mut().zip(points.chunks_exact(2)) {
+                    *o = self.technique.estimate(&self.light, DVec2::new(u[0], u[1]));
+                }
+            }
             t.moments.merge(&Moments::from_batch(ys));
         });
     }

@@ -298,24 +298,6 @@ impl Technique {
         super::ratio(s.value, s.pdf)
     }
 
-    /// [`Technique::estimate`] of every point of `points` (pairs `u₀, u₁`) into `out`, the
-    /// same bits point by point: one branch-free loop over the technique's
-    /// [`super::kernel`] where it and the case have one (vectorised where the CPU allows),
-    /// otherwise point by point.
-    pub fn estimate_batch<C: LightCase + ?Sized>(
-        &self,
-        light: &C,
-        points: &[f64],
-        out: &mut [f64],
-    ) {
-        let width = crate::math::simd::Width::widest();
-        if !super::kernel::single_batch(width, self, light, points, out) {
-            for (o, u) in out.iter_mut().zip(points.chunks_exact(2)) {
-                *o = self.estimate(light, DVec2::new(u[0], u[1]));
-            }
-        }
-    }
-
     /// The solid-angle density of drawing unit direction `wi` (`0` where it cannot, and
     /// where a light technique's draws carry no radiance).
     #[inline]
