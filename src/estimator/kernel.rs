@@ -15,8 +15,8 @@
 //! `toward_surface_point`, `area_pdf`, [`super::ratio`], `mis::Heuristic::weight`) in the same
 //! order, and the case kernels are the definitions the cases' own `radiance` and
 //! `intersect` use: a batch gives the bits of the scalar path, point for point
-//! (`tests/estimator_batch.rs`, for independent, stratified and Sobol points and every
-//! vector width). No fused multiply-add is enabled, so every width rounds alike.
+//! (this file's and `mis.rs`'s unit tests, value by value on every vector width for
+//! independent, stratified and Sobol points; `tests/estimator_batch.rs` through the catalog). No fused multiply-add is enabled, so every width rounds alike.
 
 use super::ratio;
 use super::technique::{
