@@ -5,8 +5,8 @@
 #
 # GROUP is one of stats, chi2, quadrature, verdict, estimator, warp-pdf (below); SHARD is
 # `k/n` (default: all mutants of the group). Arguments after `--` go to cargo mutants
-# (`--list`, `--re 'sidak\.rs'` for one file of the group, `--re 'mean_verdict'`, ...; a `--file`
-# there adds a file to the group's, as cargo mutants takes the union of its `--file`s).
+# (`--list`, `--re 'mean_verdict'`, ...). To run some files of the group, set FILES (below): a
+# `--file` there adds a file to the group's, as cargo mutants takes the union of its `--file`s.
 #
 # Each group runs in two tiers, into ../mutants-out/GROUP/{unit,full}/mutants.out (outside
 # the worktree; MUTANTS_OUT overrides ../mutants-out):

@@ -173,7 +173,7 @@ fn failed(sec: &mut Section, what: &str, why: &str) {
 }
 
 /// The figure's fits: curve, regime and window, points used and left out (why), the
-/// measured slope with its interval, the theory's slope on the same points and whether the
+/// measured slope with its interval, the slope of the drawn theory curve on the same points (where the figure draws one) and whether the
 /// interval holds it.
 pub fn fits_table(title: &str, x: &str, fits: &[CurveFit]) -> String {
     let (header, rows) = fits_cells(title, x, fits);
@@ -213,7 +213,7 @@ pub fn fits_cells(title: &str, x: &str, fits: &[CurveFit]) -> (Vec<String>, Vec<
                 },
                 f.theory
                     .map(|t| format!("{:.3}", t.slope))
-                    .unwrap_or_else(|| "no theory".to_string()),
+                    .unwrap_or_else(|| "no theory curve".to_string()),
                 match f.agrees_with_theory() {
                     Some(true) => "yes".to_string(),
                     Some(false) => "no".to_string(),
@@ -229,7 +229,7 @@ pub fn fits_cells(title: &str, x: &str, fits: &[CurveFit]) -> (Vec<String>, Vec<
             "points fitted".into(),
             "left out (why)".into(),
             "fitted power law (95 % interval)".into(),
-            "theory's slope on the same points".into(),
+            "slope of the theory curve on the same points".into(),
             "interval holds it".into(),
         ],
         rows,
