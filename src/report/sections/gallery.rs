@@ -12,6 +12,9 @@ use std::path::Path;
 pub struct Shown {
     /// The integrator.
     pub integrator: String,
+    /// The scene overrides of its view other than the camera's (`plate.material.exponent =
+    /// 100`), empty where there are none.
+    pub view: String,
     /// Samples per pixel.
     pub spp: u64,
     /// Render time, seconds.
@@ -59,6 +62,13 @@ impl Gallery {
                     .filter(|v| exists(v));
                 Shown {
                     integrator: r.integrator.clone(),
+                    view: r
+                        .overrides
+                        .iter()
+                        .filter(|(k, _)| !k.starts_with("camera."))
+                        .map(|(k, v)| format!("{k} = {v}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     spp: r.spp,
                     seconds: r.seconds,
                     pixel_variance: r.pixel_variance(),
@@ -74,8 +84,13 @@ impl Gallery {
     pub fn render(&self, sec: &mut Section) {
         let mut html = String::from("<div class=\"images\">\n");
         for s in &self.shown {
+            let view = if s.view.is_empty() {
+                String::new()
+            } else {
+                format!(" · {}", s.view)
+            };
             let caption = format!(
-                "{} · {} spp · {} s · mean pixel variance {}",
+                "{}{view} · {} spp · {} s · mean pixel variance {}",
                 s.integrator,
                 s.spp,
                 num(s.seconds),

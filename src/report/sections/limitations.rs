@@ -1,6 +1,7 @@
 //! Section 9, the limitations the Path tracing lecture ends on (`limitations`): a caustic
 //! (light reaching the floor only through a specular surface), a point light beside a small
-//! area light, and an environment light, each scene rendered by every integrator and each
+//! area light, an environment light, and a glossy plate whose Phong exponent is swept (the
+//! bsdf-versus-light-sampling crossover), each scene rendered by its integrators and each
 //! render compared with a reference of its view ([`super::versus`]); the caustic's pixels
 //! are compared region against region, mean ± standard error, with a z test per integrator
 //! (two-sided, family-wise `α = 0.01`, Šidák over the integrators of the scene).
@@ -167,6 +168,8 @@ fn scene_title(scene: &str) -> &'static str {
         "A point light beside a small disk light"
     } else if scene.contains("environment") {
         "An environment light over a matte and a glossy sphere"
+    } else if scene.contains("glossy") {
+        "A glossy plate under a disk light, its Phong exponent swept"
     } else {
         "Another scene"
     }
@@ -189,6 +192,13 @@ fn scene_note(scene: &str) -> &'static str {
         "The environment map is importance-sampled by its tabulated L·sin θ in light, nee and \
          mis; hemisphere and bsdf find it only by their sampled directions escaping the \
          scene, which works here (the whole sky is bright) but is noisier around the sun."
+    } else if scene.contains("glossy") {
+        "The plate reflects the light in its mirror direction (one bounce: every integrator \
+         computes direct light here). A low Phong exponent spreads the lobe far wider than \
+         the light, so a BSDF-sampled direction rarely meets it and light sampling wins; a \
+         high exponent narrows the lobe inside the light's solid angle, where light samples \
+         mostly fall outside the lobe and BSDF sampling wins; mis follows the better of \
+         the two on both sides (Veach 1997, fig. 9.2). The figure above draws the crossover."
     } else {
         ""
     }
@@ -198,7 +208,8 @@ fn scene_note(scene: &str) -> &'static str {
 pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
     let mut sec = Section::new(
         "limitations",
-        "The Path tracing lecture's limitations: caustics, point lights, environment light",
+        "The Path tracing lecture's limitations: caustics, point lights, environment light, glossy \
+         reflection",
         "Which integrators find light that arrives through a specular surface, from a point \
          light or from an environment, and how close is each image to a reference?",
     );
