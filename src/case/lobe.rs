@@ -82,11 +82,7 @@ impl super::LightKernel for CosinePower {
 
     #[inline(always)]
     fn hit(&self, _wi: DVec3) -> super::KernelHit {
-        super::KernelHit {
-            hit: false,
-            distance: 0.0,
-            cos_light: 0.0,
-        }
+        super::KernelHit::MISS
     }
 }
 

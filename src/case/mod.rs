@@ -104,6 +104,15 @@ pub struct KernelHit {
     pub cos_light: f64,
 }
 
+impl KernelHit {
+    /// No surface is met: the test of a case without one (a sky, a lobe).
+    pub const MISS: KernelHit = KernelHit {
+        hit: false,
+        distance: 0.0,
+        cos_light: 0.0,
+    };
+}
+
 /// A light case's geometry as a `Copy` value with branch-free methods (selects, no early
 /// returns), so that a loop over a batch of directions vectorises; each is the one
 /// definition its case's scalar methods call too.

@@ -112,11 +112,7 @@ impl super::LightKernel for SkyKernel {
 
     #[inline(always)]
     fn hit(&self, _wi: DVec3) -> super::KernelHit {
-        super::KernelHit {
-            hit: false,
-            distance: 0.0,
-            cos_light: 0.0,
-        }
+        super::KernelHit::MISS
     }
 }
 

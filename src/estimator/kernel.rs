@@ -61,11 +61,7 @@ impl LightKernel for NoLight {
     }
     #[inline(always)]
     fn hit(&self, _wi: DVec3) -> KernelHit {
-        KernelHit {
-            hit: false,
-            distance: 0.0,
-            cos_light: 0.0,
-        }
+        KernelHit::MISS
     }
 }
 
