@@ -32,6 +32,22 @@ use std::time::Duration;
 /// Seed of the benches' uniform stream.
 const SEED: u64 = 0x5eed_be4c;
 
+/// The benched spherical triangle: the catalog's default vertices, seen from the origin.
+fn spherical_triangle() -> SphericalTriangle {
+    SphericalTriangle::new(
+        DVec3::ZERO,
+        DVec3::new(-0.5, -0.5, 1.0),
+        DVec3::new(0.5, -0.5, 1.0),
+        DVec3::new(0.0, 0.5, 1.0),
+    )
+    .unwrap()
+}
+
+/// The benched spherical rectangle: the unit square at height 1, seen from the origin.
+fn spherical_rectangle() -> SphericalRectangle {
+    SphericalRectangle::new(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y).unwrap()
+}
+
 fn bench_2d<W: Warp<U = DVec2>>(c: &mut Criterion, name: &str, w: &W) {
     let mut rng = batch_rng(SEED, 0);
     c.bench_function(name, |b| {
@@ -207,22 +223,8 @@ fn cpu_table() {
         pdf_plus_x,
     );
     cpu_2d("uniform-sphere", &UniformSphere, pdf_plus_x);
-    cpu_2d(
-        "spherical-triangle",
-        &SphericalTriangle::new(
-            DVec3::ZERO,
-            DVec3::new(-0.5, -0.5, 1.0),
-            DVec3::new(0.5, -0.5, 1.0),
-            DVec3::new(0.0, 0.5, 1.0),
-        )
-        .unwrap(),
-        pdf_plus_x,
-    );
-    cpu_2d(
-        "spherical-rectangle",
-        &SphericalRectangle::new(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y).unwrap(),
-        pdf_plus_x,
-    );
+    cpu_2d("spherical-triangle", &spherical_triangle(), pdf_plus_x);
+    cpu_2d("spherical-rectangle", &spherical_rectangle(), pdf_plus_x);
     let x3 = |x: &DVec3| x.x;
     let x2 = |x: &DVec2| x.x;
     cpu_batch(
@@ -318,22 +320,8 @@ fn benches(c: &mut Criterion) {
         "sphere-solid-angle",
         &SphereSolidAngle::new(DVec3::ZERO, DVec3::new(0.0, 0.0, 2.0), 0.5).unwrap(),
     );
-    bench_2d(
-        c,
-        "spherical-triangle",
-        &SphericalTriangle::new(
-            DVec3::ZERO,
-            DVec3::new(-0.5, -0.5, 1.0),
-            DVec3::new(0.5, -0.5, 1.0),
-            DVec3::new(0.0, 0.5, 1.0),
-        )
-        .unwrap(),
-    );
-    bench_2d(
-        c,
-        "spherical-rectangle",
-        &SphericalRectangle::new(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y).unwrap(),
-    );
+    bench_2d(c, "spherical-triangle", &spherical_triangle());
+    bench_2d(c, "spherical-rectangle", &spherical_rectangle());
     bench_1d(c, "linear", &Linear::new(1.0, 3.0).unwrap());
     bench_1d(c, "tent", &Tent::new(1.0).unwrap());
     bench_1d(
