@@ -181,12 +181,7 @@ impl DefaultText for u64 {
 
 impl DefaultText for DVec3 {
     fn text(&self) -> String {
-        format!(
-            "{},{},{}",
-            fmt_number(self.x),
-            fmt_number(self.y),
-            fmt_number(self.z)
-        )
+        crate::error::fmt_vec3(*self)
     }
 }
 
