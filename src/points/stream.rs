@@ -56,14 +56,21 @@ pub fn uniform<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 
 /// The uniform `f64` of one `u64` that [`uniform`] gives, `(x ≫ 11)·2⁻⁵³`, by bit operations
 /// that vectorise (no integer-to-float conversion, which x86 vector units lack below
-/// AVX-512): the top 52 bits `h` placed in the significand of `1 + h·2⁻⁵²`, minus one
-/// (exact), plus the 53rd bit's `2⁻⁵³` chosen by a mask; the sum `(2h + b)·2⁻⁵³` has 53
-/// significant bits at most, so it is exact too.
+/// AVX-512).
+///
+/// # Formula
+///
+/// With `h = x ≫ 12` (the top 52 bits) and `b` bit 11 of `x`, `a = 1 + h·2⁻⁵²` is `h` placed
+/// in the significand of `1`, and `c = 1 − b·2⁻⁵³` is the bits of `1` minus `b` (`1 − 2⁻⁵³`
+/// is the float just below `1`). `a ∈ [1, 2)` and `c ∈ [1 − 2⁻⁵³, 1]`, so `c/2 ≤ a ≤ 2c` and
+/// `a − c` is exact (Sterbenz's lemma): `h·2⁻⁵² + b·2⁻⁵³ = (x ≫ 11)·2⁻⁵³`. Five integer
+/// operations and one subtraction.
 #[inline(always)]
 pub fn unit_f64(x: u64) -> f64 {
-    let hi = f64::from_bits((x >> 12) | 0x3ff0_0000_0000_0000) - 1.0;
-    let lo = f64::from_bits(((x >> 11) & 1).wrapping_neg() & 0x3ca0_0000_0000_0000);
-    hi + lo
+    const ONE: u64 = 0x3ff0_0000_0000_0000;
+    let a = f64::from_bits((x >> 12) | ONE);
+    let c = f64::from_bits(ONE - ((x >> 11) & 1));
+    a - c
 }
 
 /// A uniform integer in `[0, n)` by Lemire's multiply-shift with rejection (unbiased), `n > 0`.
@@ -124,9 +131,17 @@ mod tests {
             .into_iter()
             .chain((0..64).map(|b| 1u64 << b))
             .chain((0..100_000).map(|_| r.next_u64()));
+        let mut dropped_bit = 0;
         for x in words {
             assert_eq!(unit_f64(x).to_bits(), via_i64(x).to_bits(), "{x:#x}");
+            // Planted fault: the significand trick without bit 11 (`(x ≫ 12)·2⁻⁵²`).
+            let without = f64::from_bits((x >> 12) | 0x3ff0_0000_0000_0000) - 1.0;
+            dropped_bit += u64::from(without.to_bits() != via_i64(x).to_bits());
         }
+        assert!(
+            dropped_bit > 40_000,
+            "the dropped bit is seen: {dropped_bit}"
+        );
     }
 
     /// `batch_state` is the state rand_xoshiro's seeding gives `batch_rng` (would catch a
