@@ -103,27 +103,36 @@ fn batch_range_tallies<E: Estimator + ?Sized>(
     first: u64,
     last: u64,
 ) -> Vec<Tally> {
+    thread_local! {
+        /// A group's point buffers, kept per thread between groups and runs: a buffer of the
+        /// right length is overwritten, never cleared or allocated again. A group takes them
+        /// out while it runs and puts them back, so an estimator that runs rayon jobs itself
+        /// (and this thread another group meanwhile) finds empty buffers, not a borrow.
+        static BUFS: std::cell::Cell<[Vec<f64>; LANES]> =
+            const { std::cell::Cell::new([const { Vec::new() }; LANES]) };
+    }
     let groups: Vec<u64> = (first..last).step_by(LANES).collect();
     let parts: Vec<Vec<Tally>> = groups
         .into_par_iter()
-        .map_init(
-            || std::array::from_fn::<Vec<f64>, LANES, _>(|_| Vec::new()),
-            |bufs, k0| {
-                let ks: Vec<u64> = (k0..(k0 + LANES as u64).min(last)).collect();
-                let n = |k: u64| (samples - k * ESTIMATOR_BATCH).min(ESTIMATOR_BATCH) as usize;
-                points.fill_batches(
-                    seed,
-                    k0,
-                    &ks.iter().map(|&k| n(k)).collect::<Vec<_>>(),
-                    est.dims(),
-                    bufs,
-                );
-                ks.iter()
-                    .zip(bufs.iter())
-                    .map(|(&k, buf)| batch_tally(est, buf, n(k)))
-                    .collect()
-            },
-        )
+        .map(|k0| {
+            let mut bufs = BUFS.take();
+            let ks: Vec<u64> = (k0..(k0 + LANES as u64).min(last)).collect();
+            let n = |k: u64| (samples - k * ESTIMATOR_BATCH).min(ESTIMATOR_BATCH) as usize;
+            points.fill_batches(
+                seed,
+                k0,
+                &ks.iter().map(|&k| n(k)).collect::<Vec<_>>(),
+                est.dims(),
+                &mut bufs,
+            );
+            let tallies = ks
+                .iter()
+                .zip(bufs.iter())
+                .map(|(&k, buf)| batch_tally(est, buf, n(k)))
+                .collect();
+            BUFS.set(bufs);
+            tallies
+        })
         .collect();
     parts.into_iter().flatten().collect()
 }
