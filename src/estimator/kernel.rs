@@ -447,38 +447,28 @@ fn hemi<L: LightKernel>(t: &Technique, light: L) -> Option<Hemi<L>> {
     }
 }
 
-/// Both branches of multi-sample MIS with `a` drawing from `u₀, u₁` and `b` from `u₂, u₃`.
-#[inline(always)]
-fn mis_pair<A: DirKernel, B: DirKernel, T: Fn(DirSample, f64) -> f64 + Copy>(
-    width: Width,
-    a: A,
-    b: B,
-    term: T,
-    points: &[f64],
-    (ya, yb): (&mut [f64], &mut [f64]),
-) {
-    mis_loop::<0, _, _, _>(width, a, b, term, points, ya);
-    mis_loop::<2, _, _, _>(width, b, a, term, points, yb);
+/// What runs on a pair of technique kernels (a hemisphere technique `a`, the light's `b`):
+/// a loop generic in both, which [`with_pair`] monomorphises for the pair it finds.
+trait PairLoop {
+    /// The loop over the batch with the techniques' kernels `a` and `b`.
+    fn run<A: DirKernel, B: DirKernel>(self, a: A, b: B);
 }
 
-/// The batch of multi-sample MIS of `a` and `b` (`mis::MultiSample`): `out.0[i]`, `out.1[i]`
-/// the two branches' terms `term(s, p_other)` of point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
-/// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
-/// otherwise.
-pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Copy>(
-    width: Width,
+/// Runs `body` on the kernels of `a` and `b` on `light`: `true` when the pair has kernels —
+/// a hemisphere technique first and the light's area (disk, sphere) or cone second — and
+/// `false` (nothing run) otherwise.
+#[inline(always)]
+fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
     (a, b): (&Technique, &Technique),
     light: &C,
-    term: T,
-    points: &[f64],
-    out: (&mut [f64], &mut [f64]),
+    body: P,
 ) -> bool {
     let n = light.receiver_normal();
     macro_rules! with_first {
         ($l:expr, $kb:expr) => {
             match hemi(a, $l) {
-                Some(Hemi::Uniform(ka)) => mis_pair(width, ka, $kb, term, points, out),
-                Some(Hemi::Cosine(ka)) => mis_pair(width, ka, $kb, term, points, out),
+                Some(Hemi::Uniform(ka)) => body.run(ka, $kb),
+                Some(Hemi::Cosine(ka)) => body.run(ka, $kb),
                 None => return false,
             }
         };
@@ -509,6 +499,112 @@ pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Co
         _ => return false,
     }
     true
+}
+
+/// Both branches of multi-sample MIS with `a` drawing from `u₀, u₁` and `b` from `u₂, u₃`.
+struct MisPair<'a, T> {
+    width: Width,
+    term: T,
+    points: &'a [f64],
+    out: (&'a mut [f64], &'a mut [f64]),
+}
+
+impl<T: Fn(DirSample, f64) -> f64 + Copy> PairLoop for MisPair<'_, T> {
+    #[inline(always)]
+    fn run<A: DirKernel, B: DirKernel>(self, a: A, b: B) {
+        let MisPair {
+            width,
+            term,
+            points,
+            out: (ya, yb),
+        } = self;
+        mis_loop::<0, _, _, _>(width, a, b, term, points, ya);
+        mis_loop::<2, _, _, _>(width, b, a, term, points, yb);
+    }
+}
+
+/// The batch of multi-sample MIS of `a` and `b` (`mis::MultiSample`): `out.0[i]`, `out.1[i]`
+/// the two branches' terms `term(s, p_other)` of point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
+/// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
+/// otherwise.
+pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Copy>(
+    width: Width,
+    techniques: (&Technique, &Technique),
+    light: &C,
+    term: T,
+    points: &[f64],
+    out: (&mut [f64], &mut [f64]),
+) -> bool {
+    let body = MisPair {
+        width,
+        term,
+        points,
+        out,
+    };
+    with_pair(techniques, light, body)
+}
+
+/// One-sample MIS with the balance heuristic of every point (three coordinates): `out[i]`
+/// is `mis::OneSample::eval_counting`'s value at point `i`. Both techniques draw from
+/// `u₁, u₂` and each draw's density under the other technique is formed; `u₀ < ½` selects
+/// `a`'s, and `Y = f/(½(p_s + p_o))` (`p_o` taken as `0` where `f = 0`, `Y = 0` where
+/// `p_s ≤ 0`) of the selected draw, by the same operations as the scalar path.
+#[inline(never)]
+fn one_sample_loop<A: DirKernel, B: DirKernel>(
+    width: Width,
+    a: A,
+    b: B,
+    points: &[f64],
+    out: &mut [f64],
+) {
+    map_points::<3, _>(
+        width,
+        points,
+        out,
+        #[inline(always)]
+        move |u| {
+            let v = DVec2::new(u[1], u[2]);
+            let sa = a.sample(v);
+            let pa_other = b.pdf(sa.wi);
+            let sb = b.sample(v);
+            let pb_other = a.pdf(sb.wi);
+            let (s, other) = if u[0] < 0.5 {
+                (sa, pa_other)
+            } else {
+                (sb, pb_other)
+            };
+            let other = if s.value == 0.0 { 0.0 } else { other };
+            let y = ratio(s.value, 0.5 * (s.pdf + other));
+            if s.pdf <= 0.0 { 0.0 } else { y }
+        },
+    );
+}
+
+/// [`one_sample_loop`] as a [`PairLoop`].
+struct OnePair<'a> {
+    width: Width,
+    points: &'a [f64],
+    out: &'a mut [f64],
+}
+
+impl PairLoop for OnePair<'_> {
+    #[inline(always)]
+    fn run<A: DirKernel, B: DirKernel>(self, a: A, b: B) {
+        one_sample_loop(self.width, a, b, self.points, self.out);
+    }
+}
+
+/// The batch of one-sample MIS of `a` and `b` (`mis::OneSample`): `out[i]` the value of
+/// point `i` (three coordinates), `true` when the pair has kernels (as [`mis_batch`]) and
+/// `false` (nothing written) otherwise.
+pub(crate) fn one_sample_batch<C: LightCase + ?Sized>(
+    width: Width,
+    techniques: (&Technique, &Technique),
+    light: &C,
+    points: &[f64],
+    out: &mut [f64],
+) -> bool {
+    with_pair(techniques, light, OnePair { width, points, out })
 }
 
 #[cfg(test)]

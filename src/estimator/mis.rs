@@ -316,6 +316,37 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
         y
     }
 
+    /// As the default, with the batch's values from one loop ([`super::kernel`],
+    /// vectorised: both techniques' draws formed, the one `u₀` picks kept) where the
+    /// techniques have kernels, else point by point; the hits are counted from the values
+    /// and `u₀`. The same bits and counts as [`Estimator::eval_counting`] point by point.
+    fn accumulate(&self, points: &[f64], t: &mut Tally) {
+        thread_local! {
+            /// The batch's values, kept per thread between batches.
+            static YS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        YS.with_borrow_mut(|ys| {
+            ys.resize(points.len() / 3, 0.0);
+            let batched = super::kernel::one_sample_batch(
+                crate::math::simd::Width::widest(),
+                (&self.a, &self.b),
+                &self.light,
+                points,
+                ys,
+            );
+            if batched {
+                for (&y, u) in ys.iter().zip(points.chunks_exact(3)) {
+                    t.branch_hits[usize::from(u[0] >= 0.5)] += u64::from(y != 0.0);
+                }
+            } else {
+                for (y, u) in ys.iter_mut().zip(points.chunks_exact(3)) {
+                    *y = self.eval_counting(u, &mut t.branch_hits);
+                }
+            }
+            t.moments.merge(&Moments::from_batch(ys));
+        });
+    }
+
     /// Either branch's value is `f/(½p_a + ½p_b) ≤ 2L/(lo_a + lo_b)` (`f ≤ L`, the
     /// techniques' density bounds), non-zero with probability at most `½ sup p_t·Ω`; only one
     /// branch is drawn per sample, so the terms are exclusive.
@@ -340,8 +371,8 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimator::kernel::mis_batch;
     use crate::estimator::kernel::tests::{disks, point_sets, spheres};
+    use crate::estimator::kernel::{mis_batch, one_sample_batch};
     use crate::math::simd::Width;
 
     /// Points whose `y_a + y_b` or branch hits differ from `eval_counting` at `width`.
@@ -429,6 +460,78 @@ mod tests {
                     })
                     .count();
                 assert!(off > 1000, "{w:?} {p:?} other heuristic: {off}");
+            }
+        }
+    }
+
+    /// Values of one-sample MIS `e`'s batch at `width`, and the points where they or their
+    /// branch hits differ from `reference`'s `eval_counting` (`e` itself, or a correct
+    /// estimator beside a planted fault).
+    fn one_sample_mismatches<C: LightCase + Send + Sync + Clone>(
+        w: Width,
+        e: &OneSample<C>,
+        reference: &OneSample<C>,
+        pts: &[f64],
+    ) -> usize {
+        let mut ys = vec![0.0; pts.len() / 3];
+        assert!(one_sample_batch(w, (&e.a, &e.b), &e.light, pts, &mut ys));
+        ys.iter()
+            .zip(pts.chunks_exact(3))
+            .filter(|(y, u)| {
+                let mut hits = [0; 2];
+                let want = reference.eval_counting(u, &mut hits);
+                let mut got = [0; 2];
+                got[usize::from(u[0] >= 0.5)] += u64::from(**y != 0.0);
+                y.to_bits() != want.to_bits() || got != hits
+            })
+            .count()
+    }
+
+    /// The one-sample kernels give `eval_counting`'s value and hits at every point, on every
+    /// width and point set (disks with their area, spheres with area and cone). Planted
+    /// faults the same comparison rejects at these 4096 points: uniform-hemisphere sampling
+    /// run where cosine is asked, and the light technique's radiance one ulp high.
+    #[test]
+    fn one_sample_kernels_are_the_scalar_bits() {
+        let sets = point_sets(3);
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for d in disks() {
+                    let n = d.receiver_normal();
+                    let e = OneSample::new(
+                        d.clone(),
+                        Technique::cosine_hemisphere(n),
+                        Technique::disk_area(&d).unwrap(),
+                    );
+                    assert_eq!(one_sample_mismatches(w, &e, &e, pts), 0, "{w:?} {p:?}");
+                    let swapped =
+                        OneSample::new(d.clone(), Technique::uniform_hemisphere(n), e.b.clone());
+                    let off = one_sample_mismatches(w, &swapped, &e, pts);
+                    assert!(off > 1000, "{w:?} {p:?} swapped technique: {off}");
+                    let Technique::Area { surface, radiance } = e.b.clone() else {
+                        unreachable!()
+                    };
+                    let ulp = OneSample::new(
+                        d.clone(),
+                        e.a.clone(),
+                        Technique::Area {
+                            surface,
+                            radiance: f64::from_bits(radiance.to_bits() + 1),
+                        },
+                    );
+                    let off = one_sample_mismatches(w, &ulp, &e, pts);
+                    assert!(off > 100, "{w:?} {p:?} one ulp of radiance: {off}");
+                }
+                for s in spheres() {
+                    let n = s.receiver_normal();
+                    for b in [
+                        Technique::sphere_area(&s).unwrap(),
+                        Technique::sphere_cone(&s).unwrap(),
+                    ] {
+                        let e = OneSample::new(s.clone(), Technique::cosine_hemisphere(n), b);
+                        assert_eq!(one_sample_mismatches(w, &e, &e, pts), 0, "{w:?} {p:?}");
+                    }
+                }
             }
         }
     }
