@@ -90,8 +90,8 @@ impl Quad {
 
     /// Fills `outs[j]` with lane `j`'s next `outs[j].len()` uniform numbers, in order, all
     /// lanes stepped to the longest buffer. Four steps at a time while every buffer has
-    /// room: the `4 × 4` block of a lane per column is transposed in registers and each
-    /// lane's four numbers stored as one vector.
+    /// room: the `4 × 4` block (a lane per column) is transposed and each lane's four
+    /// numbers stored together. The portable code; [`avx2`] is the AVX2 copy.
     #[inline(always)]
     fn fill_each(&mut self, outs: &mut [&mut [f64]]) {
         let [o0, o1, o2, o3] = outs else {
