@@ -555,7 +555,7 @@ const TABLE: &[Bad] = &[
             "--samples",
             "100",
         ],
-        "--points: must be one of: independent, stratified, sobol, got 'halton'",
+        "--points: must be one of: independent, stratified, sobol, stratified-run, sobol-run, got 'halton'",
     ),
     bad(
         &[
@@ -1236,7 +1236,7 @@ const TABLE: &[Bad] = &[
     ),
     bad(
         &["run", "{dir}/spec-point-set.toml"],
-        "{dir}/spec-point-set.toml: sweep[0].points[0]: must be one of: independent, stratified, sobol, got halton",
+        "{dir}/spec-point-set.toml: sweep[0].points[0]: must be one of: independent, stratified, sobol, stratified-run, sobol-run, got halton",
     ),
     bad(
         &["run", "{dir}/spec-repetitions.toml"],

@@ -64,7 +64,7 @@ fn bad_values_name_their_path() {
         (
             "points = [\"independent\", \"sobol\"]",
             "points = [\"halton\"]",
-            "sweep[0].points[0]: must be one of: independent, stratified, sobol, got halton",
+            "sweep[0].points[0]: must be one of: independent, stratified, sobol, stratified-run, sobol-run, got halton",
         ),
         (
             "params = { a = 2.0 }",

@@ -142,34 +142,38 @@ fn light_size_disk_figure_holds_theory_and_fits_no_unreliable_point() {
     );
 }
 
+/// The smooth 1D integrand under one jittered grid spanning the run: the RMSE's fitted
+/// slope over every N (64 to 2²² at the default size, to 2¹⁹ at --quick) holds the jittered
+/// rate −3/2 in its interval at both sizes; the same points cut into independent grids of
+/// 4096 (the per-batch `stratified`, planted as the wrong construction for this figure)
+/// fall back to −1/2 past one batch, and the fit over every N then misses −3/2.
 #[test]
-fn stratified_sine_converges_at_the_jittered_rate_in_one_point_set() {
+fn stratified_run_sine_converges_at_the_jittered_rate_over_the_whole_run() {
     let mut spec = shipped("convergence");
     spec.sweeps.truncate(1);
-    spec.sweeps[0].points = vec![mclab::points::PointSet::Stratified];
     spec.figures.retain(|f| f.name == "sine");
-    for (size, tag) in [
-        (Size::Quick, "figures-conv-quick"),
-        (Size::Default, "figures-conv"),
+    for (points, holds) in [
+        (mclab::points::PointSet::StratifiedRun, true),
+        (mclab::points::PointSet::Stratified, false),
     ] {
-        let o = run(&spec, size, tag);
-        let d = draw(&spec, &spec.figures[0], &o.table);
-        let one = fit_of(&d.fits, "stratified", "one point set");
-        let fit = one.fit.unwrap();
-        let (lo, hi) = fit.slope_ci.unwrap();
-        assert!(
-            lo <= -1.5 && -1.5 <= hi,
-            "{size:?}: one point set, slope {} [{lo}, {hi}] should hold −3/2",
-            fit.slope
-        );
-        let batches = fit_of(&d.fits, "stratified", "independent sets of 4096");
-        let fit = batches.fit.unwrap();
-        let (lo, hi) = fit.slope_ci.unwrap();
-        assert!(
-            lo <= -0.5 && -0.5 <= hi,
-            "{size:?}: across batches, slope {} [{lo}, {hi}] should hold −1/2",
-            fit.slope
-        );
+        spec.sweeps[0].points = vec![points];
+        for (size, tag) in [
+            (Size::Quick, "figures-conv-quick"),
+            (Size::Default, "figures-conv"),
+        ] {
+            let o = run(&spec, size, tag);
+            let d = draw(&spec, &spec.figures[0], &o.table);
+            let fit = fit_of(&d.fits, points.name(), "one point set of N")
+                .fit
+                .unwrap();
+            let (lo, hi) = fit.slope_ci.unwrap();
+            assert_eq!(
+                lo <= -1.5 && -1.5 <= hi,
+                holds,
+                "{points:?} {size:?}: slope {} [{lo}, {hi}] against −3/2",
+                fit.slope
+            );
+        }
     }
 }
 

@@ -31,6 +31,8 @@ pub struct RunResult {
     pub branch_hits: [u64; 2],
     /// The estimator's bounds on each branch's term ([`Estimator::branch_bounds`]).
     pub branch_bounds: [Option<BranchBound>; 2],
+    /// Dimensions of the estimator's points ([`Estimator::dims`]).
+    pub dims: usize,
     /// Wall-clock seconds of the loop (`std::time::Instant`).
     pub seconds: f64,
     /// The loop's time cut into up to [`TIME_PIECES`] contiguous runs of batches, each
@@ -111,9 +113,11 @@ fn batch_range_tallies<E: Estimator + ?Sized>(
             |bufs, k0| {
                 let ks: Vec<u64> = (k0..(k0 + LANES as u64).min(last)).collect();
                 let n = |k: u64| (samples - k * ESTIMATOR_BATCH).min(ESTIMATOR_BATCH) as usize;
-                points.fill_batches(
+                points.fill_run_batches(
                     seed,
                     k0,
+                    ESTIMATOR_BATCH,
+                    samples,
                     &ks.iter().map(|&k| n(k)).collect::<Vec<_>>(),
                     est.dims(),
                     bufs,
@@ -193,6 +197,7 @@ pub fn run<E: Estimator + ?Sized>(est: &E, points: PointSet, samples: u64, seed:
         branch_hits: total.branch_hits,
         branch_bounds: est.branch_bounds(),
         batch_means: total.batch_means,
+        dims: est.dims(),
         seconds: start.elapsed().as_secs_f64(),
         pieces,
     }

@@ -6,10 +6,11 @@ use crate::estimator::run::{ESTIMATOR_BATCH, RunResult};
 use crate::error::ParamError;
 use crate::params::Params;
 use crate::points::PointSet;
+use crate::points::spanning;
 use crate::stats::efficiency::{
     efficiency, efficiency_ci_timed, sidak_level, time_for_relative_error,
 };
-use crate::stats::mean_test::{MIN_HITS, Verdict, ZERO_VARIANCE_REL, mean_verdict};
+use crate::stats::mean_test::{MIN_HITS, Verdict, ZERO_VARIANCE_REL, mean_verdict, two_sided_p};
 use crate::stats::variance_ci::variance_ci;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -194,7 +195,9 @@ pub fn report_from_run(
     // Carlo theory, methods and examples", §17.2, replicated randomised QMC).
     let mut std_error = finite(m.std_error()).unwrap_or(0.0);
     let plain_z = v.reasons.is_empty() && v.verdict != Verdict::Unreliable;
-    if points != PointSet::Independent
+    if points.spans_run() {
+        spanning_verdict(points, m.count(), r.dims, plain_z, &mut v, &mut std_error);
+    } else if points != PointSet::Independent
         && plain_z
         && let Some(se) = replicate_verdict(points, &r.batch_means, m.count(), exact, &mut v)
     {
@@ -251,6 +254,47 @@ pub fn report_from_run(
                 })
         },
     }
+}
+
+/// The verdict of a run over a point set that spans it ([`PointSet::spans_run`]): its
+/// batches are parts of one set, not replicates, so the error of the mean comes from the
+/// bound `Var[Ȳ] ≤ Γ·σ²/N` ([`spanning::variance_factor`]): the z test's standard error
+/// is scaled by `√Γ` (a conservative test), and where no bound is known the verdict is
+/// `unreliable`. `plain_z`: the z test decided `v` (no other rule did).
+fn spanning_verdict(
+    points: PointSet,
+    samples: u64,
+    dims: usize,
+    plain_z: bool,
+    v: &mut crate::stats::mean_test::MeanVerdict,
+    std_error: &mut f64,
+) {
+    let name = points.name();
+    let Some(g) = spanning::variance_factor(points, samples, dims) else {
+        v.verdict = Verdict::Unreliable;
+        v.reasons.push(format!(
+            "{name} points: one point set spans the run of {samples} samples in {dims} \
+             dimension(s), where no bound on the variance of its mean is known (it needs at \
+             most 2 dimensions, and for sobol-run N a power of two up to 2^32); judge it \
+             over repetitions"
+        ));
+        return;
+    };
+    *std_error *= g.sqrt();
+    if plain_z {
+        v.z /= g.sqrt();
+        v.p_value = two_sided_p(v.z);
+        v.verdict = if v.p_value < ALPHA {
+            Verdict::Biased
+        } else {
+            Verdict::Consistent
+        };
+    }
+    v.reasons.push(format!(
+        "{name} points: one point set spans the run, so the z test uses the bound \
+         Var[mean] <= {g}·σ²/N (jittered sampling: Owen 2013 §10.4; a scrambled (0,m,s)-net: \
+         Owen 1998), a conservative test"
+    ));
 }
 
 /// The verdict of a stratified or Sobol run from its full batches' means `b` (replicates;
@@ -362,6 +406,7 @@ mod tests {
             branches,
             branch_hits: hits,
             branch_bounds: [None, None],
+            dims: 1,
             seconds: 1e-3,
             pieces: even_pieces(m.count(), 1e-3),
         };
@@ -394,6 +439,7 @@ mod tests {
             branches: &[],
             branch_hits: [0, 0],
             branch_bounds: [None, None],
+            dims: 1,
             seconds: 1e-3,
             pieces: even_pieces(m.count(), 1e-3),
         };
@@ -646,6 +692,7 @@ mod tests {
                 branches: &[],
                 branch_bounds: [None, None],
                 branch_hits: [0, 0],
+                dims: 1,
                 seconds: 1e-2,
                 pieces,
             };

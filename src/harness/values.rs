@@ -251,6 +251,7 @@ pub fn check_values(m: &Moments, exact: Option<f64>) -> ValuesReport {
         branches: &[],
         branch_hits: [0, 0],
         branch_bounds: [None, None],
+        dims: 0,
         seconds: 0.0,
         pieces: Default::default(),
     };

@@ -6,6 +6,7 @@
 //! `(seed, k)` and nothing else.
 
 pub mod lanes;
+pub mod spanning;
 pub mod stream;
 
 use rand::Rng;
@@ -32,11 +33,29 @@ pub enum PointSet {
     /// [`SOBOL_MAX_BATCH`] points, its scrambling seed drawn from the batch's stream.
     /// Points are `f32` values (24 bits) widened to `f64`.
     Sobol,
+    /// One jittered grid over the whole run of `N` points (`N` cells in 1D, an
+    /// `n_x × n_y = N` grid in 2D), whichever batch a point falls in ([`spanning`]).
+    StratifiedRun,
+    /// One Owen-scrambled Sobol net over the whole run: point `i` of the run is point `i`
+    /// of one scrambled sequence of up to 2³² points, a `(0, m, 2)`-net when `N = 2^m`
+    /// ([`spanning`]).
+    SobolRun,
 }
 
 impl PointSet {
     /// Every point set, in the order `mclab list` prints them.
-    pub const ALL: [PointSet; 3] = [PointSet::Independent, PointSet::Stratified, PointSet::Sobol];
+    pub const ALL: [PointSet; 5] = [
+        PointSet::Independent,
+        PointSet::Stratified,
+        PointSet::Sobol,
+        PointSet::StratifiedRun,
+        PointSet::SobolRun,
+    ];
+
+    /// Whether one point set spans the whole run (rather than each batch being its own).
+    pub fn spans_run(self) -> bool {
+        matches!(self, PointSet::StratifiedRun | PointSet::SobolRun)
+    }
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -44,6 +63,8 @@ impl PointSet {
             PointSet::Independent => "independent",
             PointSet::Stratified => "stratified",
             PointSet::Sobol => "sobol",
+            PointSet::StratifiedRun => "stratified-run",
+            PointSet::SobolRun => "sobol-run",
         }
     }
 
@@ -53,7 +74,9 @@ impl PointSet {
     }
 
     /// Fills `out` with `n` points of `dims` numbers each (`out[i·dims + j]` is dimension `j`
-    /// of point `i`), drawing any randomness from `rng` (the batch's stream).
+    /// of point `i`), drawing any randomness from `rng` (the batch's stream). A spanning set
+    /// fills one set of `n` points, its scrambling seeded from `rng`; a batch of a longer
+    /// run is filled by [`PointSet::fill_batches`].
     pub fn fill(self, rng: &mut Xoshiro256PlusPlus, n: usize, dims: usize, out: &mut Vec<f64>) {
         out.clear();
         out.resize(n * dims, 0.0);
@@ -63,6 +86,14 @@ impl PointSet {
         match self {
             PointSet::Independent => out.iter_mut().for_each(|x| *x = uniform(rng)),
             PointSet::Stratified => fill_stratified(rng, n, dims, out),
+            PointSet::StratifiedRun | PointSet::SobolRun => {
+                let span = spanning::Span {
+                    seed: rng.next_u64(),
+                    offset: 0,
+                    total: n as u64,
+                };
+                spanning::fill(self, span, rng, n, dims, out);
+            }
             PointSet::Sobol => {
                 assert!(
                     n <= SOBOL_MAX_BATCH,
@@ -85,11 +116,50 @@ impl PointSet {
 }
 
 impl PointSet {
+    /// Fills `bufs[j]` with the points of batch `first + j` of a run of `total` points seeded
+    /// `seed`, cut into batches of `batch_len` (`ns[j]` points of `dims` numbers, for
+    /// `j < ns.len() ≤ LANES`). A per-batch set is [`PointSet::fill_batches`]; a spanning set
+    /// fills points `(first + j)·batch_len ..` of its one set ([`spanning::fill`]), the
+    /// jitter from each batch's own stream.
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill_run_batches(
+        self,
+        seed: u64,
+        first: u64,
+        batch_len: u64,
+        total: u64,
+        ns: &[usize],
+        dims: usize,
+        bufs: &mut [Vec<f64>; lanes::LANES],
+    ) {
+        if !self.spans_run() {
+            return self.fill_batches(seed, first, ns, dims, bufs);
+        }
+        assert!(ns.len() <= lanes::LANES, "at most LANES batches at once");
+        for (j, &n) in ns.iter().enumerate() {
+            let k = first + j as u64;
+            let span = spanning::Span {
+                seed,
+                offset: k * batch_len,
+                total,
+            };
+            spanning::fill(
+                self,
+                span,
+                &mut stream::batch_rng(seed, k),
+                n,
+                dims,
+                &mut bufs[j],
+            );
+        }
+    }
+
     /// Fills `bufs[j]` with the points of batch `first + j` of a run seeded `seed`, `ns[j]`
     /// points of `dims` numbers, for `j < ns.len() ≤ LANES`: the same bits as
     /// [`PointSet::fill`] from each batch's own stream ([`stream::batch_rng`]). Independent
     /// points come from the batches' streams stepped together ([`lanes::StreamLanes`]);
-    /// the other point sets fill batch by batch.
+    /// the other point sets fill batch by batch (a spanning set as one set per batch: runs
+    /// fill it by [`PointSet::fill_run_batches`]).
     pub fn fill_batches(
         self,
         seed: u64,

@@ -700,6 +700,7 @@ fn merge_cell(
                     branch_hits: total.branch_hits,
                     branch_bounds: est.branch_bounds(),
                     batch_means: total.batch_means,
+                    dims: est.dims(),
                     seconds,
                     pieces,
                 });

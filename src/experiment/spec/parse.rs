@@ -176,9 +176,10 @@ fn validate_sweep(s: SweepFile) -> Result<Sweep, ParamError> {
                 .enumerate()
                 .map(|(i, n)| {
                     PointSet::from_name(n).ok_or_else(|| {
+                        let names: Vec<&str> = PointSet::ALL.iter().map(|p| p.name()).collect();
                         ParamError::new(
                             format!("points[{i}]"),
-                            "one of: independent, stratified, sobol",
+                            format!("one of: {}", names.join(", ")),
                             n,
                         )
                     })

@@ -1,13 +1,13 @@
-//! Section 6, convergence (`convergence`): the fitted rate of the RMSE in N for independent,
-//! stratified and Sobol points, in each regime of the sample loop, beside the rate theory
-//! gives.
+//! Section 6, convergence (`convergence`): the fitted rate of the RMSE in N for independent
+//! points and for one stratified grid or one scrambled Sobol net spanning the whole run,
+//! beside the rate theory gives.
 //!
-//! The sample loop cuts a run into batches of [`ESTIMATOR_BATCH`] samples, each its own
-//! stratified grid or independently scrambled Sobol net. Up to one batch the whole run is
-//! one point set and converges at the point set's rate; beyond it the run is the mean of
-//! `N/4096` independent point sets, whose error falls as `N^(−1/2)` again (with the
-//! smaller constant of one set of 4096). The figures fit the two regimes separately
-//! (`fit_regimes` in `experiments/convergence.toml`), so no slope mixes them.
+//! The spanning point sets (`stratified-run`, `sobol-run`; [`crate::points::spanning`])
+//! make a run of `N` samples one point set of `N` points, however many batches of
+//! [`ESTIMATOR_BATCH`] the loop cuts it into, so each curve is one regime, fitted from the
+//! smallest `N` to the largest. The per-batch point sets (`stratified`, `sobol`), in which
+//! every batch is its own set, fall back to `N^(−1/2)` past one batch; their rate there is
+//! also given ([`theory_rate`] with a window starting at one batch or more).
 //!
 //! The theoretical rates of the RMSE of one point set of `N` points on `[0,1)^d` (Owen
 //! 2013, *Monte Carlo theory, methods and examples*, §10.4 for jittered sampling; Owen 1997,
@@ -52,9 +52,11 @@ pub struct TheoryRate {
 /// The rate theory gives for point set `points` on the figure `figure` (`sine` or `disk`)
 /// in the regime whose window starts at `x_min` (`None`: from the smallest `N`).
 pub fn theory_rate(figure: &str, points: &str, x_min: Option<f64>) -> Option<TheoryRate> {
-    let batched = x_min.is_some_and(|lo| lo >= ESTIMATOR_BATCH as f64);
+    let per_batch = matches!(points, "stratified" | "sobol");
+    let batched = per_batch && x_min.is_some_and(|lo| lo >= ESTIMATOR_BATCH as f64);
+    let set = points.strip_suffix("-run").unwrap_or(points);
     let rate = |rate, exact, why| Some(TheoryRate { rate, exact, why });
-    match (points, batched, figure) {
+    match (set, batched, figure) {
         ("independent", _, _) => rate(-0.5, true, "independent points"),
         (_, true, _) => rate(
             -0.5,
@@ -176,13 +178,14 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
     }
     let Some(f) = f else { return sec };
     sec.para(&format!(
-        "Two regimes, fitted separately. The sample loop draws its points in batches of \
-         {ESTIMATOR_BATCH}, each batch its own stratified grid or independently scrambled \
-         Sobol net: up to N = {ESTIMATOR_BATCH} a run is one point set and converges at \
-         that point set's rate; beyond it a run is the mean of N/{ESTIMATOR_BATCH} \
-         independent point sets, so its error falls as N^(−1/2) again, from the lower level \
-         one set of {ESTIMATOR_BATCH} reached. N = {ESTIMATOR_BATCH} belongs to both fits. \
-         The independent curve's exact RMSE, √(Var[Y]/N), is drawn dashed."
+        "One point set per run: stratified-run is one jittered grid of N cells and \
+         sobol-run one Owen-scrambled Sobol net of N points, whichever of the sample loop's \
+         batches of {ESTIMATOR_BATCH} a point falls in, so each curve is one regime and is \
+         fitted over every N. (With the per-batch point sets, stratified and sobol, every \
+         batch of {ESTIMATOR_BATCH} is its own set, and past one batch a run's error falls \
+         as N^(−1/2) again.) Each of the repetitions is an independent randomisation of the \
+         set; their spread gives the error bars. The independent curve's exact RMSE, \
+         √(Var[Y]/N), is drawn dashed."
     ));
     let rows: Vec<Vec<String>> = f
         .fits
@@ -233,9 +236,8 @@ pub fn render(exp: &Experiment<'_>, f: Option<&Findings>) -> Section {
     if judged > 0 {
         sec.answer(&format!(
             "In {held} of {judged} fits with an interval the measured 95 % interval holds \
-             the theory's rate. Within one point set, stratified and Sobol points converge \
-             faster than N^(−1/2) (N^(−3/2) in 1D for a smooth integrand); across batches \
-             every point set is back to N^(−1/2), with a smaller constant."
+             the theory's rate. One point set spanning the run converges faster than \
+             N^(−1/2) at every N (N^(−3/2) in 1D for a smooth integrand)."
         ));
     }
     sec
@@ -291,5 +293,14 @@ mod tests {
         assert_eq!(f.fits[3].theory.unwrap().rate, -0.5);
         assert_eq!(theory_rate("disk", "stratified", None).unwrap().rate, -1.0);
         assert!(!theory_rate("disk", "sobol", None).unwrap().exact);
+        // A spanning set keeps its rate past one batch; a per-batch set does not.
+        assert_eq!(
+            theory_rate("sine", "sobol-run", Some(4096.0)).unwrap().rate,
+            -1.5
+        );
+        assert_eq!(
+            theory_rate("sine", "sobol", Some(4096.0)).unwrap().rate,
+            -0.5
+        );
     }
 }
