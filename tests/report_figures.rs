@@ -73,7 +73,7 @@ fn fit_of<'a>(fits: &'a [CurveFit], group: &str, regime: &str) -> &'a CurveFit {
 #[test]
 fn light_size_disk_figure_holds_theory_and_fits_no_unreliable_point() {
     let mut spec = shipped("variance-vs-light-size");
-    // The disk sweep alone, at its shipped counts (4·10⁶ samples a cell).
+    // The disk sweep alone, at its shipped counts (10⁷ samples a cell).
     spec.sweeps.truncate(1);
     spec.figures.retain(|f| f.name == "disk");
     spec.sweeps[0].estimators = vec!["uniform-hemisphere".into(), "mis-balance".into()];

@@ -3,7 +3,8 @@
 //! estimators and rejects a shifted one, and runs are the same bits on 1 and 2 threads.
 //!
 //! - The bound: 128 repetitions of `N = 2¹⁴` points on a smooth and on a discontinuous 2D
-//!   integrand, the variance of their means tested against `Γσ²/N` by its χ² upper limit at
+//!   integrand, the mean squared error of their means against the exact integral tested
+//!   against `Γσ²/N` by the χ² upper limit of `R·MSE/bound` (`R` degrees of freedom) at
 //!   `α = 0.01` (Šidák over the 4 set × integrand pairs). A planted wrong construction — each
 //!   point takes its batch's first index (`offset` instead of `offset + t`), so a batch's
 //!   points share one net point and differ only in the digits past the 32nd — must exceed it.
@@ -28,11 +29,23 @@ const N: u64 = 1 << 14;
 const BATCH: u64 = 4096;
 const REPETITIONS: u64 = 128;
 
-/// A smooth 2D integrand and a discontinuous one (a half-plane indicator across the square).
-fn integrands() -> [(&'static str, fn(&[f64]) -> f64); 2] {
+/// An integrand on the unit square and its exact integral.
+type Integrand = (&'static str, fn(&[f64]) -> f64, f64);
+
+/// A smooth 2D integrand and a discontinuous one (a half-plane indicator across the square),
+/// with their integrals: `(1 − cos 3)/3 · 4/3`, and `1 − ∫₀¹ (0.8 − 0.7y) dy = 0.55`.
+fn integrands() -> [Integrand; 2] {
     [
-        ("smooth", |u| (3.0 * u[0]).sin() * (1.0 + u[1] * u[1])),
-        ("step", |u| f64::from(u16::from(u[0] + 0.7 * u[1] > 0.8))),
+        (
+            "smooth",
+            |u| (3.0 * u[0]).sin() * (1.0 + u[1] * u[1]),
+            (1.0 - 3f64.cos()) / 3.0 * 4.0 / 3.0,
+        ),
+        (
+            "step",
+            |u| f64::from(u16::from(u[0] + 0.7 * u[1] > 0.8)),
+            0.55,
+        ),
     ]
 }
 
@@ -68,7 +81,10 @@ fn variance_of(f: fn(&[f64]) -> f64) -> f64 {
     let m = 1000;
     let vals: Vec<f64> = (0..m * m)
         .map(|i| {
-            let u = [((i % m) as f64 + 0.5) / m as f64, ((i / m) as f64 + 0.5) / m as f64];
+            let u = [
+                ((i % m) as f64 + 0.5) / m as f64,
+                ((i / m) as f64 + 0.5) / m as f64,
+            ];
             f(&u)
         })
         .collect();
@@ -79,28 +95,28 @@ fn variance_of(f: fn(&[f64]) -> f64) -> f64 {
 #[test]
 fn the_variance_of_the_mean_is_within_the_bound_and_a_collapsed_set_exceeds_it() {
     let alpha = sidak_alpha(0.01, 4);
-    let chi = ChiSquared::new((REPETITIONS - 1) as f64).unwrap();
+    let chi = ChiSquared::new(REPETITIONS as f64).unwrap();
     let limit = chi.inverse_cdf(1.0 - alpha);
     for set in [PointSet::StratifiedRun, PointSet::SobolRun] {
         let gamma = variance_factor(set, N, 2).unwrap();
-        for (name, f) in integrands() {
+        for (name, f, exact) in integrands() {
             let bound = gamma * variance_of(f) / N as f64;
             let statistic = |planted: bool| {
                 let means: Vec<f64> = (0..REPETITIONS)
                     .map(|r| run_mean(set, SEED + r, f, planted))
                     .collect();
-                let m = means.iter().sum::<f64>() / means.len() as f64;
-                let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>()
-                    / (REPETITIONS - 1) as f64;
-                (REPETITIONS - 1) as f64 * var / bound
+                means.iter().map(|x| (x - exact).powi(2)).sum::<f64>() / bound
             };
             let right = statistic(false);
             let wrong = statistic(true);
             println!(
-                "{set:?} {name}: (R−1)·var/bound {right:.3} (planted {wrong:.3e}), limit {limit:.1}"
+                "{set:?} {name}: R·MSE/bound {right:.3} (planted {wrong:.3e}), limit {limit:.1}"
             );
             assert!(right <= limit, "{set:?} {name}: {right} > {limit}");
-            assert!(wrong > limit, "{set:?} {name}: the planted set passes ({wrong})");
+            assert!(
+                wrong > limit,
+                "{set:?} {name}: the planted set passes ({wrong})"
+            );
         }
     }
 }
@@ -132,8 +148,13 @@ fn the_verdict_is_consistent_on_the_disk_and_rejects_a_scaled_estimator() {
         };
         let right = estimators::build(&case, "light-area", &params).unwrap();
         let ok = report(&right);
-        let bad = report(&Scaled(estimators::build(&case, "light-area", &params).unwrap()));
-        println!("{set:?}: {:?} z {:.2}; scaled {:?} z {:.2}", ok.verdict, ok.z, bad.verdict, bad.z);
+        let bad = report(&Scaled(
+            estimators::build(&case, "light-area", &params).unwrap(),
+        ));
+        println!(
+            "{set:?}: {:?} z {:.2}; scaled {:?} z {:.2}",
+            ok.verdict, ok.z, bad.verdict, bad.z
+        );
         assert_eq!(ok.verdict, Verdict::Consistent, "{set:?}: {:?}", ok.reasons);
         assert!(ok.reasons.iter().any(|r| r.contains("spans the run")));
         assert_eq!(bad.verdict, Verdict::Biased, "{set:?}: {:?}", bad.reasons);
@@ -141,7 +162,15 @@ fn the_verdict_is_consistent_on_the_disk_and_rejects_a_scaled_estimator() {
     // Where no bound is known (four dimensions), the verdict says so.
     let mis = estimators::build(&case, "mis-balance", &params).unwrap();
     let r = run(&mis, PointSet::SobolRun, samples, SEED);
-    let rep = report_from_run("disk", &params, "mis-balance", PointSet::SobolRun, SEED, exact, &r);
+    let rep = report_from_run(
+        "disk",
+        &params,
+        "mis-balance",
+        PointSet::SobolRun,
+        SEED,
+        exact,
+        &r,
+    );
     assert_eq!(rep.verdict, Verdict::Unreliable);
 }
 

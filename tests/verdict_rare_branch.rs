@@ -2,7 +2,7 @@
 //! what the branch can still move exceeds a tenth of the stated precision.
 //!
 //! - The headline facts on the disk sweep of `experiments/variance-vs-light-size.toml` at
-//!   radius `10⁻³` (its own cell, seed and `4·10⁶` samples): `mis-power` is not `unreliable`
+//!   radius `10⁻³` (its own cell, seed and `10⁷` samples): `mis-power` is not `unreliable`
 //!   and its variance interval holds the exact variance; `mis-balance` is `unreliable` with
 //!   the rare-branch reason. Four wrong rules applied to the same two runs must break them,
 //!   and do at that sample count: flagging never, flagging every branch with fewer than 1000

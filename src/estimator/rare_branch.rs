@@ -44,8 +44,8 @@
 //! radius `r` at distance 1 (`p_b ≥ 1/(πr²)`), the power heuristic gives
 //! `M = L·p_a/(p_a² + p_b²) ≤ πr⁴L`, while `E ≈ πr²L` and `P ≈ r²`: the cosine branch holds
 //! about `r⁴` of the mean and `r⁶` of the relative variance; the balance heuristic gives
-//! `M ≤ L/p_b = πr²L`, about `r²` of both, which at `r = 10⁻³` and `4·10⁶` samples (about
-//! 4 hits) exceeds the precision.
+//! `M ≤ L/p_b = πr²L`, about `r²` of both, which at `r = 10⁻³` and `10⁷` samples (about
+//! 10 hits) exceeds the precision.
 //!
 //! C. J. Clopper, E. S. Pearson 1934, "The use of confidence or fiducial limits illustrated
 //! in the case of the binomial", *Biometrika* 26(4). S. Boucheron, G. Lugosi, P. Massart
