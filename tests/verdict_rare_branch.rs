@@ -64,7 +64,7 @@ fn headline_holds(power: &EstimateReport, power_theory: f64, balance: &EstimateR
 #[test]
 fn mis_power_at_radius_1e_3_is_trusted_and_mis_balance_is_not() {
     let cell = disk_cell_at_1e_3();
-    assert_eq!(cell.samples, 4_000_000);
+    assert_eq!(cell.samples, 10_000_000);
     let pairs: Vec<String> = cell
         .params
         .iter()
@@ -100,7 +100,7 @@ fn mis_power_at_radius_1e_3_is_trusted_and_mis_balance_is_not() {
         headline_holds(&power, theory, &balance),
         "power {power:?} (theory {theory:e}), balance {balance:?}"
     );
-    // The cosine branch of both was hit a few times (about 4 expected): the old count rule
+    // The cosine branch of both was hit a few times (about 10 expected): the old count rule
     // would flag both.
     assert!(runs[0].branch_hits[0] < 1000 && runs[1].branch_hits[0] < 1000);
 
