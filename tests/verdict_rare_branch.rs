@@ -2,7 +2,7 @@
 //! what the branch can still move exceeds a tenth of the stated precision.
 //!
 //! - The headline facts on the disk sweep of `experiments/variance-vs-light-size.toml` at
-//!   radius `10⁻³` (its own cell, seed and `4·10⁶` samples): `mis-power` is not `unreliable`
+//!   radius `10⁻³` (its own cell, seed and `10⁷` samples): `mis-power` is not `unreliable`
 //!   and its variance interval holds the exact variance; `mis-balance` is `unreliable` with
 //!   the rare-branch reason. Four wrong rules applied to the same two runs must break them,
 //!   and do at that sample count: flagging never, flagging every branch with fewer than 1000
@@ -64,7 +64,7 @@ fn headline_holds(power: &EstimateReport, power_theory: f64, balance: &EstimateR
 #[test]
 fn mis_power_at_radius_1e_3_is_trusted_and_mis_balance_is_not() {
     let cell = disk_cell_at_1e_3();
-    assert_eq!(cell.samples, 4_000_000);
+    assert_eq!(cell.samples, 10_000_000);
     let pairs: Vec<String> = cell
         .params
         .iter()
@@ -100,7 +100,7 @@ fn mis_power_at_radius_1e_3_is_trusted_and_mis_balance_is_not() {
         headline_holds(&power, theory, &balance),
         "power {power:?} (theory {theory:e}), balance {balance:?}"
     );
-    // The cosine branch of both was hit a few times (about 4 expected): the old count rule
+    // The cosine branch of both was hit a few times (about 10 expected): the old count rule
     // would flag both.
     assert!(runs[0].branch_hits[0] < 1000 && runs[1].branch_hits[0] < 1000);
 
