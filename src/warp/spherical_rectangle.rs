@@ -1,9 +1,9 @@
 //! Directions uniform in solid angle over a rectangle seen from a point.
 
-use super::spherical_triangle::{angle_between, pull_inside, signed_solid_angle};
+use super::spherical_triangle::{angle_between, pull_inside};
 use super::{Measure, Sampled, Warp};
 use crate::error::{ParamError, finite_vec3};
-use crate::math::{ONE_MINUS_EPSILON, TWO_PI, safe_sqrt};
+use crate::math::{ONE_MINUS_EPSILON, TWO_PI, safe_sqrt, sin_cos_2pi};
 use glam::{DVec2, DVec3};
 
 /// Directions uniform in solid angle over the rectangle `center ± edge_u/2 ± edge_v/2`
@@ -12,7 +12,8 @@ use glam::{DVec2, DVec3};
 /// # Density
 /// `p(w) = 1/Ω` (solid angle) if the ray from `reference` along `w` hits the rectangle
 /// (edges widened by a few rounding errors), `0` elsewhere. `Ω` is the sum of the two
-/// triangles' solid angles by Van Oosterom & Strackee 1983[^vos], accurate to a few ulps.
+/// triangles' solid angles by Van Oosterom & Strackee 1983[^vos] (their half-angles added
+/// as the argument of one complex product, one `atan2`), accurate to a few ulps.
 ///
 /// # Mapping
 /// Ureña, Fajardo & King 2013[^urena]: in the rectangle's frame (`x` along `edge_u`, `y`
@@ -22,7 +23,9 @@ use glam::{DVec2, DVec3};
 /// corner `center − edge_u/2 − edge_v/2`, `u.x` runs along `edge_u`, `u.y` along `edge_v`.
 /// The closed form for `x_u` loses about `log₁₀(1/s²)` digits for rectangles of angular
 /// size `s` (its offset `k` is `O(1)` while `Ω = O(s²)`), so it is refined by Newton steps
-/// on the strip's solid angle from two Van Oosterom–Strackee triangles; results are
+/// on the strip's solid angle from two Van Oosterom–Strackee triangles, which stop when the
+/// step, or the next step by Newton's quadratic convergence, is below rounding (one strip
+/// evaluation for a start within about `10⁻⁸` of the rectangle's distance); results are
 /// clamped to the rectangle; a direction that rounding puts a hair outside (edge-on views)
 /// is pulled towards the centre direction until the ray test passes. Measured round trip
 /// `max|u − invert(sample(u))|` (`tests::accuracy_against_size`, 41² points): `8.9·10⁻¹⁵`
@@ -63,16 +66,29 @@ pub struct SphericalRectangle {
     z0: f64,
     b0: f64,
     b1: f64,
-    k: f64,
+    /// `Ω/(2π)` and `k/(2π)`: Ureña et al.'s angle `u.x·Ω + k` in turns.
+    solid_angle_turns: f64,
+    k_turns: f64,
+    /// `y₀² + z₀²`, `y₁² + z₀²`, `y₀y₁ + z₀²`: the parts of the corners' lengths and dot
+    /// products that do not depend on the strip's moving edge `x`.
+    c0: f64,
+    c1: f64,
+    c01: f64,
+    /// `|(x₀, y₀, z₀)|` and `|(x₀, y₁, z₀)|`, the strip's fixed corners.
+    l0: f64,
+    l1: f64,
+    /// `1/(|(x₀, y₀, z₀)|²·|(x₀, y₁, z₀)|)`: brings the triangles' Van Oosterom–Strackee
+    /// numerators and denominators to `O(1)` before their product is taken.
+    vos_scale: f64,
+    /// `1/|z₀|`, a bound on `|f''/(2f')|` of the strip's solid angle in `x`.
+    inv_depth: f64,
+    /// `|edge_v|`, the strip's height, exact (`y₁ − y₀` rounds `y₀` and `y₁`' errors into it).
+    height: f64,
+    /// How far outside the rectangle (in `x` and `y`) a hit still counts as on it.
+    edge_tol: f64,
     solid_angle: f64,
-}
-
-/// The solid angle of `[x0, x0 + w] × [y0, y0 + h]` at height `z0`, from the origin.
-fn strip_solid_angle(x0: f64, w: f64, y0: f64, h: f64, z0: f64) -> f64 {
-    let p = DVec3::new(x0, y0, z0);
-    let t1 = signed_solid_angle(p, DVec3::new(w, 0.0, 0.0), DVec3::new(w, h, 0.0));
-    let t2 = signed_solid_angle(p, DVec3::new(w, h, 0.0), DVec3::new(0.0, h, 0.0));
-    (t1 + t2).abs()
+    /// `1/Ω`.
+    density: f64,
 }
 
 impl SphericalRectangle {
@@ -129,8 +145,10 @@ impl SphericalRectangle {
         let n3 = DVec3::new(z0, 0.0, -x0).normalize();
         let g2 = angle_between(n2, -n3);
         let g3 = angle_between(n3, -n0);
-        let solid_angle = strip_solid_angle(x0, lu, y0, lv, z0);
-        let r = Self {
+        let k = TWO_PI - g2 - g3;
+        let (c0, c1, c01) = (y0 * y0 + z0 * z0, y1 * y1 + z0 * z0, y0 * y1 + z0 * z0);
+        let (l0, l1) = ((x0 * x0 + c0).sqrt(), (x0 * x0 + c1).sqrt());
+        let mut r = Self {
             ex,
             ey,
             ez,
@@ -142,10 +160,25 @@ impl SphericalRectangle {
             z0,
             b0: n0.z,
             b1: n2.z,
-            k: TWO_PI - g2 - g3,
-            solid_angle,
+            solid_angle_turns: 0.0,
+            k_turns: k / TWO_PI,
+            c0,
+            c1,
+            c01,
+            l0,
+            l1,
+            vos_scale: 1.0 / (l0 * l0 * l1),
+            inv_depth: -1.0 / z0,
+            height: lv,
+            edge_tol: 8.0 * f64::EPSILON * (x0.abs() + x1.abs() + y0.abs() + y1.abs() - z0),
+            solid_angle: 0.0,
+            density: 0.0,
         };
-        if !(solid_angle > 0.0 && (1.0 / solid_angle).is_finite() && r.k.is_finite()) {
+        let solid_angle = r.strip(x1, lu).0;
+        r.solid_angle = solid_angle;
+        r.density = 1.0 / solid_angle;
+        r.solid_angle_turns = solid_angle / TWO_PI;
+        if !(solid_angle > 0.0 && (1.0 / solid_angle).is_finite() && k.is_finite()) {
             return Err(ParamError::new(
                 "edge_u, edge_v",
                 "a rectangle of positive solid angle from reference",
@@ -173,37 +206,95 @@ impl SphericalRectangle {
 
     #[inline]
     fn on_rectangle(&self, p: DVec2) -> bool {
-        let tol = 8.0
-            * f64::EPSILON
-            * (self.x0.abs() + self.x1.abs() + self.y0.abs() + self.y1.abs() - self.z0);
+        let tol = self.edge_tol;
         p.x >= self.x0 - tol && p.x <= self.x1 + tol && p.y >= self.y0 - tol && p.y <= self.y1 + tol
+    }
+
+    /// The solid angle of the strip `[x₀, x] × [y₀, y₁]` of width `w` (`x − x₀`, or the
+    /// exact `|edge_u|` for the whole rectangle), with `|(x, y₀, z₀)|` and `|(x, y₁, z₀)|`.
+    ///
+    /// The strip is the triangles `(x₀, y₀) (x, y₀) (x, y₁)` and `(x₀, y₀) (x, y₁) (x₀, y₁)`
+    /// (at height `z₀`, seen from the origin), each by Van Oosterom & Strackee 1983[^vos]:
+    /// `tan(Ωᵢ/2) = D/Nᵢ` with the triple product `D = z₀·w·|edge_v|` (the same for
+    /// both) and `Nᵢ = |a||b||c| + (a·b)|c| + (b·c)|a| + (c·a)|b|`. The half-angles add as
+    /// the arguments of `Nᵢ + iD` multiply, so one `atan2` of the product gives
+    /// `Ω/2 = |arg((N₁ + iD)(N₂ + iD))|`: both arguments lie in `(−π, 0]` and their sum
+    /// in `(−π, 0]` (a plane strip subtends less than `2π`), so no branch is crossed. The
+    /// product's parts `D(N₁ + N₂)` and `N₁N₂ − D²` lose no digits when the strip is small
+    /// (`Nᵢ > 0`, `D` small), and near `Ω = 2π` their error is a few ulps of the angle, as
+    /// for two separate `atan2`s. `x` enters only as `x` and `x²` beside the fixed corners'
+    /// terms, and `D` takes the width and height as given, so `Ω` keeps its relative
+    /// accuracy for small rectangles far from the origin (`x₁ − x₀` would carry
+    /// `ε·|x₀|/|edge_u|` of relative error).
+    ///
+    /// [^vos]: Van Oosterom, Strackee 1983, "The solid angle of a plane triangle", IEEE
+    ///   Trans. Biomed. Eng. BME-30(2).
+    #[inline]
+    fn strip(&self, x: f64, w: f64) -> (f64, f64, f64) {
+        let (xx, xx0) = (x * x, x * self.x0);
+        let (lb, lc) = self.lengths(x);
+        let (la, ld) = (self.l0, self.l1);
+        let det = self.z0 * (w * self.height);
+        // a = (x₀, y₀, z₀), b = (x, y₀, z₀), c = (x, y₁, z₀), d = (x₀, y₁, z₀).
+        let (ab, bc, ca) = (xx0 + self.c0, xx + self.c01, xx0 + self.c01);
+        let (cd, da) = (xx0 + self.c1, self.x0 * self.x0 + self.c01);
+        let n1 = la * lb * lc + ab * lc + bc * la + ca * lb;
+        let n2 = la * lc * ld + ca * ld + cd * la + da * lc;
+        let (d, n1, n2) = (
+            det * self.vos_scale,
+            n1 * self.vos_scale,
+            n2 * self.vos_scale,
+        );
+        let half = (d * (n1 + n2)).atan2(n1 * n2 - d * d);
+        (2.0 * half.abs(), lb, lc)
     }
 
     /// Newton steps on `Ω([x₀, x]) = target` from Ureña et al.'s `x`, with the accurate
     /// strip solid angle and `dΩ/dx = |z₀|/(x² + z₀²)·(h₁ − h₀)`: restores the digits the
     /// closed form loses for small rectangles (its offset `k` is `O(1)` while `Ω = O(s²)`).
-    fn refine_x(&self, mut x: f64, target: f64) -> f64 {
-        let (dy, z0) = (self.y1 - self.y0, self.z0);
+    /// Returns `x` and `|(x, y₀, z₀)|`, `|(x, y₁, z₀)|`.
+    ///
+    /// Newton's error after a step of size `e` is `|f''/(2f')|·e²` to leading order, and
+    /// `|f''/f'| ≤ 4|x|/(x² + z₀²) ≤ 2/|z₀|` (from `d ln f'/dx`, the mean value of
+    /// `∂ᵧ(y/r³)/∂ᵧ(y/r)` bounded by `2/(x² + z₀²)`); so the iteration stops, without
+    /// evaluating the strip again, once the step is below the rounding tolerance or the
+    /// next one would be (`e²/|z₀| ≤ tol/4`).
+    fn refine_x(&self, mut x: f64, target: f64) -> (f64, f64, f64) {
+        let z0 = self.z0;
         let tol = 2.0 * f64::EPSILON * self.x0.abs().max(self.x1.abs());
+        let (mut omega, mut lb, mut lc) = self.strip(x, x - self.x0);
         for _ in 0..4 {
-            let f = strip_solid_angle(self.x0, x - self.x0, self.y0, dy, z0) - target;
-            let slope = -z0 / (x * x + z0 * z0) * (self.h(x, self.y1) - self.h(x, self.y0));
+            let f = omega - target;
+            let slope = -z0 / (x * x + z0 * z0) * (self.y1 / lc - self.y0 / lb);
             if !(slope > 0.0 && f.is_finite()) {
                 break;
             }
             let next = (x - f / slope).clamp(self.x0, self.x1);
             let step = (next - x).abs();
-            x = next;
-            if step <= tol {
+            if step == 0.0 {
                 break;
             }
+            x = next;
+            if step <= tol || step * step * self.inv_depth <= 0.25 * tol {
+                (lb, lc) = self.lengths(x);
+                break;
+            }
+            (omega, lb, lc) = self.strip(x, x - self.x0);
         }
-        x
+        (x, lb, lc)
     }
 
+    /// `|(x, y₀, z₀)|` and `|(x, y₁, z₀)|`, as [`Self::strip`] computes them.
+    #[inline]
+    fn lengths(&self, x: f64) -> (f64, f64) {
+        let xx = x * x;
+        ((xx + self.c0).sqrt(), (xx + self.c1).sqrt())
+    }
+
+    /// `h = y/√(x² + y² + z₀²)`.
     #[inline]
     fn h(&self, x: f64, y: f64) -> f64 {
-        y / (x * x + y * y + self.z0 * self.z0).sqrt()
+        y / (x * x + (y * y + self.z0 * self.z0)).sqrt()
     }
 }
 
@@ -215,8 +306,9 @@ impl Warp for SphericalRectangle {
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!(u.x >= 0.0 && u.x < 1.0 && u.y >= 0.0 && u.y < 1.0);
         let z0 = self.z0;
-        let au = u.x * self.solid_angle + self.k;
-        let (sin_au, cos_au) = au.sin_cos();
+        // Ureña et al.'s angle `u.x·Ω + k`, in turns (a starting point for Newton's
+        // steps, which fix the digits its offset `k` costs).
+        let (sin_au, cos_au) = sin_cos_2pi(u.x * self.solid_angle_turns + self.k_turns);
         let fu = (cos_au * self.b0 - self.b1) / sin_au;
         let cu = (1.0 / (fu * fu + self.b0 * self.b0).sqrt())
             .copysign(fu)
@@ -227,8 +319,8 @@ impl Warp for SphericalRectangle {
         } else {
             xu.clamp(self.x0, self.x1)
         };
-        let xu = self.refine_x(xu, u.x * self.solid_angle);
-        let (h0, h1) = (self.h(xu, self.y0), self.h(xu, self.y1));
+        let (xu, lb, lc) = self.refine_x(xu, u.x * self.solid_angle);
+        let (h0, h1) = (self.y0 / lb, self.y1 / lc);
         let hv = h0 + u.y * (h1 - h0);
         let hv2 = hv * hv;
         let d2 = xu * xu + z0 * z0;
@@ -247,13 +339,13 @@ impl Warp for SphericalRectangle {
         let w = pull_inside(w, self.centre, |v| self.pdf(v) > 0.0);
         Sampled {
             x: w,
-            pdf: 1.0 / self.solid_angle,
+            pdf: self.density,
         }
     }
 
     fn pdf(&self, w: DVec3) -> f64 {
         match self.hit(w) {
-            Some(p) if self.on_rectangle(p) => 1.0 / self.solid_angle,
+            Some(p) if self.on_rectangle(p) => self.density,
             _ => 0.0,
         }
     }
@@ -262,9 +354,9 @@ impl Warp for SphericalRectangle {
         let p = self.hit(w).filter(|&p| self.on_rectangle(p))?;
         let xu = p.x.clamp(self.x0, self.x1);
         let yv = p.y.clamp(self.y0, self.y1);
-        let ux = strip_solid_angle(self.x0, xu - self.x0, self.y0, self.y1 - self.y0, self.z0)
-            / self.solid_angle;
-        let (h0, h1) = (self.h(xu, self.y0), self.h(xu, self.y1));
+        let (omega, lb, lc) = self.strip(xu, xu - self.x0);
+        let ux = omega / self.solid_angle;
+        let (h0, h1) = (self.y0 / lb, self.y1 / lc);
         let uy = (self.h(xu, yv) - h0) / (h1 - h0);
         let u = DVec2::new(ux, uy);
         Some(if u.is_finite() {
