@@ -133,6 +133,8 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
                 format,
                 region,
                 args.json,
+                None,
+                &[],
             )
         }
         other => Err(CliError::Input(format!(

@@ -4,7 +4,8 @@ use super::CliError;
 use crate::tracer::film::{Film, Region};
 use crate::tracer::image_io::FloatFormat;
 use crate::tracer::integrator::{Integrator, IntegratorKind, Mutant};
-use crate::tracer::render::{render, summary_json, tile_count, write_outputs};
+use crate::tracer::passes::RenderTiming;
+use crate::tracer::render::{Checkpoint, render_timed, summary_json, tile_count, write_outputs};
 use crate::tracer::scene::Scene;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -39,6 +40,11 @@ pub struct RenderArgs {
     /// (resume). `mclab merge` writes the images from the parts.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Also write FILE.checkpoints.EXT: the mean images after the timed passes before the
+    /// last (renders at the checkpoints' spp, listed in --json's `checkpoints`), stacked
+    /// top to bottom.
+    #[arg(long)]
+    pub checkpoints: bool,
     /// Print one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -140,10 +146,25 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     } else {
         indicatif::ProgressBar::hidden()
     };
+    // With --checkpoints, the mean image at each checkpoint; the last is the film's own.
+    let mut checkpoints: Vec<Vec<f64>> = Vec::new();
+    let mut keep = |c: &Checkpoint<'_>| checkpoints.push(c.film.mean_image());
     let start = std::time::Instant::now();
-    let rendered = render(&scene, &integrator, spp, seed, &|| bar.inc(1));
+    let (rendered, timing) = render_timed(
+        &scene,
+        &integrator,
+        spp,
+        seed,
+        &|| bar.inc(1),
+        if args.checkpoints {
+            Some(&mut keep)
+        } else {
+            None
+        },
+    );
     let seconds = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    checkpoints.pop();
     let scene_name = args.scene.display().to_string();
     report(
         &scene_name,
@@ -157,11 +178,14 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         format,
         region,
         args.json,
+        Some(&timing),
+        &checkpoints,
     )
 }
 
 /// Writes a film's files to `out` and prints what `mclab render` prints (`mclab merge` of
-/// render parts prints the same).
+/// render parts prints the same, without `timing` and `checkpoints`: the mean images at
+/// the checkpoints before the last, see [`write_outputs`]).
 #[allow(clippy::too_many_arguments)]
 pub fn report(
     scene_name: &str,
@@ -175,10 +199,13 @@ pub fn report(
     format: FloatFormat,
     region: Option<Region>,
     json: bool,
+    timing: Option<&RenderTiming>,
+    checkpoints: &[Vec<f64>],
 ) -> Result<(), CliError> {
-    let (out, png, var_path) = write_outputs(out, format, film).map_err(CliError::Input)?;
+    let (out, png, var_path) =
+        write_outputs(out, format, film, checkpoints).map_err(CliError::Input)?;
     let obj = summary_json(
-        scene_name, integrator, film, spp, seed, seconds, rays, region,
+        scene_name, integrator, film, spp, seed, seconds, rays, region, timing,
     );
     if json {
         outln!("{obj}");

@@ -64,6 +64,13 @@ pub const RENDER: &[&str] = &[
     "rays_per_second",
     "mean",
     "mean_sample_variance",
+    "seconds_per_spp",
+    "seconds_per_spp_ci_lo",
+    "seconds_per_spp_ci_hi",
+    "piece_samples",
+    "piece_seconds",
+    "checkpoint_spp",
+    "checkpoint_seconds",
     "image",
     "variance_image",
 ];
@@ -169,15 +176,36 @@ mod tests {
     #[test]
     fn a_render_rows_columns_are_known() {
         let film = crate::tracer::film::Film::new(2, 2);
-        let v = crate::tracer::render::summary_json("s", "mis", &film, 1, 1, 1.0, 1, None);
+        let mut timing = crate::tracer::passes::RenderTiming {
+            pixels: 4,
+            ..Default::default()
+        };
+        for i in 0..5 {
+            timing.pieces.add(i, 1.0 + i as f64, 4);
+        }
+        timing.checkpoints.push((1, 15.0));
+        let v = crate::tracer::render::summary_json(
+            "s",
+            "mis",
+            &film,
+            1,
+            1,
+            1.0,
+            1,
+            None,
+            Some(&timing),
+        );
+        assert!(v["seconds_per_spp_ci"].is_array());
+        let row = crate::experiment::evaluate::render_json_row(&v);
         let shape = Shape {
             renders: true,
             regions: vec!["corner"],
             ..Shape::default()
         };
-        for (c, _) in Row::from_json(&v, false).columns() {
+        for (c, _) in row.columns() {
             assert!(shape.has(c), "column {c} of a render row is not known");
         }
+        assert!(row.columns().any(|(c, _)| c == "checkpoint_spp"));
         assert!(shape.has("corner_rel_variance") && shape.has("penumbra_pixels"));
         assert!(!shape.has("corner_pixels") && !shape.has("exact"));
     }

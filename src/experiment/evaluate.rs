@@ -9,7 +9,10 @@
 //! included. Whether a subcommand exists is probed once ([`CliEvaluator::available`]); a
 //! report shows "not yet measured" for experiments whose subcommand does not exist yet.
 //!
-//! Render cells also read the mean image and the variance image (PFM) back and add, for
+//! Render cells are run with `--checkpoints` (the mean images after the timed passes, which
+//! the report compares with references) and turn the JSON's `pieces` and `checkpoints`
+//! lists into columns ([`RENDER_LISTS`]). They also read the mean image and the variance
+//! image (PFM) back and add, for
 //! each named region `R`: `R_mean` (mean radiance), `R_sample_variance` (mean over the
 //! region's pixels of the per-sample variance, `variance image × spp`) and
 //! `R_rel_variance = R_sample_variance / R_mean²`.
@@ -122,7 +125,10 @@ impl CliEvaluator {
         for (k, v) in &cell.params {
             cmd.arg("--set").arg(format!("{k}={v}"));
         }
-        cmd.arg("--out").arg(&out).arg("--json");
+        cmd.arg("--out")
+            .arg(&out)
+            .arg("--checkpoints")
+            .arg("--json");
         let json = run_json(cmd, "render")?;
         finish_render_row(cell, &json, dir, &stem)
     }
@@ -133,10 +139,36 @@ pub fn render_stem(cell: &Cell) -> String {
     format!("cell{:04}-{}", cell.index, cell.estimator)
 }
 
+/// The list columns of a render row: `(column, render --json list, key of its items)`. Each
+/// holds the items' values joined by `;`, in order.
+pub const RENDER_LISTS: [(&str, &str, &str); 4] = [
+    ("piece_samples", "pieces", "samples"),
+    ("piece_seconds", "pieces", "seconds"),
+    ("checkpoint_spp", "checkpoints", "spp"),
+    ("checkpoint_seconds", "checkpoints", "seconds"),
+];
+
+/// The row of a `render --json` object: its keys as [`Row::from_json`] takes them, and the
+/// list columns [`RENDER_LISTS`] where the object has those lists.
+pub fn render_json_row(json: &serde_json::Value) -> Row {
+    let mut row = Row::from_json(json, false);
+    for (column, list, key) in RENDER_LISTS {
+        if let Some(items) = json.get(list).and_then(|v| v.as_array()) {
+            let parts: Vec<String> = items
+                .iter()
+                .map(|item| item.get(key).map(|v| v.to_string()).unwrap_or_default())
+                .collect();
+            row.set(column, Value::Text(parts.join(";")));
+        }
+    }
+    row
+}
+
 /// A render cell's row from its `render --json` object, once its images are written as
 /// `dir/renders/STEM.pfm` (and `.variance.pfm`): the JSON keys, `image`, the variance PNG
 /// and `variance_image`, and each region's `R_mean`, `R_sample_variance`,
-/// `R_rel_variance` read back from the PFM files (what `mclab run` and `mclab merge` both
+/// `R_rel_variance` read back from the PFM files, and the timed passes' lists
+/// ([`RENDER_LISTS`]) where the JSON has them (what `mclab run` and `mclab merge` both
 /// use, whichever way the film was computed).
 pub fn finish_render_row(
     cell: &Cell,
@@ -146,7 +178,7 @@ pub fn finish_render_row(
 ) -> Result<Vec<Row>, ParamError> {
     let renders = dir.join("renders");
     let out = renders.join(format!("{stem}.pfm"));
-    let mut row = Row::from_json(json, false);
+    let mut row = render_json_row(json);
     row.set("image", Value::Text(format!("renders/{stem}.png")));
     let var_path = out.with_extension("variance.pfm");
     if let Ok(var) = read_pfm(&var_path) {

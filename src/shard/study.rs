@@ -450,8 +450,13 @@ pub fn render_rows(
     crate::output::interrupt::create_dir_all(&renders)
         .map_err(|e| ParamError::new("--out", "a writable folder", e.to_string()))?;
     let stem = render_stem(cell);
-    write_outputs(&renders.join(format!("{stem}.pfm")), FloatFormat::Pfm, film)
-        .map_err(|e| ParamError::new("--out", "writable", e))?;
+    write_outputs(
+        &renders.join(format!("{stem}.pfm")),
+        FloatFormat::Pfm,
+        film,
+        &[],
+    )
+    .map_err(|e| ParamError::new("--out", "writable", e))?;
     let json = summary_json(
         scene_name,
         integrator.kind.name(),
@@ -460,6 +465,7 @@ pub fn render_rows(
         cell.seed,
         seconds,
         rays,
+        None,
         None,
     );
     finish_render_row(cell, &json, dir, &stem)

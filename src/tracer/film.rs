@@ -1,9 +1,9 @@
 //! The film: per-pixel streaming moments of the radiance estimates.
 //!
 //! Each pixel keeps a [`Moments`] (the lab's mergeable moments: count, double-word mean,
-//! central sums to fourth order, hit count, largest value). A pixel's samples are all taken
-//! by one task, in order, so nothing is merged and the result is independent of the thread
-//! count. Cost: measured with callgrind on `shadow.toml` (`light`, 64 × 64 × 16), a push
+//! central sums to fourth order, hit count, largest value). A pixel's samples are taken in
+//! fixed batches, each in order by one task, and the batches' moments are merged into the
+//! pixel in batch order, so the result is independent of the thread count. Cost: measured with callgrind on `shadow.toml` (`light`, 64 × 64 × 16), a push
 //! is about 74 instructions more than a three-field Welford accumulator, 5% of the
 //! cheapest integrator's 1390 per sample (less for the others) — accepted for one
 //! accumulator across the lab, its double-word mean, and its diagnostics (`nonzero`,

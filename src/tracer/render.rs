@@ -1,9 +1,10 @@
 //! Rendering: tiles in parallel (rayon), each pixel's samples in fixed batches, each batch
-//! from its own stream.
+//! from its own stream, the batches in timed passes ([`super::passes`]).
 
 use super::film::{Film, Moments, Region};
 use super::image_io::{FloatFormat, output_paths, png_bytes};
 use super::integrator::{Integrator, RayCount, Sampler};
+use super::passes::{RenderTiming, passes};
 use super::scene::Scene;
 use super::tiling::{SPP_BATCH, TILE, batch_count, pixel_batch_rng, tiles};
 use super::wavefront::Wavefront;
@@ -99,10 +100,10 @@ pub fn tile_batch_scalar(
 /// [`pixel_batch_rng`]`(seed, y·width + x, b)`, its sample `j` a box-filter jitter in the
 /// pixel then whatever the integrator needs, in order, pushed into the batch's
 /// [`Moments`]; the pixel's moments are the batch moments merged in batch order. Tiles of
-/// [`TILE`]² pixels run in parallel (rayon) and are gathered in tile order, so the film is
-/// the same bits whatever the thread count, and the same as a sharded render's merged parts
-/// (the units of [`tile_batch`] folded per pixel in batch order). `on_tile` is called once
-/// per finished tile (for a progress bar).
+/// [`TILE`]² pixels run in parallel (rayon), in the timed passes of [`passes`], so the
+/// film is the same bits whatever the thread count and the passes, and the same as a
+/// sharded render's merged parts (the units of [`tile_batch`] folded per pixel in batch
+/// order). `on_tile` is called once per finished tile (for a progress bar).
 ///
 /// # Example
 ///
@@ -124,59 +125,125 @@ pub fn render(
     seed: u64,
     on_tile: &(dyn Fn() + Sync),
 ) -> Rendered {
+    render_timed(scene, integrator, spp, seed, on_tile, None).0
+}
+
+/// The film after the passes up to a checkpoint of [`render_timed`]: a render at `spp`.
+#[derive(Debug, Clone, Copy)]
+pub struct Checkpoint<'a> {
+    /// Samples every pixel has.
+    pub spp: u64,
+    /// Wall-clock seconds of the passes up to here.
+    pub seconds: f64,
+    /// The film: the same bits as [`render`] at `spp`.
+    pub film: &'a Film,
+}
+
+/// [`render`], timed pass by pass ([`passes`]): the film, and each pass's seconds and
+/// samples with the checkpoints' spp and cumulative seconds. `on_checkpoint`, where given,
+/// sees the film at each checkpoint (the last is the whole render); without it no
+/// intermediate film is built.
+///
+/// # Example
+///
+/// ```
+/// use mclab::tracer::integrator::{Integrator, IntegratorKind, Mutant};
+/// use mclab::tracer::render::{render, render_timed};
+/// use mclab::tracer::scene::Scene;
+/// let sets = ["camera.width=8".to_string(), "camera.height=8".to_string()];
+/// let scene = Scene::load("experiments/scenes/shadow.toml".as_ref(), &sets).unwrap();
+/// let it = Integrator { kind: IntegratorKind::Nee, settings: scene.settings, mutant: Mutant::None };
+/// let mut spp = Vec::new();
+/// let (r, timing) = render_timed(&scene, &it, 40, 1, &|| {}, Some(&mut |c| spp.push(c.spp)));
+/// assert_eq!(spp, [16, 32, 40]); // one tile: one pass per batch
+/// assert_eq!(timing.checkpoints.len(), 3);
+/// assert_eq!(r, render(&scene, &it, 40, 1, &|| {}));
+/// ```
+pub fn render_timed(
+    scene: &Scene,
+    integrator: &Integrator,
+    spp: u64,
+    seed: u64,
+    on_tile: &(dyn Fn() + Sync),
+    mut on_checkpoint: Option<&mut dyn FnMut(&Checkpoint<'_>)>,
+) -> (Rendered, RenderTiming) {
     debug_assert!(spp >= 1);
     let (w, h) = (scene.camera.width, scene.camera.height);
     let tiles = tiles(w, h);
     let batches = batch_count(spp);
     let wave = Wavefront::new(scene, integrator);
-    let done: Vec<(Vec<Moments>, u64)> = tiles
-        .par_iter()
-        .map(|&(x0, y0, x1, y1)| {
-            if let Some(w) = &wave {
-                // Batch by batch over the tile, merged per pixel in batch order: the same
-                // operations on each pixel's moments as the loop below.
-                let mut out = vec![Moments::new(); ((x1 - x0) * (y1 - y0)) as usize];
-                let mut rays = 0;
-                for b in 0..batches {
-                    let (m, r) = w.tile_batch(scene, spp, seed, (x0, y0, x1, y1), b);
-                    for (acc, m) in out.iter_mut().zip(&m) {
-                        acc.merge(m);
-                    }
-                    rays += r;
-                }
-                on_tile();
-                return (out, rays);
-            }
-            let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
-            let mut rays = RayCount::default();
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    let mut m = Moments::new();
-                    for b in 0..batches {
-                        m.merge(&pixel_batch(
-                            scene,
-                            integrator,
-                            spp,
-                            seed,
-                            (x, y),
-                            b,
-                            &mut rays,
-                        ));
-                    }
-                    out.push(m);
-                }
-            }
-            on_tile();
-            (out, rays.0)
-        })
+    let area = |&(x0, y0, x1, y1): &(u32, u32, u32, u32)| ((x1 - x0) * (y1 - y0)) as usize;
+    // Each tile's per-pixel moments (row-major inside the tile) and rays, merged into batch
+    // by batch in batch order.
+    let mut accs: Vec<(Vec<Moments>, u64)> = tiles
+        .iter()
+        .map(|t| (vec![Moments::new(); area(t)], 0))
         .collect();
-    let mut film = Film::new(w, h);
-    let mut rays = 0;
-    for (&tile, (pixels, r)) in tiles.iter().zip(done) {
-        rays += r;
-        film.merge_tile(tile, &pixels);
+    let gather = |accs: &[(Vec<Moments>, u64)]| {
+        let mut film = Film::new(w, h);
+        for (&tile, (pixels, _)) in tiles.iter().zip(accs) {
+            film.merge_tile(tile, pixels);
+        }
+        film
+    };
+    let mut timing = RenderTiming {
+        pixels: w as u64 * h as u64,
+        ..RenderTiming::default()
+    };
+    let mut elapsed = 0.0;
+    for (i, pass) in passes(batches, tiles.len()).iter().enumerate() {
+        let start = std::time::Instant::now();
+        accs.par_iter_mut()
+            .zip(tiles.par_iter())
+            .enumerate()
+            .filter(|(t, _)| pass.has_tile(*t))
+            .for_each(|(_, ((acc, rays), &tile))| {
+                for b in pass.batches.clone() {
+                    let (m, r) = match &wave {
+                        Some(wf) => wf.tile_batch(scene, spp, seed, tile, b),
+                        None => tile_batch_scalar(scene, integrator, spp, seed, tile, b),
+                    };
+                    for (a, m) in acc.iter_mut().zip(&m) {
+                        a.merge(m);
+                    }
+                    *rays += r;
+                }
+                if pass.batches.end == batches {
+                    on_tile();
+                }
+            });
+        let seconds = start.elapsed().as_secs_f64();
+        let per_pixel: u64 = pass
+            .batches
+            .clone()
+            .map(|b| (spp - b * SPP_BATCH).min(SPP_BATCH))
+            .sum();
+        let pixels: u64 = (0..tiles.len())
+            .filter(|&t| pass.has_tile(t))
+            .map(|t| area(&tiles[t]) as u64)
+            .sum();
+        timing.pieces.add(i, seconds, per_pixel * pixels);
+        elapsed += seconds;
+        if pass.ends_checkpoint() {
+            let done = (pass.batches.end * SPP_BATCH).min(spp);
+            timing.checkpoints.push((done, elapsed));
+            if let Some(f) = on_checkpoint.as_mut() {
+                f(&Checkpoint {
+                    spp: done,
+                    seconds: elapsed,
+                    film: &gather(&accs),
+                });
+            }
+        }
     }
-    Rendered { film, rays }
+    let rays = accs.iter().map(|(_, r)| r).sum();
+    (
+        Rendered {
+            film: gather(&accs),
+            rays,
+        },
+        timing,
+    )
 }
 
 /// The number of tiles [`render`] cuts the image into.
@@ -190,6 +257,12 @@ pub fn tile_count(scene: &Scene) -> u64 {
 /// statistics when `region` is given. `seconds` is the render's (or the sum of a sharded
 /// render's parts'); it and the two rates are timings, everything else is a function of the
 /// film.
+///
+/// With the render's `timing` ([`render_timed`]) it also has `seconds_per_spp` (the
+/// passes' ratio estimate `pixels·Σsᵢ/Σnᵢ`), `seconds_per_spp_ci` (its 95 % Student t
+/// interval from the passes as replicates, Cochran 1977 ch. 6; `null` with fewer than five
+/// passes), `pieces` (each pass's `samples` and `seconds`) and `checkpoints` (each
+/// checkpoint's `spp` and cumulative `seconds`; the last is the whole render).
 #[allow(clippy::too_many_arguments)]
 pub fn summary_json(
     scene: &str,
@@ -200,6 +273,7 @@ pub fn summary_json(
     seconds: f64,
     rays: u64,
     region: Option<Region>,
+    timing: Option<&RenderTiming>,
 ) -> serde_json::Value {
     let all = film.stats();
     let samples = film.width as f64 * film.height as f64 * spp as f64;
@@ -222,16 +296,42 @@ pub fn summary_json(
         obj["region_mean"] = s.mean.into();
         obj["region_mean_sample_variance"] = s.mean_sample_variance.into();
     }
+    if let Some(t) = timing {
+        obj["seconds_per_spp"] = t.seconds_per_spp().into();
+        obj["seconds_per_spp_ci"] = t
+            .seconds_per_spp_ci(0.95)
+            .map(|ci| serde_json::json!([ci.lo, ci.hi]))
+            .unwrap_or(serde_json::Value::Null);
+        obj["pieces"] = t
+            .pieces
+            .pieces()
+            .map(|(s, n)| serde_json::json!({"samples": n, "seconds": s}))
+            .collect();
+        obj["checkpoints"] = t
+            .checkpoints
+            .iter()
+            .map(|&(n, s)| serde_json::json!({"spp": n, "seconds": s}))
+            .collect();
+    }
     obj
 }
 
+/// The file of a render's checkpoint images beside `out`: `FILE.checkpoints.EXT`.
+pub fn checkpoints_path(out: &Path, format: FloatFormat) -> PathBuf {
+    out.with_extension(format!("checkpoints.{}", format.ext()))
+}
+
 /// Writes the files of a render to `out` (`FILE.exr` or `FILE.pfm`): the mean image, the
-/// tonemapped `FILE.png` and `FILE.variance.EXT` (sample variance / spp), all three or none.
-/// Returns the three paths; the error is one line naming the file.
+/// tonemapped `FILE.png` and `FILE.variance.EXT` (sample variance / spp), and, when
+/// `checkpoints` holds any, `FILE.checkpoints.EXT`: the mean images at the checkpoints
+/// before the last (the last is the mean image), stacked top to bottom in checkpoint order
+/// (`width × k·height`). All or none. Returns the mean, PNG and variance paths; the error
+/// is one line naming the file.
 pub fn write_outputs(
     out: &Path,
     format: FloatFormat,
     film: &Film,
+    checkpoints: &[Vec<f64>],
 ) -> Result<(PathBuf, PathBuf, PathBuf), String> {
     let (w, h) = (film.width, film.height);
     let (mean_path, png, var_path) = output_paths(out, format);
@@ -242,13 +342,27 @@ pub fn write_outputs(
     let mean_bytes = encoded(&mean_path, format.encode(w, h, &mean))?;
     let png_data = encoded(&png, png_bytes(w, h, &mean))?;
     let var_bytes = encoded(&var_path, format.encode(w, h, &film.variance_image()))?;
-    // All three or none (`write_group`): a failed write leaves no half result.
-    write_group(&[
+    let mut group: Vec<(&Path, &[u8])> = vec![
         (&mean_path, &mean_bytes),
         (&png, &png_data),
         (&var_path, &var_bytes),
-    ])
-    .map_err(|e| format!("--out: must be writable, got {} ({e})", mean_path.display()))?;
+    ];
+    let stack_path = checkpoints_path(out, format);
+    let stack_bytes;
+    if !checkpoints.is_empty() {
+        debug_assert!(checkpoints.iter().all(|c| c.len() == mean.len()));
+        let stacked: Vec<f64> = checkpoints.concat();
+        let rows = h * checkpoints.len() as u32;
+        stack_bytes = encoded(&stack_path, format.encode(w, rows, &stacked))?;
+        group.push((&stack_path, &stack_bytes));
+    }
+    // All or none (`write_group`): a failed write leaves no half result.
+    write_group(&group)
+        .map_err(|e| format!("--out: must be writable, got {} ({e})", mean_path.display()))?;
+    if checkpoints.is_empty() {
+        // A stack left by an earlier render to the same path is not this render's.
+        let _ = std::fs::remove_file(&stack_path);
+    }
     Ok((mean_path, png, var_path))
 }
 
@@ -299,5 +413,75 @@ mod tests {
         assert_eq!(film, r.film);
         assert_eq!(rays, r.rays);
         assert!(film.pixels.iter().all(|p| p.count() == spp));
+    }
+
+    /// The pieced render against the unpieced definition, and its checkpoints against
+    /// renders at their spp: at 100 spp (7 batches: seven passes of one batch each) and at
+    /// 37 spp (3 batches: two tile groups per batch), the film is the fold of its (tile,
+    /// batch) units in batch order (the render without passes), the same with 1 and 2
+    /// threads, and each checkpoint's film is the same bits as `render` at its spp. Would
+    /// catch a pass that skips or repeats a unit, merges a pixel out of batch order, or a
+    /// checkpoint taken mid-batch.
+    #[test]
+    fn pieced_render_is_the_unpieced_one_and_its_checkpoints_are_renders() {
+        let (scene, it) = scene();
+        let ts = tiles(19, 17);
+        for spp in [100, 2 * SPP_BATCH + 5] {
+            let mut films: Vec<(u64, Film)> = Vec::new();
+            let run = |threads: usize, films: &mut Vec<(u64, Film)>| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| {
+                    render_timed(
+                        &scene,
+                        &it,
+                        spp,
+                        SEED,
+                        &|| {},
+                        Some(&mut |c| films.push((c.spp, c.film.clone()))),
+                    )
+                })
+            };
+            let (one, timing) = run(1, &mut Vec::new());
+            let (two, _) = run(2, &mut films);
+            assert_eq!(one, two, "spp {spp}: thread count");
+            let mut folded = Film::new(19, 17);
+            let mut rays = 0;
+            for b in 0..batch_count(spp) {
+                for &t in &ts {
+                    let (m, n) = tile_batch(&scene, &it, spp, SEED, t, b);
+                    folded.merge_tile(t, &m);
+                    rays += n;
+                }
+            }
+            assert_eq!(
+                (&folded, rays),
+                (&two.film, two.rays),
+                "spp {spp}: unpieced"
+            );
+            let want: Vec<u64> = (1..=batch_count(spp))
+                .map(|k| (k * SPP_BATCH).min(spp))
+                .collect();
+            let got: Vec<u64> = films.iter().map(|f| f.0).collect();
+            assert_eq!(got, want);
+            assert_eq!(
+                timing.checkpoints.iter().map(|c| c.0).collect::<Vec<_>>(),
+                want
+            );
+            for (n, film) in &films {
+                assert_eq!(film, &render(&scene, &it, *n, SEED, &|| {}).film, "{n} spp");
+            }
+            // Every sample is in one timed pass; enough passes for a timing interval.
+            let samples: u64 = timing.pieces.pieces().map(|p| p.1).sum();
+            assert_eq!(samples, 19 * 17 * spp);
+            assert!(timing.pieces.len() >= 5, "{} passes", timing.pieces.len());
+        }
+        // The test can fail: a checkpoint is not the whole render.
+        assert_ne!(
+            render(&scene, &it, 16, SEED, &|| {}).film,
+            render(&scene, &it, 32, SEED, &|| {}).film
+        );
     }
 }
