@@ -47,6 +47,17 @@ pub const BLOCK: usize = 8;
 /// 30(6)): keeps dark pixels from dominating.
 pub const REL_MSE_EPSILON: f64 = 0.01;
 
+/// The relative MSE `mean((t − r)²/(r² + ε))` of pixel estimates `test` against
+/// `reference` (equal lengths; [`REL_MSE_EPSILON`]); `0` for empty images.
+pub fn rel_mse(test: &[f64], reference: &[f64]) -> f64 {
+    debug_assert_eq!(test.len(), reference.len());
+    test.iter()
+        .zip(reference)
+        .map(|(t, r)| (t - r).powi(2) / (r * r + REL_MSE_EPSILON))
+        .sum::<f64>()
+        / test.len().max(1) as f64
+}
+
 /// Degrees of freedom above which Student's t is taken as normal.
 const NORMAL_DOF: f64 = 1e6;
 
@@ -393,13 +404,7 @@ pub fn compare(test: &Side, reference: &Side, options: Options) -> Result<Compar
         z: block_z[worst],
         p_value: block_p[worst],
     };
-    let rel_mse = test
-        .mean
-        .iter()
-        .zip(&reference.mean)
-        .map(|(t, r)| (t - r).powi(2) / (r * r + REL_MSE_EPSILON))
-        .sum::<f64>()
-        / (w * h) as f64;
+    let rel_mse = rel_mse(&test.mean, &reference.mean);
     let (mean_test, mean_test_std_error) = test.image_mean();
     let (mean_reference, mean_reference_std_error) = reference.image_mean();
     Ok(Comparison {
