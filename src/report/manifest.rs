@@ -252,6 +252,10 @@ pub fn to_json(runs: &super::Runs) -> serde_json::Value {
             "spp": e.entries.iter().map(|x| serde_json::json!({
                 "integrator": x.integrator, "pilot_spp": x.pilot_spp,
                 "pilot_seconds": x.pilot_seconds, "spp": x.spp,
+                "seconds_per_spp": x.per_spp,
+                "spp_ci": x.spp_ci.map(|c| [c.lo, c.hi]),
+                "ratio": x.ratio,
+                "ratio_ci": x.ratio_ci.map(|c| [c.lo, c.hi]),
             })).collect::<Vec<_>>(),
         })),
         "experiments": experiments,

@@ -33,7 +33,9 @@
 //! ```
 
 use crate::experiment::results::{Row, Table, Value};
+use crate::stats::efficiency::TimePieces;
 use crate::stats::mean_test::Verdict;
+use crate::stats::variance_ci::Interval;
 use std::fmt;
 
 /// Why a table could not be read into typed rows.
@@ -221,9 +223,53 @@ pub struct RenderRow {
     pub overrides: Vec<(String, String)>,
     /// `width × height` of the render.
     pub pixels: Option<u64>,
+    /// The timed passes as `(samples, seconds)` (`piece_samples`, `piece_seconds`): the
+    /// render's timing replicates; empty for a render without them (a merged one).
+    pub pieces: Vec<(u64, f64)>,
+    /// The checkpoints as `(spp, cumulative seconds)` (`checkpoint_spp`,
+    /// `checkpoint_seconds`); the last is the whole render.
+    pub checkpoints: Vec<(u64, f64)>,
 }
 
 impl RenderRow {
+    /// The passes as timing replicates ([`TimePieces`]).
+    pub fn time_pieces(&self) -> TimePieces {
+        let mut p = TimePieces::default();
+        for (i, &(n, s)) in self.pieces.iter().enumerate() {
+            p.add(i, s, n);
+        }
+        p
+    }
+
+    /// Seconds per spp over the image from the passes, `pixels·Σsᵢ/Σnᵢ`; else the render's
+    /// time over its spp.
+    pub fn seconds_per_spp(&self) -> Option<f64> {
+        let (s, n) = self
+            .pieces
+            .iter()
+            .fold((0.0, 0u64), |(s, n), &(ni, si)| (s + si, n + ni));
+        match (self.pixels, n) {
+            (Some(px), n) if n > 0 => Some(px as f64 * s / n as f64),
+            _ => self
+                .seconds
+                .filter(|_| self.spp > 0)
+                .map(|t| t / self.spp as f64),
+        }
+        .filter(|t| t.is_finite() && *t > 0.0)
+    }
+
+    /// The interval at `level` of seconds per spp: the passes' ratio-estimate interval
+    /// ([`TimePieces::seconds_per_sample_ci`], Cochran 1977 ch. 6) times the pixels;
+    /// `None` with fewer than five passes or no pixel count.
+    pub fn seconds_per_spp_ci(&self, level: f64) -> Option<Interval> {
+        let px = self.pixels? as f64;
+        let ci = self.time_pieces().seconds_per_sample_ci(level)?;
+        Some(Interval {
+            lo: ci.lo * px,
+            hi: ci.hi * px,
+        })
+    }
+
     /// What identifies the view rendered (scene and overrides), whatever the integrator and
     /// spp: renders with one view key share a reference.
     pub fn view_key(&self) -> String {
@@ -411,6 +457,37 @@ impl Cols<'_> {
         })
     }
 
+    /// The `;`-separated list column `column` (a single value may have been read back as a
+    /// number); empty when absent.
+    fn list<T: std::str::FromStr>(&self, column: &str) -> Result<Vec<T>, RowsError> {
+        let Some(text) = self.text(column) else {
+            return Ok(Vec::new());
+        };
+        text.split(';')
+            .filter(|p| !p.is_empty())
+            .map(|p| {
+                p.trim().parse::<T>().map_err(|_| RowsError::NotANumber {
+                    row: self.index,
+                    column: column.to_string(),
+                    value: text.clone(),
+                })
+            })
+            .collect()
+    }
+
+    /// Two list columns read as pairs: a count and seconds (unequal lengths are an error
+    /// of the shorter column).
+    fn pairs(&self, counts: &str, seconds: &str) -> Result<Vec<(u64, f64)>, RowsError> {
+        let (n, s): (Vec<u64>, Vec<f64>) = (self.list(counts)?, self.list(seconds)?);
+        if n.len() != s.len() {
+            return Err(RowsError::MissingColumn {
+                row: self.index,
+                column: if n.len() < s.len() { counts } else { seconds }.to_string(),
+            });
+        }
+        Ok(n.into_iter().zip(s).collect())
+    }
+
     fn verdict(&self) -> Result<Option<Verdict>, RowsError> {
         let Some(t) = self.text("verdict") else {
             return Ok(None);
@@ -519,6 +596,8 @@ fn read_row(c: &Cols<'_>, regions: &[String]) -> Result<ResultRow, RowsError> {
             (Some(w), Some(h)) => Some(w * h),
             _ => None,
         },
+        pieces: c.pairs("piece_samples", "piece_seconds")?,
+        checkpoints: c.pairs("checkpoint_spp", "checkpoint_seconds")?,
     }))
 }
 

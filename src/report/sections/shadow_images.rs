@@ -10,7 +10,16 @@ use crate::report::Runs;
 use crate::report::equal_time::{self, Plan};
 use crate::report::page::{Section, num};
 use crate::report::rows::RenderRow;
+use crate::stats::variance_ci::Interval;
 use std::path::Path;
+
+/// `x [lo, hi]`, or `x` alone without an interval (`—` without `x`).
+fn with_interval(x: Option<f64>, ci: Option<Interval>) -> String {
+    match (x, ci) {
+        (Some(_), Some(c)) => format!("{} [{}, {}]", num(x), num(Some(c.lo)), num(Some(c.hi))),
+        _ => num(x),
+    }
+}
 
 /// The experiment of the equal-samples renders.
 pub const EQUAL_SAMPLES: &str = "shadow-images";
@@ -58,8 +67,16 @@ pub struct EqualTimeRow {
     pub integrator: String,
     /// Seconds per spp measured in its pilot render.
     pub seconds_per_spp: Option<f64>,
+    /// Its interval at the Šidák level √0.95 ([`equal_time::timing_level`]).
+    pub seconds_per_spp_ci: Option<Interval>,
     /// The spp it got.
     pub spp: u64,
+    /// The interval of the equal-time spp at 0.95 (the plan's `spp_ci`).
+    pub spp_ci: Option<Interval>,
+    /// Its spp over the reference integrator's, unrounded, and the interval at 0.95.
+    pub spp_ratio: Option<(f64, Option<Interval>)>,
+    /// Seconds per spp measured in this render, with its interval at 0.95.
+    pub measured_per_spp: Option<(f64, Option<Interval>)>,
     /// Its render time, seconds.
     pub seconds: Option<f64>,
     /// Its mean pixel variance.
@@ -161,7 +178,13 @@ pub fn equal_time_findings(
             EqualTimeRow {
                 integrator: r.integrator.clone(),
                 seconds_per_spp: entry.map(|e| e.seconds_per_spp()),
+                seconds_per_spp_ci: entry.and_then(|e| e.per_spp_ci),
                 spp: r.spp,
+                spp_ci: entry.and_then(|e| e.spp_ci),
+                spp_ratio: entry.map(|e| (e.ratio, e.ratio_ci)),
+                measured_per_spp: r
+                    .seconds_per_spp()
+                    .map(|t| (t, r.seconds_per_spp_ci(equal_time::LEVEL))),
                 seconds: r.seconds,
                 pixel_variance: r.pixel_variance(),
                 predicted,
@@ -217,6 +240,7 @@ pub fn render(f: &Findings<'_>) -> Section {
                 r.integrator.clone(),
                 r.spp.to_string(),
                 num(r.seconds),
+                with_interval(r.seconds_per_spp(), r.seconds_per_spp_ci(equal_time::LEVEL)),
                 num(r.mean_sample_variance),
                 num(r.pixel_variance()),
             ]
@@ -227,6 +251,7 @@ pub fn render(f: &Findings<'_>) -> Section {
             "integrator".into(),
             "spp".into(),
             "render time (s)".into(),
+            "s per spp [0.95 interval]".into(),
             "mean per-sample variance".into(),
             "mean pixel variance".into(),
         ],
@@ -255,11 +280,19 @@ pub fn render(f: &Findings<'_>) -> Section {
         return sec;
     };
     sec.para(&format!(
-        "Target time per render: {} s, the measured time of the {} render above. Each \
-         integrator's spp is that time divided by its seconds per spp measured in its \
-         equal-samples render (at the largest spp it was rendered with), rounded. These spp \
-         depend on timings on this machine (shared with other work) and change from run to \
-         run; they are recorded in {}/plan.csv, in results.csv and in the manifest.",
+        "Target time per render: {} s, the measured time of the {} render above (its \
+         timed passes). Each integrator's spp is that time divided by its seconds per spp \
+         measured in its equal-samples render (at the largest spp it was rendered with), \
+         rounded. Every render is timed in passes of whole sample batches (at least five); \
+         seconds per spp is the passes' ratio estimate Σs/Σn with its Student t interval \
+         from the passes as replicates (Cochran 1977, ch. 6), at the Šidák level √0.95 \
+         for the pilots. An integrator's spp over the reference's is the ratio of two \
+         independent timings, s_ref/s: the two intervals divided end by end cover it with \
+         probability at least 0.95 (Šidák 1967), and the equal-time spp carries the \
+         reference's spp times that interval. Renders of fewer than five passes have no \
+         interval. These spp depend on timings on this machine (shared with other work) \
+         and change from run to run; they are recorded in {}/plan.csv with their \
+         intervals, in results.csv and in the manifest.",
         num(Some(plan.target_seconds)),
         plan.reference,
         equal_time::NAME
@@ -277,9 +310,17 @@ pub fn render(f: &Findings<'_>) -> Section {
         .map(|r| {
             vec![
                 r.integrator.clone(),
-                num(r.seconds_per_spp),
-                r.spp.to_string(),
+                with_interval(r.seconds_per_spp, r.seconds_per_spp_ci),
+                match r.spp_ci {
+                    Some(c) => format!("{} [{}, {}]", r.spp, num(Some(c.lo)), num(Some(c.hi))),
+                    None => r.spp.to_string(),
+                },
+                with_interval(r.spp_ratio.map(|x| x.0), r.spp_ratio.and_then(|x| x.1)),
                 num(r.seconds),
+                with_interval(
+                    r.measured_per_spp.map(|x| x.0),
+                    r.measured_per_spp.and_then(|x| x.1),
+                ),
                 num(r.pixel_variance),
                 num(r.predicted),
                 num(r.ratio),
@@ -289,9 +330,11 @@ pub fn render(f: &Findings<'_>) -> Section {
     sec.table(
         &[
             "integrator".into(),
-            "measured s per spp".into(),
-            "spp chosen".into(),
+            "pilot s per spp [√0.95 interval]".into(),
+            "spp chosen [0.95 interval]".into(),
+            format!("spp / {}'s [0.95 interval]", plan.reference),
             "render time (s)".into(),
+            "its s per spp [0.95 interval]".into(),
             "mean pixel variance".into(),
             "predicted from the equal-samples render".into(),
             format!("variance / {}'s", plan.reference),
