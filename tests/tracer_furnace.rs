@@ -179,3 +179,104 @@ fn furnace_rejects_the_mutants() {
         "bsdf at a = 0.5: mean {m} ± {se}, p = {p}"
     );
 }
+
+/// A render's checkpoints are renders at their spp: in the furnace every pixel's samples
+/// are alike (one exact value `μ = Le/(1 − a)` and one per-sample variance `σ²`), so the
+/// squared error `e² = (x̄ₖ − μ)²` of a pixel at checkpoint `k` (`nₖ` spp) has mean
+/// `σ²/nₖ`, and relMSE against the exact image is `mean(e²)/(μ² + 0.01)`. At each of the
+/// 7 checkpoints of a 112-spp `bsdf` render (16 × 16, seed `0x5eed_f0a0`), the mean of
+/// the 256 pixels' `e²` is z-tested against `σ̂²/nₖ` (`σ̂²` the render's pooled per-sample
+/// variance; the z uses the pixels' own spread of `e²`, so no normality of `e²` is
+/// assumed), Šidák over the 14 tests (these and the wrong ladder's) at family α = 0.01
+/// (valid for correlated two-sided tests of jointly normal statistics, Šidák 1967: the
+/// checkpoints are nested). The planted wrong ladder, each pass's film alone labelled
+/// with the cumulative spp (a checkpoint that forgets the earlier passes), must be
+/// rejected by the same test at every checkpoint from the second on (its error stays at
+/// one batch's, 2× to 7× the label's). Then the time to a
+/// target is read off the ladder with a synthetic clock (1 ms per spp; tests time
+/// nothing): the target is the relMSE expected at 56 spp, and the answer must be measured
+/// between the checkpoints bracketing it, 48 and 64 spp (32–80 ms allowing the noise
+/// the z tests admit); on the wrong ladder no checkpoint reaches it and the answer is
+/// beyond twice the longest.
+#[test]
+fn checkpoint_rel_mse_falls_as_one_over_spp() {
+    use mclab::harness::compare::{REL_MSE_EPSILON, rel_mse};
+    use mclab::report::against::Rung;
+    use mclab::report::sections::versus::{TimeToTarget, time_to_rel_mse};
+    use mclab::tracer::film::Film;
+    use mclab::tracer::render::{render_timed, tile_batch};
+    use mclab::tracer::tiling::{SPP_BATCH, tiles};
+    const SPP: u64 = 112;
+    let scene = furnace(&[]);
+    let it = Integrator {
+        kind: IntegratorKind::Bsdf,
+        settings: scene.settings,
+        mutant: Mutant::None,
+    };
+    let mu = exact(IntegratorKind::Bsdf);
+    let mut ladder: Vec<(u64, Vec<f64>)> = Vec::new();
+    let (whole, _) = render_timed(
+        &scene,
+        &it,
+        SPP,
+        SEED,
+        &|| {},
+        Some(&mut |c| ladder.push((c.spp, c.film.mean_image()))),
+    );
+    let sigma2 = whole.film.stats().mean_sample_variance;
+    // The wrong ladder: pass k's batch alone (one tile: one pass per batch).
+    let wrong: Vec<(u64, Vec<f64>)> = ladder
+        .iter()
+        .enumerate()
+        .map(|(b, (n, _))| {
+            let mut f = Film::new(16, 16);
+            let t = tiles(16, 16)[0];
+            f.merge_tile(t, &tile_batch(&scene, &it, SPP, SEED, t, b as u64).0);
+            (*n, f.mean_image())
+        })
+        .collect();
+    assert_eq!(ladder.len(), 7);
+    let alpha = sidak_alpha(FAMILY_ALPHA, 2 * ladder.len());
+    let p_of = |n: u64, img: &[f64]| {
+        let e2: Vec<f64> = img.iter().map(|x| (x - mu) * (x - mu)).collect();
+        let m = e2.iter().sum::<f64>() / e2.len() as f64;
+        let var = e2.iter().map(|e| (e - m) * (e - m)).sum::<f64>() / (e2.len() - 1) as f64;
+        let z = (m - sigma2 / n as f64) / (var / e2.len() as f64).sqrt();
+        two_sided_p(z)
+    };
+    for (n, img) in &ladder {
+        let p = p_of(*n, img);
+        eprintln!("checkpoint at {n} spp: p = {p}");
+        assert!(p >= alpha, "checkpoint at {n} spp: p = {p}");
+    }
+    // Its first checkpoint is the correct one's; every later one must be rejected.
+    assert_eq!(wrong[0], ladder[0]);
+    for (n, img) in &wrong[1..] {
+        let p = p_of(*n, img);
+        eprintln!("per-pass film labelled {n} spp: p = {p}");
+        assert!(p < alpha, "the per-pass film labelled {n} spp: p = {p}");
+    }
+    let rungs = |l: &[(u64, Vec<f64>)]| -> Vec<Rung> {
+        l.iter()
+            .map(|(n, img)| {
+                let r = rel_mse(img, &vec![mu; img.len()]);
+                Rung {
+                    spp: *n,
+                    seconds: 1e-3 * *n as f64,
+                    rel_mse: r,
+                    own_rel_mse: r,
+                }
+            })
+            .collect()
+    };
+    let target = sigma2 / (56.0 * (mu * mu + REL_MSE_EPSILON));
+    let good = time_to_rel_mse(&rungs(&ladder), target);
+    eprintln!("time to the 56-spp relMSE: {good:?}");
+    assert!(
+        matches!(good, TimeToTarget::Within(t) if (0.032..=0.080).contains(&t)),
+        "{good:?}"
+    );
+    let bad = time_to_rel_mse(&rungs(&wrong), target);
+    assert!(matches!(bad, TimeToTarget::Longer(..)), "{bad:?}");
+    assert_eq!(SPP_BATCH * 7, SPP);
+}

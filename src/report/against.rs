@@ -5,7 +5,9 @@
 //! pixel with no hit yet — is not tested, since its z would divide by a variance that is
 //! missing, not small), the relative MSE, the image
 //! means with their standard errors, named regions' means with theirs, the error map, and
-//! the efficiency `1/(relMSE × time)`.
+//! the efficiency `1/(relMSE × time)`, and the render's checkpoints (the film after its
+//! first timed passes, [`crate::tracer::passes`]) each against the same reference: the
+//! measured ladder of relative MSE against time ([`Rung`]).
 //!
 //! The relative MSE `mean((t − r)²/(r² + 0.01))` counts the reference's own noise too
 //! (its expectation is the test's variance plus the reference's plus the squared bias,
@@ -13,7 +15,7 @@
 //! reader sees how much of the number is the reference's.
 
 use crate::experiment::evaluate::{Image, read_pfm, region_sums};
-use crate::harness::compare::{Comparison, Options, Side, compare};
+use crate::harness::compare::{Comparison, Options, Side, compare, rel_mse};
 use crate::harness::compare_map::map_png;
 use crate::harness::images::Plane;
 use crate::report::references::Reference;
@@ -107,6 +109,25 @@ pub struct Against {
     pub untested_blocks: usize,
     /// The tested blocks whose p-value is below the per-block Šidák level.
     pub rejected_tested: usize,
+    /// The render's checkpoints against the reference, in order; the last is the render
+    /// itself (its `rel_mse` the comparison's). Only the last for a render without
+    /// checkpoints (one batch of samples, or a merged render).
+    pub ladder: Vec<Rung>,
+}
+
+/// One checkpoint of a render against its reference: the film after its first passes,
+/// a render at `spp` ([`crate::tracer::passes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rung {
+    /// Samples per pixel at the checkpoint.
+    pub spp: u64,
+    /// Seconds of the passes up to it.
+    pub seconds: f64,
+    /// The relative MSE against the reference there.
+    pub rel_mse: f64,
+    /// Its own part, `rel_mse − mean(v_r/(r² + 0.01))` (the reference's expected share
+    /// taken off).
+    pub own_rel_mse: f64,
 }
 
 /// The largest [`Against::unestimated`] share at which the block test is trusted.
@@ -218,6 +239,7 @@ pub fn against(
             })
         })
         .collect();
+    let ladder = ladder(&folder, stem, r, &rf.mean, exposure, ref_part, c.rel_mse)?;
     let unestimated_at = |i: usize| var.data[i] == 0.0 && reference.variance.data[i] > 0.0;
     let k = c.block;
     let (mut untested_blocks, mut rejected_tested) = (0, 0);
@@ -233,6 +255,7 @@ pub fn against(
         }
     }
     Ok(Against {
+        ladder,
         untested_blocks,
         rejected_tested,
         efficiency: match r.seconds {
@@ -260,6 +283,60 @@ pub fn against(
     })
 }
 
+/// The checkpoints of render `r` (files `folder/STEM.*`) against the reference means
+/// `reference` (at `exposure`): the mean images of `STEM.checkpoints.pfm` (the checkpoints
+/// before the last, stacked top to bottom) each with its `(spp, seconds)` from the row,
+/// then the render itself with `final_rel_mse`. A render whose row lists one checkpoint
+/// (or none) has only the last rung; a stack that does not match the row's checkpoints is
+/// an error naming the file.
+fn ladder(
+    folder: &Path,
+    stem: &str,
+    r: &RenderRow,
+    reference: &[f64],
+    exposure: f64,
+    ref_part: f64,
+    final_rel_mse: f64,
+) -> Result<Vec<Rung>, String> {
+    let rung = |spp: u64, seconds: f64, rel_mse: f64| Rung {
+        spp,
+        seconds,
+        rel_mse,
+        own_rel_mse: rel_mse - ref_part,
+    };
+    let mut out = Vec::new();
+    let before = r.checkpoints.len().saturating_sub(1);
+    if before > 0 {
+        let path = folder.join(format!("{stem}.checkpoints.pfm"));
+        let stack = read_pfm(&path).map_err(|e| e.to_string())?;
+        let n = reference.len();
+        if stack.data.len() != before * n {
+            return Err(format!(
+                "{}: {} values, the row's {before} checkpoints need {}",
+                path.display(),
+                stack.data.len(),
+                before * n
+            ));
+        }
+        for (k, &(spp, seconds)) in r.checkpoints[..before].iter().enumerate() {
+            // The scaling of `against`'s test side: in f32, then widened.
+            let test: Vec<f64> = stack.data[k * n..(k + 1) * n]
+                .iter()
+                .map(|v| (v * exposure as f32) as f64)
+                .collect();
+            out.push(rung(spp, seconds, rel_mse(&test, reference)));
+        }
+    }
+    let seconds = r
+        .checkpoints
+        .last()
+        .map(|c| c.1)
+        .or(r.seconds)
+        .unwrap_or(f64::NAN);
+    out.push(rung(r.spp, seconds, final_rel_mse));
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,5 +360,74 @@ mod tests {
         let a = MeanSe { mean: 1.0, se: 0.3 };
         let b = MeanSe { mean: 0.5, se: 0.4 };
         assert!((a.z_against(&b) - 1.0).abs() < 1e-15);
+    }
+
+    /// The ladder of a render with two checkpoints, by hand: reference 1 everywhere
+    /// (pixel variance 0.001), the 16-spp checkpoint 1.5 and the 32-spp render 1.2, at
+    /// exposure 2: relMSE `(2·0.5)²/(2² + 0.01)` and `(2·0.2)²/(2² + 0.01)`, the
+    /// reference's part `4·0.001/(2² + 0.01)` off each. A stack that does not hold the
+    /// row's checkpoints (one image short) is an error, not a shorter ladder.
+    #[test]
+    fn the_ladder_compares_each_checkpoint_with_the_reference() {
+        use crate::report::references::Wanted;
+        use crate::tracer::image_io::pfm_bytes;
+        let dir = std::env::temp_dir().join(format!("mclab-ladder-{}", std::process::id()));
+        let renders = dir.join("exp/renders");
+        std::fs::create_dir_all(&renders).unwrap();
+        let img = |v: f64, h: u32| pfm_bytes(4, h, &vec![v; 16 * h as usize / 4]);
+        std::fs::write(renders.join("c.pfm"), img(1.2, 4)).unwrap();
+        std::fs::write(renders.join("c.variance.pfm"), img(0.01, 4)).unwrap();
+        std::fs::write(renders.join("c.checkpoints.pfm"), img(1.5, 4)).unwrap();
+        let image = |v: f32| Image {
+            width: 4,
+            height: 4,
+            data: vec![v; 16],
+        };
+        let reference = Reference {
+            wanted: Wanted {
+                scene: "s".into(),
+                params: Vec::new(),
+                integrator: "mis".into(),
+                spp: 512,
+                seed: 1,
+            },
+            key: "k".into(),
+            image: "k.png".into(),
+            mean: image(1.0),
+            variance: image(0.001),
+            seconds: None,
+            cached: false,
+        };
+        let row = RenderRow {
+            integrator: "bsdf".into(),
+            spp: 32,
+            image: "renders/c.png".into(),
+            seconds: Some(0.25),
+            checkpoints: vec![(16, 0.1), (32, 0.2)],
+            ..RenderRow::default()
+        };
+        let a = against(&dir, "exp", &row, &reference, &[], 2.0).unwrap();
+        let d = 4.0 + crate::harness::compare::REL_MSE_EPSILON;
+        let part = 4.0 * (0.001f32 as f64) / d;
+        let at = |t: f32| {
+            let e = (t * 2.0) as f64 - 2.0;
+            e * e / d
+        };
+        assert_eq!(a.ladder.len(), 2);
+        assert_eq!((a.ladder[0].spp, a.ladder[0].seconds), (16, 0.1));
+        assert_eq!((a.ladder[1].spp, a.ladder[1].seconds), (32, 0.2));
+        assert!((a.ladder[0].rel_mse - at(1.5)).abs() < 1e-12 * at(1.5));
+        assert_eq!(a.ladder[1].rel_mse, a.comparison.rel_mse);
+        assert!((a.ladder[1].rel_mse - at(1.2)).abs() < 1e-12 * at(1.2));
+        for k in &a.ladder {
+            assert!((k.rel_mse - k.own_rel_mse - part).abs() < 1e-12);
+        }
+        let three = RenderRow {
+            checkpoints: vec![(8, 0.05), (16, 0.1), (32, 0.2)],
+            ..row.clone()
+        };
+        let e = against(&dir, "exp", &three, &reference, &[], 2.0).unwrap_err();
+        assert!(e.contains("c.checkpoints.pfm"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -356,6 +356,7 @@ pub fn build_report_with(
     };
     data.seconds = start.elapsed().as_secs_f64();
     let html = sections::render_page(&data, staging.path())?;
+    remove_checkpoint_stacks(staging.path());
     let json = serde_json::to_string_pretty(&manifest::to_json(&data))
         .map_err(|e| format!("manifest.json: {e}"))?;
     std::fs::write(staging.path().join("manifest.json"), json + "\n")
@@ -369,6 +370,29 @@ pub fn build_report_with(
         index: opts.out.join("index.html"),
         runs: data,
     })
+}
+
+/// Removes the renders' checkpoint images (`NAME/renders/*.checkpoints.pfm`) under `dir`
+/// once the page is built: the sections read them for the checkpoints' relative MSE, which
+/// the page's tables (and their CSVs) keep; kept, they would add up to seven images to
+/// each render's two. A file that cannot be removed stays.
+fn remove_checkpoint_stacks(dir: &Path) {
+    let Ok(experiments) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in experiments.flatten() {
+        let Ok(files) = std::fs::read_dir(e.path().join("renders")) else {
+            continue;
+        };
+        for f in files.flatten() {
+            if f.file_name()
+                .to_string_lossy()
+                .ends_with(".checkpoints.pfm")
+            {
+                let _ = std::fs::remove_file(f.path());
+            }
+        }
+    }
 }
 
 fn run_one(

@@ -4,7 +4,7 @@
 //! error maps; renders of `light` are compared with the direct-only reference and say so.
 
 use crate::report::Runs;
-use crate::report::against::{ALPHA, Against, against};
+use crate::report::against::{ALPHA, Against, Rung, against};
 use crate::report::page::{Section, figure_html, num};
 use crate::report::references::{DIRECT, Reference};
 use crate::report::rows::RenderRow;
@@ -25,27 +25,78 @@ pub struct Versus {
 pub const TARGET_REL_MSE: f64 = 1e-2;
 
 /// The widest extrapolation of a measured render time: a time to the target is given
-/// within `[shortest/2, 2·longest]` of the renders of that integrator and view.
+/// within `[shortest/2, 2·longest]` of the measured checkpoints of that integrator and
+/// view.
 pub const MAX_EXTRAPOLATION: f64 = 2.0;
 
-/// Seconds for a render whose own relative MSE (the part that is not the reference's) is
-/// `own_rel_mse` after `seconds` to reach `target`: the render's error falls as 1/spp, so
-/// `seconds·own_rel_mse/target`. `Ok` within [`MAX_EXTRAPOLATION`]× of the measured times
-/// `[lo, hi]`, `Err` with the extrapolated value outside (or `Err(None)` when it has none).
-pub fn time_to_rel_mse(
-    own_rel_mse: f64,
-    seconds: f64,
-    target: f64,
-    (lo, hi): (f64, f64),
-) -> Result<f64, Option<f64>> {
-    let t = seconds * own_rel_mse / target;
-    if !(t.is_finite() && t > 0.0) {
-        return Err(None);
-    }
-    if t * MAX_EXTRAPOLATION < lo || t > MAX_EXTRAPOLATION * hi {
-        Err(Some(t))
-    } else {
-        Ok(t)
+/// The time a render needs for its own relative MSE to reach a target, from its measured
+/// ladder of checkpoints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeToTarget {
+    /// Seconds: interpolated between two measured checkpoints, or scaled as 1/time from
+    /// the nearest within [`MAX_EXTRAPOLATION`]× of the measured times.
+    Within(f64),
+    /// More than twice the longest checkpoint: its 1/time extrapolation and that
+    /// checkpoint.
+    Longer(f64, Rung),
+    /// Less than half the shortest checkpoint: its 1/time extrapolation and that
+    /// checkpoint.
+    Shorter(f64, Rung),
+    /// No checkpoint with a positive own relative MSE and time.
+    Unknown,
+}
+
+/// The time to an own relative MSE `target` on the measured `ladder` (checkpoints of one
+/// integrator on one view, any order).
+///
+/// # Rule
+///
+/// A render's own error falls as `1/spp` (its pixels are means of independent samples),
+/// and its time grows as `spp`, so between two checkpoints `log(relMSE)` is linear in
+/// `log(time)`. Sorted by time, the first checkpoint at or under `target` and the one
+/// before it bracket the answer, interpolated linearly in `log relMSE` ↔ `log time`. With
+/// no bracket, the nearest checkpoint is scaled as `seconds·own/target` and given only
+/// within `[shortest/2, 2·longest]` ([`MAX_EXTRAPOLATION`]); outside, the side and the
+/// nearest checkpoint. Checkpoints whose own part is not positive (a render as close to
+/// the reference as the reference's own noise) or whose time is not positive are left out.
+pub fn time_to_rel_mse(ladder: &[Rung], target: f64) -> TimeToTarget {
+    let mut rungs: Vec<Rung> = ladder
+        .iter()
+        .copied()
+        .filter(|r| {
+            r.own_rel_mse.is_finite()
+                && r.own_rel_mse > 0.0
+                && r.seconds.is_finite()
+                && r.seconds > 0.0
+        })
+        .collect();
+    rungs.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
+    let (Some(&first), Some(&last)) = (rungs.first(), rungs.last()) else {
+        return TimeToTarget::Unknown;
+    };
+    let scaled = |r: &Rung| r.seconds * r.own_rel_mse / target;
+    let checked = |t: f64| (t.is_finite() && t > 0.0).then_some(t);
+    match rungs.iter().position(|r| r.own_rel_mse <= target) {
+        Some(0) => match checked(scaled(&first)) {
+            Some(t) if t * MAX_EXTRAPOLATION >= first.seconds => TimeToTarget::Within(t),
+            Some(t) => TimeToTarget::Shorter(t, first),
+            None => TimeToTarget::Unknown,
+        },
+        Some(k) => {
+            let (a, b) = (rungs[k - 1], rungs[k]);
+            let slope =
+                (b.seconds.ln() - a.seconds.ln()) / (b.own_rel_mse.ln() - a.own_rel_mse.ln());
+            let lt = a.seconds.ln() + (target.ln() - a.own_rel_mse.ln()) * slope;
+            match checked(lt.exp()) {
+                Some(t) => TimeToTarget::Within(t.clamp(a.seconds, b.seconds)),
+                None => TimeToTarget::Unknown,
+            }
+        }
+        None => match checked(scaled(&last)) {
+            Some(t) if t <= MAX_EXTRAPOLATION * last.seconds => TimeToTarget::Within(t),
+            Some(t) => TimeToTarget::Longer(t, last),
+            None => TimeToTarget::Unknown,
+        },
     }
 }
 
@@ -80,20 +131,45 @@ pub fn versus(
         .collect()
 }
 
+/// A time-to-target cell: the seconds, or the side of the measured range with the nearest
+/// checkpoint.
+fn time_cell(t: TimeToTarget) -> String {
+    let rung = |r: &Rung| {
+        format!(
+            "{} spp at {} s: own relMSE {}",
+            r.spp,
+            num(Some(r.seconds)),
+            num(Some(r.own_rel_mse))
+        )
+    };
+    match t {
+        TimeToTarget::Within(t) => num(Some(t)),
+        TimeToTarget::Longer(t, r) => format!(
+            "longer than 2× the longest checkpoint ({}; {} s extrapolated)",
+            rung(&r),
+            num(Some(t))
+        ),
+        TimeToTarget::Shorter(t, r) => format!(
+            "shorter than half the shortest checkpoint ({}; {} s extrapolated)",
+            rung(&r),
+            num(Some(t))
+        ),
+        TimeToTarget::Unknown => "—".into(),
+    }
+}
+
 /// The table of `rows`, then the references' images and the error maps.
 pub fn render(sec: &mut Section, rows: &[Versus]) {
     if rows.is_empty() {
         return;
     }
-    // Each integrator's measured render times of each view in `rows`.
-    let range = |r: &RenderRow| {
-        let times = rows
-            .iter()
+    // The checkpoints of every render of each integrator on each view in `rows`.
+    let pooled = |r: &RenderRow| -> Vec<Rung> {
+        rows.iter()
             .filter(|w| w.render.integrator == r.integrator && w.render.view_key() == r.view_key())
-            .filter_map(|w| w.render.seconds);
-        times.fold((f64::INFINITY, 0.0f64), |(lo, hi), t| {
-            (lo.min(t), hi.max(t))
-        })
+            .filter_map(|w| w.against.as_ref().ok())
+            .flat_map(|a| a.ladder.iter().copied())
+            .collect()
     };
     let body: Vec<Vec<String>> = rows
         .iter()
@@ -139,22 +215,7 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
                         }
                     },
                     num(a.efficiency),
-                    match r.seconds {
-                        Some(s) => {
-                            let own = a.comparison.rel_mse * (1.0 - a.reference_share.min(1.0));
-                            match time_to_rel_mse(own, s, TARGET_REL_MSE, range(r)) {
-                                Ok(t) => num(Some(t)),
-                                Err(Some(t)) => format!(
-                                    "outside 2× the measured {}–{} s ({} extrapolated)",
-                                    num(Some(range(r).0)),
-                                    num(Some(range(r).1)),
-                                    num(Some(t))
-                                ),
-                                Err(None) => "—".into(),
-                            }
-                        }
-                        None => "—".into(),
-                    },
+                    time_cell(time_to_rel_mse(&pooled(r), TARGET_REL_MSE)),
                 ],
                 Err(e) => vec![
                     r.integrator.clone(),
@@ -199,11 +260,49 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
          varies have zero sample variance in the render (a rare-hit integrator at few spp: \
          no hit in the pixel yet). The \
          relative MSE mean((t − r)²/(r² + 0.01)) includes the reference's own noise, whose \
-         share is given. The time to a relative MSE of 0.01 scales the render's own part \
-         (without the reference's share) as 1/time, and is given only within 2× of the \
-         times this integrator was measured at on this view; outside, the value is marked \
-         as extrapolated.",
+         share is given. Each render is timed in passes of whole sample batches; after each \
+         pass its film is a render at that spp (a checkpoint), compared with the same \
+         reference. The time to a relative MSE of 0.01 is read off these measured \
+         checkpoints of the integrator on the view: the render's own part (the \
+         reference's share taken off) interpolated log–log between the two checkpoints \
+         that bracket 0.01 (the own error falls as 1/spp), or scaled as 1/time from the \
+         nearest checkpoint within half the shortest to twice the longest; outside that, \
+         the cell names the side and the nearest checkpoint.",
     );
+    let ladders: Vec<Vec<String>> = rows
+        .iter()
+        .filter_map(|v| Some((&v.render, v.against.as_ref().ok()?)))
+        .filter(|(_, a)| a.ladder.len() > 1)
+        .flat_map(|(r, a)| {
+            a.ladder.iter().map(move |k| {
+                vec![
+                    r.integrator.clone(),
+                    r.spp.to_string(),
+                    k.spp.to_string(),
+                    num(Some(k.seconds)),
+                    num(Some(k.rel_mse)),
+                    num(Some(k.own_rel_mse)),
+                ]
+            })
+        })
+        .collect();
+    if !ladders.is_empty() {
+        sec.html(
+            "<details><summary>The checkpoints of each render against its reference</summary>\n",
+        );
+        sec.table(
+            &[
+                "integrator".into(),
+                "render spp".into(),
+                "checkpoint spp".into(),
+                "time (s)".into(),
+                "relative MSE".into(),
+                "own relative MSE".into(),
+            ],
+            &ladders,
+        );
+        sec.html("</details>\n");
+    }
     let mut refs: Vec<(String, String)> = Vec::new();
     for v in rows {
         if let Some((spp, img, direct)) = &v.reference
@@ -247,17 +346,70 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
 mod tests {
     use super::*;
 
-    /// Own relative MSE 0.04 after 1 s reaches 0.01 at 4 s: given for measured times
-    /// 0.5–2 s (4 = 2·2), marked for 0.5–1.9 s and for 9–10 s (4 < 9/2); no error gives none.
+    fn rung(spp: u64, seconds: f64, own: f64) -> Rung {
+        Rung {
+            spp,
+            seconds,
+            rel_mse: own + 1e-3,
+            own_rel_mse: own,
+        }
+    }
+
+    /// A ladder following the law exactly, own relMSE `c/spp` at `a·spp` seconds, gives
+    /// the known answer `a·c/target` between its checkpoints (to rounding) and within 2×
+    /// outside them; beyond, the side and the nearest checkpoint. The planted wrong rule,
+    /// linear interpolation of relMSE against time, misses the answer between the same
+    /// checkpoints by 4 %, which the same check rejects.
     #[test]
-    fn time_to_rel_mse_within_twice_the_measured_range() {
-        assert_eq!(time_to_rel_mse(0.04, 1.0, 0.01, (0.5, 2.0)), Ok(4.0));
-        assert_eq!(time_to_rel_mse(0.04, 1.0, 0.01, (0.5, 1.9)), Err(Some(4.0)));
+    fn time_to_rel_mse_on_a_one_over_spp_ladder() {
+        let (a, c) = (1e-3, 2.0);
+        let ladder: Vec<Rung> = (1..=7u64)
+            .map(|k| {
+                let spp = (16 * k).min(100);
+                rung(spp, a * spp as f64, c / spp as f64)
+            })
+            .collect();
+        let known = |target: f64| a * c / target;
+        for target in [0.1, 0.05, 0.03, 0.025] {
+            let TimeToTarget::Within(t) = time_to_rel_mse(&ladder, target) else {
+                panic!("{target}");
+            };
+            assert!((t / known(target) - 1.0).abs() < 1e-12, "{target}: {t}");
+        }
+        // Just outside the checkpoints: scaled as 1/time, within 2×.
+        assert!(matches!(time_to_rel_mse(&ladder, 0.011),
+            TimeToTarget::Within(t) if (t / known(0.011) - 1.0).abs() < 1e-12));
+        assert!(matches!(time_to_rel_mse(&ladder, 0.2),
+            TimeToTarget::Within(t) if (t / known(0.2) - 1.0).abs() < 1e-12));
+        // Beyond: which side, and the nearest checkpoint.
         assert_eq!(
-            time_to_rel_mse(0.04, 1.0, 0.01, (9.0, 10.0)),
-            Err(Some(4.0))
+            time_to_rel_mse(&ladder, 0.009),
+            TimeToTarget::Longer(known(0.009), ladder[6])
         );
-        assert_eq!(time_to_rel_mse(0.04, 1.0, 0.01, (8.0, 10.0)), Ok(4.0));
-        assert_eq!(time_to_rel_mse(0.0, 1.0, 0.01, (0.5, 2.0)), Err(None));
+        assert_eq!(
+            time_to_rel_mse(&ladder, 0.3),
+            TimeToTarget::Shorter(known(0.3), ladder[0])
+        );
+        // Order does not matter; unusable rungs are left out.
+        let mut shuffled = ladder.clone();
+        shuffled.reverse();
+        shuffled.push(rung(8, 0.0, 1.0));
+        shuffled.push(rung(9, 1.0, -0.5));
+        assert_eq!(
+            time_to_rel_mse(&shuffled, 0.05),
+            time_to_rel_mse(&ladder, 0.05)
+        );
+        assert_eq!(time_to_rel_mse(&[], 0.01), TimeToTarget::Unknown);
+        // The planted wrong rule: linear in time between the bracketing checkpoints
+        // (32 and 48 spp for 0.05, the answer at 40 spp).
+        let linear = |target: f64| {
+            let k = ladder.iter().position(|r| r.own_rel_mse <= target).unwrap();
+            let (p, q) = (ladder[k - 1], ladder[k]);
+            p.seconds
+                + (target - p.own_rel_mse) * (q.seconds - p.seconds)
+                    / (q.own_rel_mse - p.own_rel_mse)
+        };
+        let wrong = linear(0.05);
+        assert!((wrong / known(0.05) - 1.0).abs() > 1e-12, "{wrong}");
     }
 }
