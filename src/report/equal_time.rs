@@ -18,11 +18,11 @@
 //! `[s_ref,lo/sᵢ,hi, s_ref,hi/sᵢ,lo]` covers it with probability at least `√0.95² = 0.95`
 //! (Šidák 1967: a rectangle of independent intervals covers with the product of their
 //! levels; [`crate::stats::efficiency::ratio_ci`]), and the equal-time spp
-//! `spp_ref·ρᵢ` carries `spp_ref` times that interval. The reference's own ratio is exactly
-//! 1. A render with fewer than five passes has no interval (shown as such). Because the
-//! spp are computed from timings, they differ from run to run and machine to machine: the
-//! plan is written beside the renders (`plan.csv`) and shown on the page and in the
-//! manifest.
+//! `spp_ref·ρᵢ` carries `spp_ref` times that interval. The reference's own ratio is
+//! exactly one. A render with fewer than five passes has no interval (shown as such).
+//! Because the spp are computed from timings, they differ from run to run and machine to
+//! machine: the plan is written beside the renders (`plan.csv`) and shown on the page and
+//! in the manifest.
 //!
 //! # Example
 //!
