@@ -505,6 +505,15 @@ fn untimed(v: &serde_json::Value) -> BTreeMap<String, serde_json::Value> {
         .collect()
 }
 
+/// The `render --json` keys of its timed passes (docs/scenes.md), which a merged render,
+/// having no passes, does not print.
+const PASS_TIMING: [&str; 4] = [
+    "seconds_per_spp",
+    "seconds_per_spp_ci",
+    "pieces",
+    "checkpoints",
+];
+
 fn keys(v: &serde_json::Value) -> Vec<String> {
     v.as_object().unwrap().keys().cloned().collect()
 }
@@ -553,8 +562,14 @@ fn merge_json_and_region_are_the_unsharded_commands() {
             a.extend(["--region", r]);
             m.extend(["--region", r]);
         }
-        let want: serde_json::Value = serde_json::from_slice(&ok(&a).stdout).unwrap();
+        let mut want: serde_json::Value = serde_json::from_slice(&ok(&a).stdout).unwrap();
         let got: serde_json::Value = serde_json::from_slice(&ok(&m).stdout).unwrap();
+        // The timed passes are a render's own (a merge of parts has none): every other key
+        // is the same.
+        for k in PASS_TIMING {
+            assert!(want.get(k).is_some() && got.get(k).is_none(), "{k}");
+            want.as_object_mut().unwrap().remove(k);
+        }
         assert_eq!(keys(&got), keys(&want), "{region:?}");
         assert_eq!(untimed(&got), untimed(&want), "{region:?}");
         assert_eq!(
