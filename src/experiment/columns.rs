@@ -75,6 +75,15 @@ pub const RENDER: &[&str] = &[
     "variance_image",
 ];
 
+/// The list columns of a render row: `(column, render --json list, key of its items)`. Each
+/// holds the items' values joined by `;`, in order.
+pub const RENDER_LISTS: [(&str, &str, &str); 4] = [
+    ("piece_samples", "pieces", "samples"),
+    ("piece_seconds", "pieces", "seconds"),
+    ("checkpoint_spp", "checkpoints", "spp"),
+    ("checkpoint_seconds", "checkpoints", "seconds"),
+];
+
 /// A hand-written region `R`'s columns are `R` and one of these suffixes.
 pub const REGION_SUFFIXES: &[&str] = &["_mean", "_sample_variance", "_rel_variance"];
 
@@ -196,7 +205,11 @@ mod tests {
             Some(&timing),
         );
         assert!(v["seconds_per_spp_ci"].is_array());
-        let row = crate::experiment::evaluate::render_json_row(&v);
+        let row = Row::from_json(&v, false);
+        for (column, list, key) in RENDER_LISTS {
+            assert!(RENDER.contains(&column), "{column}");
+            assert!(v[list][0].get(key).is_some(), "{list}.{key}");
+        }
         let shape = Shape {
             renders: true,
             regions: vec!["corner"],
@@ -205,7 +218,7 @@ mod tests {
         for (c, _) in row.columns() {
             assert!(shape.has(c), "column {c} of a render row is not known");
         }
-        assert!(row.columns().any(|(c, _)| c == "checkpoint_spp"));
+        assert!(row.columns().any(|(c, _)| c == "seconds_per_spp"));
         assert!(shape.has("corner_rel_variance") && shape.has("penumbra_pixels"));
         assert!(!shape.has("corner_pixels") && !shape.has("exact"));
     }

@@ -17,6 +17,7 @@
 //! region's pixels of the per-sample variance, `variance image × spp`) and
 //! `R_rel_variance = R_sample_variance / R_mean²`.
 
+use super::columns::RENDER_LISTS;
 use super::results::{Row, Value};
 use super::runner::Cell;
 use super::spec::CellKind;
@@ -138,15 +139,6 @@ impl CliEvaluator {
 pub fn render_stem(cell: &Cell) -> String {
     format!("cell{:04}-{}", cell.index, cell.estimator)
 }
-
-/// The list columns of a render row: `(column, render --json list, key of its items)`. Each
-/// holds the items' values joined by `;`, in order.
-pub const RENDER_LISTS: [(&str, &str, &str); 4] = [
-    ("piece_samples", "pieces", "samples"),
-    ("piece_seconds", "pieces", "seconds"),
-    ("checkpoint_spp", "checkpoints", "spp"),
-    ("checkpoint_seconds", "checkpoints", "seconds"),
-];
 
 /// The row of a `render --json` object: its keys as [`Row::from_json`] takes them, and the
 /// list columns [`RENDER_LISTS`] where the object has those lists.
