@@ -48,9 +48,7 @@
 //! [^pearson]: Pearson 1900, "On the criterion that a given system of deviations from the
 //!     probable…", Phil. Mag. 50(302).
 
-use super::quadrature::{
-    Quadrature, Tolerance, boundary_shows_jump, integrate_1d, integrate_2d, integrate_2d_edges,
-};
+use super::quadrature::{Quadrature, Tolerance, integrate_1d, integrate_2d, integrate_2d_edges};
 use crate::error::ParamError;
 use crate::math::NeumaierSum;
 use glam::DVec2;
@@ -320,11 +318,10 @@ impl CellProbabilities {
 /// [`Layout::OneD`] (the density is called with `DVec2::new(x, 0.0)`; a support edge is
 /// located on the line), [`integrate_2d`] for [`Layout::TwoD`]. In 2D, every cell where the
 /// cubature saw a jump (some rule points zero and others not, or a rim value far outside
-/// the interior values), and each of its eight neighbours whose boundary shows a jump
-/// ([`boundary_shows_jump`]: an edge that clips a neighbour between its 25 points, or a
-/// polygon's tip poking into it, continues from a cell where it was seen and crosses the
-/// neighbour's boundary), is integrated again by [`integrate_2d_edges`], iterated 1D
-/// integrals that locate the edge on each line: the disk of radius 0.7 on a 64 × 64 grid to `1.1·10⁻¹⁰` (the
+/// the interior values), and its eight neighbours (an edge that clips a neighbour between
+/// its 25 points, or a polygon's tip poking into it, continues from a cell where it was
+/// seen), is integrated again by [`integrate_2d_edges`], iterated 1D integrals that locate
+/// the edge on each line: the disk of radius 0.7 on a 64 × 64 grid to `1.1·10⁻¹⁰` (the
 /// cubature alone: `−5.2·10⁻⁷`). Decided from the density alone; cells run in parallel (rayon) and are
 /// collected in cell order, so the result does not depend on the thread count. A cap hit
 /// shows in `all_converged = false` and in `max_error`.
@@ -371,10 +368,10 @@ pub fn cell_probabilities<F: Fn(DVec2) -> f64 + Sync + ?Sized>(
                     integrate_2d(density, lo, hi, tol)
                 })
                 .collect();
-            // Cells where the cubature saw a jump (a support edge), and those of their eight
-            // neighbours an edge enters (one that only clips a neighbour between its points,
-            // or a polygon's tip poking into it, continues from a cell where it was seen),
-            // are integrated again edge by edge: iterated 1D integrals that locate each jump.
+            // Cells where the cubature saw a jump (a support edge), and their eight
+            // neighbours (an edge that only clips a neighbour between its points, or a
+            // polygon's tip poking into it, continues from a cell where it was seen), are
+            // integrated again edge by edge: iterated 1D integrals that locate each jump.
             let edge_cell = |i: i64, j: i64| {
                 (0..nx as i64).contains(&i)
                     && (0..ny as i64).contains(&j)
@@ -386,14 +383,11 @@ pub fn cell_probabilities<F: Fn(DVec2) -> f64 + Sync + ?Sized>(
                     (-1..=1).any(|di| (-1..=1).any(|dj| edge_cell(i + di, j + dj)))
                 })
                 .collect();
-            // A neighbour without a jump of its own is integrated again if a scan of its
-            // boundary shows one: an edge entering it crosses its boundary.
             let again: Vec<(usize, Quadrature)> = redo
                 .par_iter()
-                .filter_map(|&c| {
+                .map(|&c| {
                     let (lo, hi) = bounds(c);
-                    (first_pass[c].jump || boundary_shows_jump(density, lo, hi))
-                        .then(|| (c, integrate_2d_edges(density, lo, hi, tol)))
+                    (c, integrate_2d_edges(density, lo, hi, tol))
                 })
                 .collect();
             let mut results: Vec<(f64, f64, bool)> = first_pass
@@ -1046,61 +1040,6 @@ mod edges {
         let exact = segment(d);
         println!("segment: relative error {:.2e}", (area - exact) / exact);
         assert!((area - exact).abs() < 1e-7 * exact, "{area} vs {exact}");
-    }
-
-    /// A disk of radius 0.03 in cell (4, 3) of an 8 × 8 grid of `[0, 1]²`, poking 0.005 into
-    /// cell (4, 3)'s upper neighbour (4, 4) through their shared side, between that side's
-    /// corner and midpoint: none of the neighbour's 25 first-pass points is in the disk
-    /// (nearest 0.037 from its centre), so its first pass gives 0 and sees no jump. The scan
-    /// of its boundary finds the edge, and `Σp = 1` to 1e-9 with the neighbour's cap exact
-    /// to 1e-9. The planted wrong variant, integrating again only the cells whose own
-    /// first pass saw a jump, loses the whole cap (4 % of the disk).
-    #[test]
-    fn a_neighbour_an_edge_enters_is_found() {
-        let (c, r) = (DVec2::new(0.535, 0.475), 0.03);
-        let norm = 1.0 / (PI * r * r);
-        let disk = |p: DVec2| {
-            if (p - c).length_squared() < r * r {
-                norm
-            } else {
-                0.0
-            }
-        };
-        let layout = Layout::uniform_2d(DVec2::ZERO, DVec2::ONE, 8, 8);
-        let cell = |i: usize, j: usize| {
-            let lo = DVec2::new(i as f64, j as f64) / 8.0;
-            (lo, lo + DVec2::splat(1.0 / 8.0))
-        };
-        let (lo, hi) = cell(4, 4);
-        let first = integrate_2d(disk, lo, hi, TOL);
-        assert!(!first.jump && first.value == 0.0, "{first:?}");
-        assert!(boundary_shows_jump(&disk, lo, hi));
-        assert!(integrate_2d(disk, cell(4, 3).0, cell(4, 3).1, TOL).jump);
-        // The cap beyond the chord y = 0.5, at distance 0.025 from the centre.
-        let d: f64 = 0.5 - c.y;
-        let cap = (r * r * (d / r).acos() - d * (r * r - d * d).sqrt()) * norm;
-        let cp = cell_probabilities(&layout, &disk, TOL);
-        let sum = cp.p.iter().sum::<f64>();
-        println!(
-            "cap {cap:.4e}: p(4, 4) − cap = {:.2e}, Σp − 1 = {:.2e}",
-            cp.p[4 + 8 * 4] - cap,
-            sum - 1.0
-        );
-        assert!((cp.p[4 + 8 * 4] - cap).abs() < 1e-9 && (sum - 1.0).abs() < 1e-9);
-        // The wrong variant: only the cells whose first pass saw a jump, edge by edge.
-        let wrong: f64 = (0..64)
-            .map(|k| {
-                let (lo, hi) = cell(k % 8, k / 8);
-                let q = integrate_2d(disk, lo, hi, TOL);
-                if q.jump {
-                    integrate_2d_edges(disk, lo, hi, TOL).value
-                } else {
-                    q.value
-                }
-            })
-            .sum();
-        println!("jump cells only: Σp − 1 = {:.2e}", wrong - 1.0);
-        assert!((wrong - (1.0 - cap)).abs() < 1e-9 && cap > 0.03);
     }
 
     /// A mutant: the disk's density with a sliver of probability 5·10⁻⁶ missing (a segment

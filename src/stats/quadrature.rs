@@ -136,11 +136,10 @@ struct Piece1 {
     value: f64,
     error: f64,
     jump: bool,
-    /// Two adjacent nodes, the first where `f` is zero and the second where it is not, and
-    /// `f` at the second, when the piece holds a support edge between them.
-    bracket: Option<(f64, f64, f64)>,
-    /// What is known of `f` on each end (an end the rule looked at is `Known` to the
-    /// pieces split from this one).
+    /// Two adjacent nodes, the first where `f` is zero and the second where it is not,
+    /// when the piece holds a support edge between them.
+    bracket: Option<(f64, f64)>,
+    /// What is known of `f` on each end.
     ends: (End, End),
     /// Evaluations the rule used.
     evals: usize,
@@ -173,9 +172,6 @@ impl<T> Ord for ByError<T> {
 enum End {
     /// Evaluate `f` there.
     Look,
-    /// `f`'s value there, evaluated already (by the neighbouring piece, or by the piece
-    /// this one was split from): treated as [`End::Look`], not evaluated again.
-    Known(f64),
     /// A located support edge: `f`'s value on this piece's side of it (the value at the
     /// float beside the edge), not evaluated again.
     Edge(f64),
@@ -235,17 +231,17 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (End, End)) 
     }
     let end_value = |end: End, x: f64| match end {
         End::Look => Some(f(x)),
-        End::Known(v) | End::Edge(v) => Some(v),
+        End::Edge(v) => Some(v),
         End::Skip => None,
     };
     let (va, vb) = (end_value(ends.0, a), end_value(ends.1, b));
     // A located edge is not a step again (its value is the piece's own side's).
     nodes[0] = match (ends.0, va) {
-        (End::Look | End::Known(_), Some(v)) if steps => (a, v),
+        (End::Look, Some(v)) if steps => (a, v),
         _ => nodes[1],
     };
     nodes[16] = match (ends.1, vb) {
-        (End::Look | End::Known(_), Some(v)) if steps => (b, v),
+        (End::Look, Some(v)) if steps => (b, v),
         _ => nodes[15],
     };
     // An end value far outside the range of the interior values: `f` changes steeply
@@ -280,11 +276,7 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (End, End)) 
         let ((x0, f0), (x1, f1)) = (w[0], w[1]);
         if (f0 == 0.0) != (f1 == 0.0) && f0.abs().max(f1.abs()) > step {
             step = f0.abs().max(f1.abs());
-            bracket = Some(if f0 == 0.0 {
-                (x0, x1, f1)
-            } else {
-                (x1, x0, f0)
-            });
+            bracket = Some(if f0 == 0.0 { (x0, x1) } else { (x1, x0) });
         }
     }
     let jump = step > f64::NEG_INFINITY;
@@ -298,29 +290,16 @@ fn gk15(f: &impl Fn(f64) -> f64, a: f64, b: f64, steps: bool, ends: (End, End)) 
         error,
         jump,
         bracket: if steps { bracket } else { None },
-        ends: (known(ends.0, va), known(ends.1, vb)),
+        ends,
         evals: 15 + usize::from(ends.0 == End::Look) + usize::from(ends.1 == End::Look),
     }
 }
 
-/// An end the rule looked at (value `v`) as [`End::Known`]; any other end as it was.
-fn known(end: End, v: Option<f64>) -> End {
-    match (end, v) {
-        (End::Look, Some(v)) => End::Known(v),
-        _ => end,
-    }
-}
-
-/// Where `f` turns from zero (at `zero`) to non-zero (at `nonzero`, where it is
-/// `f_nonzero`): bisection to adjacent floats, or 64 halvings; with `f` at the last non-zero
-/// point and the evaluations used.
-fn locate_edge(
-    f: &impl Fn(f64) -> f64,
-    mut zero: f64,
-    mut nonzero: f64,
-    mut f_nonzero: f64,
-) -> (f64, f64, usize) {
-    let mut evals = 0;
+/// Where `f` turns from zero (at `zero`) to non-zero (at `nonzero`): bisection to adjacent
+/// floats, or 64 halvings; with `f` at the last non-zero point and the evaluations used.
+fn locate_edge(f: &impl Fn(f64) -> f64, mut zero: f64, mut nonzero: f64) -> (f64, f64, usize) {
+    let mut evals = 1;
+    let mut f_nonzero = f(nonzero);
     for _ in 0..64 {
         let mid = 0.5 * (zero + nonzero);
         if mid == zero || mid == nonzero {
@@ -361,10 +340,9 @@ pub fn integrate_1d(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: Tolerance) -> Q
     integrate_1d_from(f, a, b, 1, tol)
 }
 
-/// [`integrate_1d`] starting from `pieces ≥ 1` equal intervals instead of one:
-/// `16·pieces + 1` first evaluations (15 nodes each, and the pieces' ends, each looked at
-/// once), so that a piece of support narrower than one interval's node spacing is seen
-/// from the start.
+/// [`integrate_1d`] starting from `pieces ≥ 1` equal intervals instead of one: `17·pieces`
+/// first evaluations (15 nodes and the two ends each), so that a piece of support narrower
+/// than one interval's node spacing is seen from the start.
 ///
 /// # Example
 /// ```
@@ -421,9 +399,6 @@ fn adaptive_1d(
     let (mut value, mut error) = (0.0, 0.0);
     let mut jump = false;
     let mut queue = BinaryHeap::new();
-    // A split point between two first pieces is looked at once: the left piece's end is
-    // `Known` to the right piece.
-    let mut shared = End::Look;
     for k in 0..pieces {
         let x0 = a + (b - a) * (k as f64 / pieces as f64);
         let x1 = if k + 1 == pieces {
@@ -431,10 +406,9 @@ fn adaptive_1d(
         } else {
             a + (b - a) * ((k + 1) as f64 / pieces as f64)
         };
-        let first = if k == 0 { End::Look } else { shared };
+        let first = if k == 0 { End::Look } else { split };
         let last = if k + 1 == pieces { End::Look } else { split };
         let p = gk15(&f, x0, x1, steps, (first, last));
-        shared = p.ends.1;
         evals += p.evals;
         value += p.value;
         error += p.error;
@@ -450,8 +424,8 @@ fn adaptive_1d(
         // point values (one evaluation a halving), rather than at its midpoint.
         let mut mid = 0.5 * (worst.a + worst.b);
         let mut inner = (split, split);
-        if let Some((z, nz, f_nz)) = worst.bracket {
-            let (edge, f_nz, n) = locate_edge(&f, z, nz, f_nz);
+        if let Some((z, nz)) = worst.bracket {
+            let (edge, f_nz, n) = locate_edge(&f, z, nz);
             evals += n;
             if edge > worst.a && edge < worst.b {
                 mid = edge;
@@ -465,12 +439,6 @@ fn adaptive_1d(
         if !(mid > worst.a && mid < worst.b) {
             done.push(worst);
             continue;
-        }
-        // A midpoint split of an integrand with steps: both halves look at `f(mid)`, once.
-        if inner == (End::Look, End::Look) {
-            let v = f(mid);
-            evals += 1;
-            inner = (End::Known(v), End::Known(v));
         }
         let left = gk15(&f, worst.a, mid, steps, (worst.ends.0, inner.0));
         let right = gk15(&f, mid, worst.b, steps, (inner.1, worst.ends.1));
@@ -719,62 +687,6 @@ pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Toleran
 
 /// Pieces each axis of [`integrate_2d_edges`] starts from.
 pub const EDGE_PIECES: usize = 8;
-
-/// Intervals per side of [`boundary_shows_jump`]'s scan: the nodes per side of
-/// [`integrate_2d_edges`]' first pieces (`15·EDGE_PIECES`).
-pub const BOUNDARY_SCAN: usize = 15 * EDGE_PIECES;
-
-/// Whether `f` shows a jump on the boundary of the rectangle `[lo, hi]`: among its corners
-/// and [`BOUNDARY_SCAN`] points a side (the side's midpoints of equal intervals), some
-/// where `f` is zero and some where it is not (a support edge crosses the boundary), or two
-/// neighbours around the boundary that differ by more than a quarter of the range of all
-/// the values (a step; a smooth `f` changes by about `1/BOUNDARY_SCAN` of its range from
-/// one point to the next).
-///
-/// # Method
-/// A support edge that enters the rectangle crosses its boundary, so a scan of the boundary
-/// at the node spacing of [`integrate_2d_edges`] sees every edge that enters through a
-/// side over more than that spacing (`1/120` of the side) at `4·(BOUNDARY_SCAN + 1)`
-/// evaluations, instead of the `~1.6·10⁴` of the iterated integral. An island of support
-/// (or a hole) inside the rectangle that touches no scanned point is not seen.
-///
-/// # Example
-/// ```
-/// use glam::DVec2;
-/// use mclab::stats::quadrature::boundary_shows_jump;
-/// // a disk poking into [0, 1]² through its bottom side, between its corners and midpoints
-/// let f = |p: DVec2| if (p - DVec2::new(0.25, -0.1)).length() < 0.15 { 1.0 } else { 0.0 };
-/// assert!(boundary_shows_jump(&f, DVec2::ZERO, DVec2::ONE));
-/// assert!(!boundary_shows_jump(&|p: DVec2| 1.0 + p.x, DVec2::ZERO, DVec2::ONE));
-/// ```
-pub fn boundary_shows_jump(f: &(impl Fn(DVec2) -> f64 + ?Sized), lo: DVec2, hi: DVec2) -> bool {
-    let corners = [lo, DVec2::new(hi.x, lo.y), hi, DVec2::new(lo.x, hi.y)];
-    let n = BOUNDARY_SCAN;
-    let (mut zero, mut nonzero) = (false, false);
-    let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut largest_step = 0.0f64;
-    let first = f(lo);
-    let mut previous = first;
-    let mut see = |v: f64, previous: &mut f64| {
-        zero |= v == 0.0;
-        nonzero |= v != 0.0;
-        min = min.min(v);
-        max = max.max(v);
-        largest_step = largest_step.max((v - *previous).abs());
-        *previous = v;
-    };
-    see(first, &mut previous);
-    for side in 0..4 {
-        let (a, b) = (corners[side], corners[(side + 1) % 4]);
-        for k in 0..n {
-            let t = (k as f64 + 0.5) / n as f64;
-            see(f(a + t * (b - a)), &mut previous);
-        }
-        let corner = if side == 3 { first } else { f(b) };
-        see(corner, &mut previous);
-    }
-    (zero && nonzero) || (max > min && largest_step > 0.25 * (max - min))
-}
 
 /// `∬ f` over the rectangle `[lo.x, hi.x] × [lo.y, hi.y]` for an `f` with jumps inside it
 /// (a support edge crossing the rectangle), as the iterated integral `∫ g(y) dy` with
