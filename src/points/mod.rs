@@ -190,11 +190,8 @@ impl PointSet {
 }
 
 fn fill_stratified(rng: &mut Xoshiro256PlusPlus, n: usize, dims: usize, out: &mut [f64]) {
-    let nx = (1..=n.isqrt())
-        .rev()
-        .find(|d| n.is_multiple_of(*d))
-        .unwrap_or(1);
-    let ny = n / nx;
+    let (nx, ny) = spanning::grid(n as u64);
+    let (nx, ny) = (nx as usize, ny as usize);
     let mut order: Vec<usize> = (0..n).collect();
     let mut j = 0;
     while j < dims {

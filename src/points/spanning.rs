@@ -91,8 +91,9 @@ fn scramble_seed(seed: u64, d: u64) -> u32 {
     (stream_seed(splitmix64(seed ^ 0x0c1a_55ed_5eed_0000), d) >> 32) as u32
 }
 
-/// The grid `n_x × n_y` of a 2D jittered set of `n` points.
-fn grid(n: u64) -> (u64, u64) {
+/// The grid `n_x × n_y` of a 2D jittered set of `n` points: `n_x` the largest divisor of `n`
+/// not above `√n` (shared by the per-batch [`PointSet::Stratified`] grid).
+pub(super) fn grid(n: u64) -> (u64, u64) {
     let nx = (1..=n.isqrt())
         .rev()
         .find(|d| n.is_multiple_of(*d))
