@@ -1843,8 +1843,8 @@ fn signals_leave_no_temporaries_and_stale_ones_are_swept() {
         }
         found
     };
-    // The full report (about 11 s on an idle 2-core machine, `--quick` about 3 s) so
-    // that every point below falls inside its run; the middle point waits for a child.
+    // The full report (minutes on a 2-core machine) so that every point below falls
+    // inside its run; the middle point waits for a child.
     for (wait_ms, after_a_child) in [(300, false), (0, true), (4000, false)] {
         let mut child = Command::new(MCLAB)
             .args(["report", "--out", &out])

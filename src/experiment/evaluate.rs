@@ -325,13 +325,14 @@ pub fn write_variance_png(var: &Image, path: &Path) -> Result<(), ParamError> {
         .collect();
     let img = image::GrayImage::from_raw(var.width as u32, var.height as u32, pixels)
         .ok_or_else(|| ParamError::new("variance image", "width × height pixels", "a mismatch"))?;
-    img.save(path).map_err(|e| {
-        ParamError::new(
-            path.display().to_string(),
-            "a writable PNG path",
-            e.to_string(),
-        )
-    })
+    crate::output::interrupt::while_running(|| img.save(path).map_err(std::io::Error::other))
+        .map_err(|e| {
+            ParamError::new(
+                path.display().to_string(),
+                "a writable PNG path",
+                e.to_string(),
+            )
+        })
 }
 
 /// The sums of `mean` and of `var × scale` over the pixel rectangle `[x0, y0, x1, y1)`

@@ -187,7 +187,8 @@ pub fn run_experiment_where(
     for fig in &spec.figures {
         let drawn = figure::draw(spec, fig, &table);
         let file = format!("{}.svg", fig.name);
-        std::fs::write(dir.join(&file), drawn.chart.to_svg(900, 620)).map_err(io(out))?;
+        crate::output::interrupt::write(&dir.join(&file), drawn.chart.to_svg(900, 620))
+            .map_err(io(out))?;
         fitted.extend(drawn.fitted);
         figures.push(FigureOutput {
             name: fig.name.clone(),
@@ -199,7 +200,7 @@ pub fn run_experiment_where(
         });
     }
     mark_in_fit(spec, &mut table, &fitted);
-    std::fs::write(dir.join("results.csv"), table.to_csv()).map_err(io(out))?;
+    crate::output::interrupt::write(&dir.join("results.csv"), table.to_csv()).map_err(io(out))?;
     staging.commit().map_err(io(out))?;
     Ok(Outcome {
         spec: spec.clone(),

@@ -40,6 +40,13 @@ pub fn create_dir_all(path: &Path) -> io::Result<()> {
     while_running(|| std::fs::create_dir_all(path))
 }
 
+/// `std::fs::write` inside [`while_running`]: after a signal it writes nothing, so a file
+/// written by a thread of the run into a temporary folder cannot land there after the
+/// signal thread began removing it.
+pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> io::Result<()> {
+    while_running(|| std::fs::write(path, contents))
+}
+
 /// Whether a signal has been received (the signal thread is ending the process).
 pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)

@@ -215,7 +215,7 @@ pub fn against(
     .map_err(|e| e.to_string())?;
     let map = map_png(&t, &rf, &c).ok().and_then(|png| {
         let rel = format!("{stem}.against.png");
-        std::fs::write(folder.join(&rel), png)
+        crate::output::interrupt::write(&folder.join(&rel), png)
             .ok()
             .map(|_| format!("{exp}/{rel}"))
     });

@@ -300,7 +300,7 @@ pub fn build_report_with(
             }
             let csv = staging.path().join(&spec.name).join("plan.csv");
             if matches!(status, Status::Done { .. }) {
-                std::fs::write(&csv, equal_time::plan_csv(&p))
+                crate::output::interrupt::write(&csv, equal_time::plan_csv(&p))
                     .map_err(|e| format!("{}: {e}", csv.display()))?;
             }
             runs.push(Run {
@@ -359,9 +359,9 @@ pub fn build_report_with(
     remove_checkpoint_stacks(staging.path());
     let json = serde_json::to_string_pretty(&manifest::to_json(&data))
         .map_err(|e| format!("manifest.json: {e}"))?;
-    std::fs::write(staging.path().join("manifest.json"), json + "\n")
+    crate::output::interrupt::write(&staging.path().join("manifest.json"), json + "\n")
         .map_err(|e| format!("{}: {e}", opts.out.display()))?;
-    std::fs::write(staging.path().join("index.html"), html)
+    crate::output::interrupt::write(&staging.path().join("index.html"), html)
         .map_err(|e| format!("{}: {e}", opts.out.display()))?;
     staging
         .commit()

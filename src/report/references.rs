@@ -187,7 +187,8 @@ fn one(
     let cached = from.iter().all(|p| p.exists());
     if cached {
         for (a, b) in from.iter().zip(&to) {
-            std::fs::copy(a, b).map_err(|e| format!("{}: {e}", a.display()))?;
+            crate::output::interrupt::while_running(|| std::fs::copy(a, b))
+                .map_err(|e| format!("{}: {e}", a.display()))?;
         }
     } else {
         let tmp = folder.join(format!("{k}.tmp"));
@@ -223,10 +224,11 @@ fn one(
             tmp.join(&image),
         ];
         for (a, b) in made.iter().zip(&to) {
-            std::fs::rename(a, b).map_err(|e| format!("{}: {e}", a.display()))?;
+            crate::output::interrupt::while_running(|| std::fs::rename(a, b))
+                .map_err(|e| format!("{}: {e}", a.display()))?;
         }
         let json = serde_json::to_string(&row_to_json(row)).map_err(|e| e.to_string())?;
-        std::fs::write(&to[3], json).map_err(|e| e.to_string())?;
+        crate::output::interrupt::write(&to[3], json).map_err(|e| e.to_string())?;
         let _ = std::fs::remove_dir_all(&tmp);
     }
     let row_text = std::fs::read_to_string(&to[3]).map_err(|e| e.to_string())?;

@@ -74,8 +74,13 @@ pub fn write_shared(dir: &Path, exp: &str, renders: &[&RenderRow]) -> Option<Sha
             })
             .collect();
         let name = format!("{stem}.sd-shared.png");
-        let ok = image::GrayImage::from_raw(var.width as u32, var.height as u32, pixels)
-            .and_then(|g| g.save(folder.join(&name)).ok());
+        let ok =
+            image::GrayImage::from_raw(var.width as u32, var.height as u32, pixels).and_then(|g| {
+                crate::output::interrupt::while_running(|| {
+                    g.save(folder.join(&name)).map_err(std::io::Error::other)
+                })
+                .ok()
+            });
         files.push(ok.map(|_| name));
     }
     Some(SharedScale { white, files })

@@ -210,7 +210,7 @@ pub fn strip(runs: &Runs, rows: &Rows, dir: &Path) -> Vec<StripImage> {
                     let data: Vec<f64> = img.data.iter().map(|&v| v as f64 * exposure).collect();
                     let png = png_bytes(img.width as u32, img.height as u32, &data).ok()?;
                     let rel = format!("{stem}.exposed.png");
-                    std::fs::write(folder.join(&rel), png).ok()?;
+                    crate::output::interrupt::write(&folder.join(&rel), png).ok()?;
                     Some(format!("{NAME}/{rel}"))
                 });
             Some(StripImage {
