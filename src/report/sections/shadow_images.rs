@@ -117,11 +117,17 @@ pub fn findings<'a>(runs: &'a Runs, dir: &Path) -> Findings<'a> {
         };
     };
     let pilots: Vec<&RenderRow> = rows.renders().collect();
+    let equal_spp = pilots.iter().map(|r| r.spp).max();
     let renders = Renders {
         gallery: Gallery::build(dir, EQUAL_SAMPLES, &pilots),
         rows: pilots.iter().map(|r| (*r).clone()).collect(),
+        // At equal samples: the renders at the largest spp (the 1-spp renders are the
+        // first rungs of the time to a target, not part of the comparison).
         ranking: rank(
-            pilots.iter().copied().filter(|r| !direct_only(r)),
+            pilots
+                .iter()
+                .copied()
+                .filter(|r| !direct_only(r) && Some(r.spp) == equal_spp),
             RenderRow::pixel_variance,
         ),
         versus: versus::versus(runs, dir, EQUAL_SAMPLES, &pilots, &[], &|_| 1.0),

@@ -36,12 +36,12 @@ pub enum TimeToTarget {
     /// Seconds: interpolated between two measured checkpoints, or scaled as 1/time from
     /// the nearest within [`MAX_EXTRAPOLATION`]× of the measured times.
     Within(f64),
-    /// More than twice the longest checkpoint: its 1/time extrapolation and that
+    /// More than twice the longest checkpoint, which did not reach the target: that
+    /// checkpoint. No figure is extrapolated past the measured range.
+    Longer(Rung),
+    /// Less than half the shortest checkpoint, which already met the target: that
     /// checkpoint.
-    Longer(f64, Rung),
-    /// Less than half the shortest checkpoint: its 1/time extrapolation and that
-    /// checkpoint.
-    Shorter(f64, Rung),
+    Shorter(Rung),
     /// No checkpoint with a positive own relative MSE and time.
     Unknown,
 }
@@ -79,7 +79,7 @@ pub fn time_to_rel_mse(ladder: &[Rung], target: f64) -> TimeToTarget {
     match rungs.iter().position(|r| r.own_rel_mse <= target) {
         Some(0) => match checked(scaled(&first)) {
             Some(t) if t * MAX_EXTRAPOLATION >= first.seconds => TimeToTarget::Within(t),
-            Some(t) => TimeToTarget::Shorter(t, first),
+            Some(_) => TimeToTarget::Shorter(first),
             None => TimeToTarget::Unknown,
         },
         Some(k) => {
@@ -94,7 +94,7 @@ pub fn time_to_rel_mse(ladder: &[Rung], target: f64) -> TimeToTarget {
         }
         None => match checked(scaled(&last)) {
             Some(t) if t <= MAX_EXTRAPOLATION * last.seconds => TimeToTarget::Within(t),
-            Some(t) => TimeToTarget::Longer(t, last),
+            Some(_) => TimeToTarget::Longer(last),
             None => TimeToTarget::Unknown,
         },
     }
@@ -132,27 +132,28 @@ pub fn versus(
 }
 
 /// A time-to-target cell: the seconds, or the side of the measured range with the nearest
-/// checkpoint.
+/// checkpoint (its own relative MSE says how far it is from the target; no time is
+/// extrapolated past the range).
 fn time_cell(t: TimeToTarget) -> String {
     let rung = |r: &Rung| {
         format!(
-            "{} spp at {} s: own relMSE {}",
+            "own relMSE {} at {} spp, {} s",
+            num(Some(r.own_rel_mse)),
             r.spp,
-            num(Some(r.seconds)),
-            num(Some(r.own_rel_mse))
+            num(Some(r.seconds))
         )
     };
     match t {
         TimeToTarget::Within(t) => num(Some(t)),
-        TimeToTarget::Longer(t, r) => format!(
-            "longer than 2× the longest checkpoint ({}; {} s extrapolated)",
-            rung(&r),
-            num(Some(t))
+        TimeToTarget::Longer(r) => format!(
+            "> {} s: beyond 2× the longest checkpoint ({})",
+            num(Some(MAX_EXTRAPOLATION * r.seconds)),
+            rung(&r)
         ),
-        TimeToTarget::Shorter(t, r) => format!(
-            "shorter than half the shortest checkpoint ({}; {} s extrapolated)",
-            rung(&r),
-            num(Some(t))
+        TimeToTarget::Shorter(r) => format!(
+            "< {} s: below half the shortest checkpoint ({})",
+            num(Some(r.seconds / MAX_EXTRAPOLATION)),
+            rung(&r)
         ),
         TimeToTarget::Unknown => "—".into(),
     }
@@ -267,7 +268,8 @@ pub fn render(sec: &mut Section, rows: &[Versus]) {
          reference's share taken off) interpolated log–log between the two checkpoints \
          that bracket 0.01 (the own error falls as 1/spp), or scaled as 1/time from the \
          nearest checkpoint within half the shortest to twice the longest; outside that, \
-         the cell names the side and the nearest checkpoint.",
+         the cell gives only the bound (more than twice the longest, or less than half the \
+         shortest checkpoint's time) and that checkpoint, with no time extrapolated.",
     );
     let ladders: Vec<Vec<String>> = rows
         .iter()
@@ -384,11 +386,11 @@ mod tests {
         // Beyond: which side, and the nearest checkpoint.
         assert_eq!(
             time_to_rel_mse(&ladder, 0.009),
-            TimeToTarget::Longer(known(0.009), ladder[6])
+            TimeToTarget::Longer(ladder[6])
         );
         assert_eq!(
             time_to_rel_mse(&ladder, 0.3),
-            TimeToTarget::Shorter(known(0.3), ladder[0])
+            TimeToTarget::Shorter(ladder[0])
         );
         // Order does not matter; unusable rungs are left out.
         let mut shuffled = ladder.clone();
