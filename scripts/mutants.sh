@@ -41,7 +41,7 @@ if [[ $# -gt 0 && $1 != -- ]]; then
 fi
 if [[ $# -gt 0 && $1 == -- ]]; then shift; fi
 
-# files: what is mutated; filter: the unit tests (module path prefix) of the unit tier;
+# files: what is mutated; filter: the unit tests (module path prefixes) of the unit tier;
 # tests: the integration test binaries added in the full tier.
 re=()
 case $group in
@@ -69,11 +69,15 @@ case $group in
     tests=(chi2_engine warp_chi2_extremes warp_mutants check_samples)
     ;;
   verdict)
-    # The verdict on a finished run, the sample loop's report, efficiency.
-    files=(src/estimator/verdict.rs src/estimator/run.rs)
-    filter=estimator::
-    tests=(verdicts estimator_variance estimator_extremes estimator_unbiased replicates
-      check_values harness_validity)
+    # The verdict on a finished run, the sample loop's report, the rare-branch bound of MIS
+    # and the variance bound of the spanning point sets (`variance_factor`, the one function
+    # of src/points/spanning.rs the verdict reads; the rest of that file makes the points).
+    files=(src/estimator/verdict.rs src/estimator/run.rs src/estimator/rare_branch.rs
+      src/points/spanning.rs)
+    filter="estimator:: points::spanning::"
+    tests=(verdicts verdict_rare_branch spanning estimator_variance estimator_extremes
+      estimator_unbiased replicates check_values harness_validity)
+    re=(--re '^src/estimator/|^src/points/spanning\.rs:.*variance_factor')
     ;;
   estimator)
     # Techniques, single-technique and MIS estimators, lines and lobes.
@@ -125,7 +129,12 @@ if [[ -n $shard ]]; then common+=(--shard "$shard"); fi
 # mutant links only the test binaries that run.
 unit=(--cargo-arg=--lib)
 if [[ ${ITERATE:-} == 1 ]]; then unit+=(--iterate); fi
-if [[ -n $filter ]]; then unit+=(--cargo-test-arg=--  "--cargo-test-arg=$filter"); fi
+# FILTER may hold several module prefixes, separated by spaces (cargo test runs a test
+# that matches any of them).
+if [[ -n $filter ]]; then
+  unit+=(--cargo-test-arg=--)
+  for f in $filter; do unit+=("--cargo-test-arg=$f"); done
+fi
 full=(--iterate --cargo-arg=--lib)
 for t in "${tests[@]}"; do full+=(--cargo-arg=--test="$t"); done
 
