@@ -332,6 +332,73 @@ mod tests {
         assert!((s.variance_bound / want - 1.0).abs() < 1e-9, "{s:?}");
     }
 
+    /// The bounds are homogeneous in the scale of the values: a term bound `c·M`, a spread
+    /// `c·s` and an exact value `c·E` give `c·B_μ` and `c²·B_σ²` at the same `P⁺`, for both
+    /// couplings, with no hit and with 500. At `c = 2⁻²⁰` and `2²⁰` the scaling is exact in
+    /// floating point, so the bounds are compared bit for bit: the term bound enters the
+    /// mean's bounds as `M` (the Bernstein range `2M`) and the variance's as `M²`, also far
+    /// from `M = 1` and `2`, where `2M`, `2 + M`, `M·M` and `M + M` coincide.
+    #[test]
+    fn rare_share_scales_with_the_values() {
+        let n = 4_000_000u64;
+        for coupling in [Coupling::Independent, Coupling::Exclusive] {
+            for k in [0, 500] {
+                let at = |c: f64| {
+                    let b = BranchBound {
+                        max_term: c,
+                        hit_probability: 1.0,
+                        coupling,
+                    };
+                    rare_share(b, k, n, 3.0 * c, 5.0 * c)
+                };
+                let one = at(1.0);
+                for c in [2f64.powi(-20), 2f64.powi(20)] {
+                    let s = at(c);
+                    let want = (
+                        one.hit_upper,
+                        c * one.mean_bound,
+                        c * c * one.variance_bound,
+                    );
+                    assert_eq!(
+                        (s.hit_upper, s.mean_bound, s.variance_bound),
+                        want,
+                        "{coupling:?}, {k} hits, c = {c:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A branch over both limits names both: `B_μ` above `0.1·SE` and `B_σ²` above `0.1·h`
+    /// (each limit 10 % below its bound) give "the mean and the variance"; a branch whose
+    /// term is bounded by `0` can move nothing and gives no reason at any hit count below
+    /// `MIN_HITS`.
+    #[test]
+    fn rare_branch_rule_names_both_and_a_zero_term_moves_nothing() {
+        let (n, k) = (4_000_000, 3);
+        let b = BranchBound {
+            max_term: 1.0,
+            hit_probability: 1.0,
+            coupling: Coupling::Independent,
+        };
+        let se = rare_share(b, k, n, 1.0, 0.0).mean_bound / MAX_RARE_SHIFT;
+        let s = rare_share(b, k, n, 1.0, 0.9 * se * (n as f64).sqrt());
+        let hw = s.variance_bound / MAX_RARE_SHIFT;
+        let r = rare_branch_reason("a", k, n, Some(b), 1.0, 0.9 * se, 0.9 * hw).unwrap();
+        assert!(
+            r.contains("may matter for the mean and the variance:"),
+            "{r}"
+        );
+        let zero = BranchBound { max_term: 0.0, ..b };
+        for hits in [0, 1, 2, MIN_HITS - 1] {
+            assert_eq!(
+                rare_branch_reason("a", hits, n, Some(zero), 1.0, 1e-9, 1e-9),
+                None,
+                "{hits} hits"
+            );
+        }
+    }
+
     /// The rule: negligible on both counts (limits 0.1% above the bounds) gives no reason; a
     /// mean bound 1% above `0.1·SE`, or a variance bound 1% above `0.1·h`, gives one naming
     /// what it may move;
