@@ -688,4 +688,112 @@ mod tests {
         let etv = equal_time_variance(v, t, b).unwrap().unwrap();
         assert!((etv - 1.0 / (efficiency(v, t).unwrap() * b)).abs() <= 1e-15 * etv);
     }
+
+    /// The replicate interval by hand: `1, 2, 3, 4, 5` have mean `3`, `s²/n = 2.5/5 = 0.5`
+    /// and the 95 % interval `3 ± t₄·√0.5` (`t₄ = 2.7764451051977934`); the same at the
+    /// scale `10⁻⁹` of a time per sample. Five equal replicates give the zero-width
+    /// interval; four replicates, or five with one not finite, give none.
+    #[test]
+    fn mean_ci_by_hand_at_five_replicates() {
+        let t4 = 2.7764451051977934;
+        for scale in [1.0, 1e-9] {
+            let xs: Vec<f64> = [1.0, 2.0, 3.0, 4.0, 5.0]
+                .iter()
+                .map(|x| x * scale)
+                .collect();
+            let (m, ci) = mean_ci(&xs, 0.95).unwrap();
+            let half = t4 * 0.5f64.sqrt() * scale;
+            assert!((m / (3.0 * scale) - 1.0).abs() < 1e-15, "{m}");
+            assert!(
+                (ci.lo - (3.0 * scale - half)).abs() < 1e-12 * scale
+                    && (ci.hi - (3.0 * scale + half)).abs() < 1e-12 * scale,
+                "{ci:?} at scale {scale}"
+            );
+        }
+        let (m, ci) = mean_ci(&[0.25; 5], 0.95).unwrap();
+        assert_eq!((m, ci.lo, ci.hi), (0.25, 0.25, 0.25));
+        assert_eq!(mean_ci(&[1.0, 2.0, 3.0, 4.0], 0.95), None);
+        for bad in [f64::NAN, f64::INFINITY] {
+            assert_eq!(mean_ci(&[1.0, 2.0, bad, 4.0, 5.0], 0.95), None, "{bad}");
+        }
+    }
+
+    /// The ratio interval is `[a_lo/b_hi, a_hi/b_lo]`: `[2, 6]/[0.5, 4]` is `[0.5, 12]`; a
+    /// denominator interval reaching `0` gives none.
+    #[test]
+    fn ratio_interval_divides_the_opposite_ends() {
+        let r = ratio_ci(Interval { lo: 2.0, hi: 6.0 }, Interval { lo: 0.5, hi: 4.0 }).unwrap();
+        assert_eq!((r.lo, r.hi), (0.5, 12.0));
+        let a = Interval { lo: 2.0, hi: 6.0 };
+        assert_eq!(ratio_ci(a, Interval { lo: 0.0, hi: 4.0 }), None);
+    }
+
+    /// The time to a target relative error is the samples it needs times the time per
+    /// sample: `V = 4`, `μ = 2`, `r = 1 %` need `10⁴` samples, at `3·10⁻⁶` s each `0.03` s.
+    #[test]
+    fn time_for_relative_error_is_samples_times_seconds() {
+        let n = samples_for_relative_error(4.0, 2.0, 0.01).unwrap().unwrap();
+        assert!((n / 1e4 - 1.0).abs() < 1e-12, "{n}");
+        let t = time_for_relative_error(4.0, 2.0, 3e-6, 0.01)
+            .unwrap()
+            .unwrap();
+        assert!((t / 0.03 - 1.0).abs() < 1e-12, "{t}");
+        assert_eq!(
+            time_for_relative_error(4.0, 2.0, 0.0, 0.01).unwrap(),
+            Some(0.0)
+        );
+    }
+
+    /// Pieces are kept in their order, an untimed piece between two timed ones as
+    /// `(0, 0)`; no piece is empty, one piece is not.
+    #[test]
+    fn time_pieces_keep_their_order_and_count() {
+        let mut p = TimePieces::default();
+        assert!(p.is_empty());
+        assert_eq!((p.len(), p.pieces().count()), (0, 0));
+        p.add(0, 0.5, 3);
+        assert!(!p.is_empty());
+        p.add(2, 0.25, 7);
+        assert_eq!(p.len(), 3);
+        let got: Vec<(f64, u64)> = p.pieces().collect();
+        assert_eq!(got, vec![(0.5, 3), (0.0, 0), (0.25, 7)]);
+    }
+
+    /// A timing interval whose lower end would not be positive is none: four pieces at
+    /// `0.1` s per sample and one at `10` s per sample give `t̂ = 2.08` s per sample with a
+    /// half-width of about `5.5`.
+    #[test]
+    fn timing_interval_reaching_zero_is_none() {
+        let mut p = TimePieces::default();
+        for (i, s) in [1.0, 1.0, 1.0, 1.0, 100.0].into_iter().enumerate() {
+            p.add(i, s, 10);
+        }
+        assert_eq!(p.seconds_per_sample_ci(0.95), None);
+    }
+
+    /// The timed efficiency interval by hand: `V ∈ [0.5, 2]`, `t ∈ [0.25, 1]` give
+    /// `ε ∈ [1/(2·1), 1/(0.5·0.25)] = [0.5, 8]`; a variance bound of `f64::MAX` leaves the
+    /// lower end `0`.
+    #[test]
+    fn timed_efficiency_interval_by_hand() {
+        let v = Interval { lo: 0.5, hi: 2.0 };
+        let t = Interval { lo: 0.25, hi: 1.0 };
+        let ci = efficiency_ci_timed(v, t).unwrap();
+        assert_eq!((ci.lo, ci.hi), (0.5, 8.0));
+        let wide = Interval {
+            lo: 0.5,
+            hi: f64::MAX,
+        };
+        let ci = efficiency_ci_timed(wide, Interval { lo: 0.25, hi: 2.0 }).unwrap();
+        assert_eq!((ci.lo, ci.hi), (0.0, 8.0));
+    }
+
+    /// Šidák's per-component level: `0.95` for one component, `√0.95` for two, and a
+    /// joint `0.99` over 4 gives `0.99^(1/4)`.
+    #[test]
+    fn sidak_level_is_the_kth_root() {
+        assert!((sidak_level(0.95, 1) - 0.95).abs() < 1e-15);
+        assert!((sidak_level(0.95, 2) - 0.95f64.sqrt()).abs() < 1e-15);
+        assert!((sidak_level(0.99, 4) - 0.99f64.powf(0.25)).abs() < 1e-15);
+    }
 }
