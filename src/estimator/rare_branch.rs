@@ -274,6 +274,48 @@ mod tests {
         assert!((cdf - 0.05).abs() < 1e-12, "{cdf}");
     }
 
+    /// `P⁺` is where the computed distribution function crosses `ln γ`, to the float:
+    /// `ln P(Bin(n, P⁺) ≤ k) ≤ ln γ < ln P(Bin(n, P⁺⁻) ≤ k)`, `P⁺⁻` the float below `P⁺`,
+    /// so `P⁺` is conservative and no float below it is. Checked at `γ = 10⁻³` and `0.05`
+    /// and at exact ties: levels whose logarithm equals the distribution function at the
+    /// bisection's first point `√(k/n)`, where the limit must not step past the tie.
+    #[test]
+    fn clopper_pearson_limit_is_the_crossing_to_the_float() {
+        let crossing = |k: u64, n: u64, gamma: f64| {
+            let ln_gamma = gamma.ln();
+            let p = hit_probability_upper(k, n, gamma);
+            let (at, below) = (
+                ln_binomial_cdf(k, n, p),
+                ln_binomial_cdf(k, n, p.next_down()),
+            );
+            assert!(
+                at <= ln_gamma && below > ln_gamma,
+                "k = {k}, n = {n}, γ = {gamma:e}: P⁺ = {p:e}, ln cdf there {at} and below {below}"
+            );
+        };
+        let pairs = [(1, 10), (2, 10), (3, 10), (5, 50), (3, 1000), (3, 100_000)];
+        for &(k, n) in &pairs {
+            for gamma in [1e-3, 0.05] {
+                crossing(k, n, gamma);
+            }
+            // An exact tie: a level γ (a float) with ln γ = ln P(Bin(n, √(k/n)) ≤ k).
+            let tie = ln_binomial_cdf(k, n, (k as f64 / n as f64).sqrt());
+            let mut gamma = tie.exp();
+            for _ in 0..64 {
+                if gamma.ln() == tie {
+                    break;
+                }
+                gamma = if gamma.ln() < tie {
+                    gamma.next_up()
+                } else {
+                    gamma.next_down()
+                };
+            }
+            assert_eq!(gamma.ln(), tie, "no level ties k = {k}, n = {n}");
+            crossing(k, n, gamma);
+        }
+    }
+
     /// The bounds at small and large hit counts: with no hit the sure bound `(k/n + P⁺)·M`
     /// is the smaller (`6.9M/n` against Bernstein's `16.5M/n`), with 500 hits in
     /// `4·10⁶` Bernstein's is (the branch's fluctuation, not its whole share); the cross
