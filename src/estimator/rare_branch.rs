@@ -274,6 +274,48 @@ mod tests {
         assert!((cdf - 0.05).abs() < 1e-12, "{cdf}");
     }
 
+    /// `P⁺` is where the computed distribution function crosses `ln γ`, to the float:
+    /// `ln P(Bin(n, P⁺) ≤ k) ≤ ln γ < ln P(Bin(n, P⁺⁻) ≤ k)`, `P⁺⁻` the float below `P⁺`,
+    /// so `P⁺` is conservative and no float below it is. Checked at `γ = 10⁻³` and `0.05`
+    /// and at exact ties: levels whose logarithm equals the distribution function at the
+    /// bisection's first point `√(k/n)`, where the limit must not step past the tie.
+    #[test]
+    fn clopper_pearson_limit_is_the_crossing_to_the_float() {
+        let crossing = |k: u64, n: u64, gamma: f64| {
+            let ln_gamma = gamma.ln();
+            let p = hit_probability_upper(k, n, gamma);
+            let (at, below) = (
+                ln_binomial_cdf(k, n, p),
+                ln_binomial_cdf(k, n, p.next_down()),
+            );
+            assert!(
+                at <= ln_gamma && below > ln_gamma,
+                "k = {k}, n = {n}, γ = {gamma:e}: P⁺ = {p:e}, ln cdf there {at} and below {below}"
+            );
+        };
+        let pairs = [(1, 10), (2, 10), (3, 10), (5, 50), (3, 1000), (3, 100_000)];
+        for &(k, n) in &pairs {
+            for gamma in [1e-3, 0.05] {
+                crossing(k, n, gamma);
+            }
+            // An exact tie: a level γ (a float) with ln γ = ln P(Bin(n, √(k/n)) ≤ k).
+            let tie = ln_binomial_cdf(k, n, (k as f64 / n as f64).sqrt());
+            let mut gamma = tie.exp();
+            for _ in 0..64 {
+                if gamma.ln() == tie {
+                    break;
+                }
+                gamma = if gamma.ln() < tie {
+                    gamma.next_up()
+                } else {
+                    gamma.next_down()
+                };
+            }
+            assert_eq!(gamma.ln(), tie, "no level ties k = {k}, n = {n}");
+            crossing(k, n, gamma);
+        }
+    }
+
     /// The bounds at small and large hit counts: with no hit the sure bound `(k/n + P⁺)·M`
     /// is the smaller (`6.9M/n` against Bernstein's `16.5M/n`), with 500 hits in
     /// `4·10⁶` Bernstein's is (the branch's fluctuation, not its whole share); the cross
@@ -330,6 +372,73 @@ mod tests {
         assert_eq!(s.mean_bound, (3.0 / nf + 1e-8) * m);
         let want = 3.0 / nf * m * m + cross * (3.0f64 / 500.0).sqrt();
         assert!((s.variance_bound / want - 1.0).abs() < 1e-9, "{s:?}");
+    }
+
+    /// The bounds are homogeneous in the scale of the values: a term bound `c·M`, a spread
+    /// `c·s` and an exact value `c·E` give `c·B_μ` and `c²·B_σ²` at the same `P⁺`, for both
+    /// couplings, with no hit and with 500. At `c = 2⁻²⁰` and `2²⁰` the scaling is exact in
+    /// floating point, so the bounds are compared bit for bit: the term bound enters the
+    /// mean's bounds as `M` (the Bernstein range `2M`) and the variance's as `M²`, also far
+    /// from `M = 1` and `2`, where `2M`, `2 + M`, `M·M` and `M + M` coincide.
+    #[test]
+    fn rare_share_scales_with_the_values() {
+        let n = 4_000_000u64;
+        for coupling in [Coupling::Independent, Coupling::Exclusive] {
+            for k in [0, 500] {
+                let at = |c: f64| {
+                    let b = BranchBound {
+                        max_term: c,
+                        hit_probability: 1.0,
+                        coupling,
+                    };
+                    rare_share(b, k, n, 3.0 * c, 5.0 * c)
+                };
+                let one = at(1.0);
+                for c in [2f64.powi(-20), 2f64.powi(20)] {
+                    let s = at(c);
+                    let want = (
+                        one.hit_upper,
+                        c * one.mean_bound,
+                        c * c * one.variance_bound,
+                    );
+                    assert_eq!(
+                        (s.hit_upper, s.mean_bound, s.variance_bound),
+                        want,
+                        "{coupling:?}, {k} hits, c = {c:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// A branch over both limits names both: `B_μ` above `0.1·SE` and `B_σ²` above `0.1·h`
+    /// (each limit 10 % below its bound) give "the mean and the variance"; a branch whose
+    /// term is bounded by `0` can move nothing and gives no reason at any hit count below
+    /// `MIN_HITS`.
+    #[test]
+    fn rare_branch_rule_names_both_and_a_zero_term_moves_nothing() {
+        let (n, k) = (4_000_000, 3);
+        let b = BranchBound {
+            max_term: 1.0,
+            hit_probability: 1.0,
+            coupling: Coupling::Independent,
+        };
+        let se = rare_share(b, k, n, 1.0, 0.0).mean_bound / MAX_RARE_SHIFT;
+        let s = rare_share(b, k, n, 1.0, 0.9 * se * (n as f64).sqrt());
+        let hw = s.variance_bound / MAX_RARE_SHIFT;
+        let r = rare_branch_reason("a", k, n, Some(b), 1.0, 0.9 * se, 0.9 * hw).unwrap();
+        assert!(
+            r.contains("may matter for the mean and the variance:"),
+            "{r}"
+        );
+        let zero = BranchBound { max_term: 0.0, ..b };
+        for hits in [0, 1, 2, MIN_HITS - 1] {
+            assert_eq!(
+                rare_branch_reason("a", hits, n, Some(zero), 1.0, 1e-9, 1e-9),
+                None,
+                "{hits} hits"
+            );
+        }
     }
 
     /// The rule: negligible on both counts (limits 0.1% above the bounds) gives no reason; a
