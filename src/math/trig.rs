@@ -52,15 +52,17 @@ pub fn sin_cos_2pi(t: f64) -> (f64, f64) {
     let r = t - round_half_even(t);
     let a = r.abs();
     let q4 = 4.0 * a;
-    let q = round_half_even(q4);
+    let q = round_unsigned(q4);
     let (s, c) = sin_cos_quarter_turn(q4 - q);
-    // Quarter turns by selects, not branches: q is as random as u, and a mispredicted
-    // branch costs more than the polynomial.
-    let swap = q == 1.0;
-    let sin = if swap { c } else { s };
-    let cos = if swap { -s } else { c };
-    let sin = if q == 2.0 { -sin } else { sin };
-    let cos = if q == 2.0 { -cos } else { cos };
+    // Quarter turns q ∈ {0, 1, 2} by arithmetic, not by selects: q is as random as u, and
+    // LLVM lowers a scalar select of two floats on the x86 baseline (no `blendv`) to a
+    // branch, mispredicted half the time. With `(sin, cos)(qπ/2) = (q(2 − q), 1 − q)`,
+    // exact, every product below is by 0 or ±1 and every sum has a zero term, so all are
+    // exact: `sin = s·cos_q + c·sin_q`, and `cos = −(s·sin_q − c·cos_q)`, written so that
+    // `cos(π/2) = −s = −0` keeps its sign (the sine's sign is set by `r` below).
+    let (sin_q, cos_q) = (q * (2.0 - q), 1.0 - q);
+    let sin = s * cos_q + c * sin_q;
+    let cos = -(s * sin_q - c * cos_q);
     let sin = if r == 0.0 { 0.0 } else { sin.copysign(r) };
     (sin, cos)
 }
@@ -85,19 +87,30 @@ pub fn sin_cos_quarter_turn(f: f64) -> (f64, f64) {
     (s * f, c)
 }
 
-/// `x` rounded to the nearest integer, ties to even, for finite `x`.
+/// `x` rounded to the nearest integer, ties to even, for finite `x`: the value and sign of
+/// `f64::round_ties_even(x)`, without its libm call.
 ///
-/// By the add-and-subtract of `1.5·2⁵²` (exact for `|x| < 2⁵¹`), because `f64::round` is a
-/// libm call on the x86-64 baseline (SSE4.1's `roundsd` is not assumed); above `2⁵¹` every
-/// `f64` is within ½ of an integer and `f64::round_ties_even` is used.
+/// # Formula
+/// For `|x| < 2⁵²`, `|x| + 2⁵²` lies in `[2⁵², 2⁵³)`, where consecutive `f64` are 1 apart,
+/// so the addition rounds `|x|` to an integer, ties to even (`2⁵²` is even), and subtracting
+/// `2⁵²` again is exact; the sign of `x` is put back with `copysign` (so `−0.3` gives `−0`).
+/// Every `f64` of magnitude `≥ 2⁵²` is an integer and is returned as it is. `f64::round` and
+/// `round_ties_even` are libm calls on the x86-64 baseline (SSE4.1's `roundsd` is not
+/// assumed); a call on any path makes the caller spill and reload its registers around it.
 #[inline]
 pub fn round_half_even(x: f64) -> f64 {
-    const MAGIC: f64 = 6755399441055744.0; // 1.5 · 2⁵²
-    if x.abs() < 2251799813685248.0 {
-        (x + MAGIC) - MAGIC
-    } else {
-        x.round_ties_even()
-    }
+    const TWO_52: f64 = 4503599627370496.0; // 2⁵²
+    let a = x.abs();
+    let r = ((a + TWO_52) - TWO_52).copysign(x);
+    if a < TWO_52 { r } else { x }
+}
+
+/// `x` rounded to the nearest integer, ties to even, for `0 ≤ x < 2⁵²` (as
+/// [`round_half_even`] there, without its sign and range handling).
+#[inline]
+fn round_unsigned(x: f64) -> f64 {
+    const TWO_52: f64 = 4503599627370496.0; // 2⁵²
+    (x + TWO_52) - TWO_52
 }
 
 #[cfg(test)]
@@ -119,30 +132,106 @@ mod tests {
         assert!(worst < 1e-15, "worst {worst:e}");
     }
 
+    /// The quarter turns by arithmetic in [`sin_cos_2pi`] are the select form's bits (signs
+    /// of zero included) at every multiple of 1/64 turn in `[−2, 2]`, next to each, and on
+    /// 10⁵ random `t`; the planted `cos = c·cos_q − s·sin_q`, which gives `cos(π/2) = +0`
+    /// instead of `−0`, is told apart on the same values.
+    #[test]
+    fn quarter_turns_are_the_select_forms_bits() {
+        let by_select = |t: f64, planted: bool| {
+            let r = t - round_half_even(t);
+            let q4 = 4.0 * r.abs();
+            let q = round_half_even(q4);
+            let (s, c) = sin_cos_quarter_turn(q4 - q);
+            let (sin, cos) = if planted {
+                let (sq, cq) = (q * (2.0 - q), 1.0 - q);
+                (s * cq + c * sq, c * cq - s * sq)
+            } else {
+                let (sin, cos) = if q == 1.0 { (c, -s) } else { (s, c) };
+                if q == 2.0 { (-sin, -cos) } else { (sin, cos) }
+            };
+            let sin = if r == 0.0 { 0.0 } else { sin.copysign(r) };
+            (sin.to_bits(), cos.to_bits())
+        };
+        let mut ts: Vec<f64> = Vec::new();
+        for k in -128..=128 {
+            let t = k as f64 / 64.0;
+            ts.extend([t, t.next_up(), t.next_down()]);
+        }
+        ts.extend([
+            -0.0,
+            crate::math::ONE_MINUS_EPSILON,
+            1e-300,
+            -1e-300,
+            1e15 + 0.25,
+        ]);
+        // Uniform `t` in `[−2, 2)` from the top 53 bits of a named stream (`math` is below
+        // `points`, so the stream is stepped here).
+        let mut rng =
+            <rand_xoshiro::Xoshiro256PlusPlus as rand::SeedableRng>::seed_from_u64(0x5eed_7219);
+        ts.extend((0..100_000).map(|_| {
+            let unit = (rand::Rng::next_u64(&mut rng) >> 11) as f64 / (1u64 << 53) as f64;
+            4.0 * unit - 2.0
+        }));
+        let mut planted_differs = false;
+        for &t in &ts {
+            let (s, c) = sin_cos_2pi(t);
+            assert_eq!((s.to_bits(), c.to_bits()), by_select(t, false), "t={t}");
+            planted_differs |= (s.to_bits(), c.to_bits()) != by_select(t, true);
+        }
+        assert!(planted_differs);
+    }
+
+    /// The value and the sign bit of `f64::round_ties_even`, at ties, at zeros of either
+    /// sign, and on both sides of `2⁵¹` and `2⁵²` (where the spacing of `f64` becomes ½ and
+    /// then 1). A planted wrong variant, `(x + 2⁵²) − 2⁵²` without taking `|x|` first (half
+    /// the spacing below zero), is told apart on the same values.
     #[test]
     fn round_half_even_matches_std() {
-        let big = 2251799813685248.0;
-        for x in [
+        let b51 = 2251799813685248.0;
+        let b52 = 4503599627370496.0;
+        let values = [
             0.0,
             -0.0,
             0.5,
             1.5,
             2.5,
             -0.5,
+            -0.3,
             -2.5,
             0.49999999999999994,
             1.0 - 1e-16,
             3.7,
             -3.7,
-            big - 0.5,
-            big,
-            big + 1.0,
+            b51 - 0.5,
+            b51,
+            b51 + 0.5,
+            b51 + 1.5,
+            -(b51 + 0.5),
+            b52 - 1.5,
+            b52 - 0.5,
+            -(b52 - 0.5),
+            b52,
+            b52 + 1.0,
+            -(b52 + 1.0),
             1e300,
             -1e300,
             1e-300,
-        ] {
-            assert_eq!(round_half_even(x), x.round_ties_even(), "{x}");
+            -1e-300,
+        ];
+        for x in values {
+            assert_eq!(
+                round_half_even(x).to_bits(),
+                x.round_ties_even().to_bits(),
+                "{x}"
+            );
         }
+        let wrong = |x: f64| if x.abs() < b52 { (x + b52) - b52 } else { x };
+        assert!(
+            values
+                .iter()
+                .any(|&x| wrong(x).to_bits() != x.round_ties_even().to_bits())
+        );
     }
 
     #[test]
