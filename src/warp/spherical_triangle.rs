@@ -147,6 +147,8 @@ pub struct SphericalTriangle {
     cos_c: f64,
     one_minus_cos_c: f64,
     solid_angle: f64,
+    /// `1/Ω`.
+    density: f64,
     /// The centroid direction, a safe interior point.
     centroid: DVec3,
 }
@@ -224,6 +226,7 @@ impl SphericalTriangle {
             cos_c,
             one_minus_cos_c,
             solid_angle,
+            density: 1.0 / solid_angle,
             centroid,
         };
         if !solid_angle.is_finite()
@@ -260,18 +263,31 @@ impl SphericalTriangle {
             && w.dot(self.n_ca) >= -INSIDE_TOLERANCE
     }
 
-    /// `w` on arc `BĈ` with `1 − cos θ = u1 (1 − B·Ĉ)`.
+    /// `w` on arc `BĈ` with `1 − cos θ = u1 (1 − B·Ĉ)`, `1 − B·Ĉ = |Ĉ − B|²/2`.
+    ///
+    /// `w = cos θ·B + sin θ·e/|e|`, with `e = Ĉ − (Ĉ·B) B` the part of `Ĉ` orthogonal to
+    /// `B`. One square root gives the factor `sin θ/|e|`: with `L = |Ĉ − B|²` and
+    /// `S = |Ĉ + B|²` (`L + S = 4` for unit vectors), `|e|² = L·S/4` (`|e| = sin∠(B, Ĉ)`
+    /// and `|Ĉ ∓ B| = 2 sin`, `2 cos` of half that angle), `sin²θ = (1 − cos θ)(1 + cos θ)
+    /// = u1·L·(4 − u1·L)/4` and `4 − u1·L = S + (1 − u1)·L`, so
+    /// `sin θ/|e| = √(u1·(S + (1 − u1)·L)/S)`, every term positive: no cancellation
+    /// whether `Ĉ` is near `B` (small triangles, `L → 0`) or near `−B` (triangles around
+    /// the reference point's foot, `S → 0`). For the same reason `e` is taken as
+    /// `v − (v·B) B` from the shorter of `v = Ĉ − B` and `v = Ĉ + B` (both give `e`).
     #[inline]
     fn on_arc_from_b(&self, c_hat: DVec3, u1: f64) -> DVec3 {
-        let d = c_hat - self.b;
-        let one_minus_z = u1 * 0.5 * d.length_squared();
-        let sin_theta = safe_sqrt(one_minus_z * (2.0 - one_minus_z));
-        let e = d - d.dot(self.b) * self.b;
-        let len = e.length();
-        if len.is_nan() || len <= 0.0 {
-            return self.b;
+        let b = self.b;
+        let (d, s) = (c_hat - b, c_hat + b);
+        let (l, big_s) = (d.length_squared(), s.length_squared());
+        if !(l > 0.0 && big_s > 0.0) {
+            // Ĉ = ±B (or not finite): no arc to follow.
+            return b;
         }
-        ((1.0 - one_minus_z) * self.b + (sin_theta / len) * e).normalize()
+        let one_minus_z = u1 * 0.5 * l;
+        let ratio = (u1 * (big_s + (1.0 - u1) * l)) / big_s;
+        let v = if l <= big_s { d } else { s };
+        let e = v - v.dot(b) * b;
+        ((1.0 - one_minus_z) * b + ratio.sqrt() * e).normalize()
     }
 }
 
@@ -282,7 +298,6 @@ impl Warp for SphericalTriangle {
 
     fn sample(&self, u: DVec2) -> Sampled<DVec3> {
         debug_assert!(u.x >= 0.0 && u.x < 1.0 && u.y >= 0.0 && u.y < 1.0);
-        let pdf = 1.0 / self.solid_angle;
         // Arvo 1995: the point Ĉ on arc AC that cuts off area Â = u.x·Ω, with
         // cos|AĈ| = q = ((v t − u s) cos α − v)/((v s + u t) sin α), s + i t = e^(i(Â − α)),
         // u = t − cos α, v = s + sin α cos c. Rewritten with half-angle identities as
@@ -317,18 +332,20 @@ impl Warp for SphericalTriangle {
         };
         let q = 1.0 - delta;
         let sin_b = safe_sqrt(delta * (2.0 - delta));
-        let c_hat = (q * self.a + sin_b * self.t_ac).normalize();
+        // Unit to rounding without a normalisation: `A ⊥ t_AC`, both unit, and
+        // `q² + sin_b² = 1`. What `on_arc_from_b` takes from `Ĉ` is its direction and its
+        // distances to `±B`, which a radial error of a few ulps changes only relatively.
+        let c_hat = q * self.a + sin_b * self.t_ac;
         let w = self.on_arc_from_b(c_hat, u.y);
         let x = pull_inside(w, self.centroid, |v| self.inside(v));
-        Sampled { x, pdf }
+        Sampled {
+            x,
+            pdf: self.density,
+        }
     }
 
     fn pdf(&self, w: DVec3) -> f64 {
-        if self.inside(w) {
-            1.0 / self.solid_angle
-        } else {
-            0.0
-        }
+        if self.inside(w) { self.density } else { 0.0 }
     }
 
     fn invert(&self, w: DVec3) -> Option<DVec2> {
@@ -552,6 +569,52 @@ mod tests {
             assert!(worst <= bound, "s={s}: round trip {worst:e} > {bound:e}");
         }
         println!("size, worst round-trip |Δu|: {report:?}");
+    }
+
+    /// Near the antipode of `B` (triangles around the reference point's foot put `Ĉ` there)
+    /// the point on arc `BĈ` keeps its distance to `−B`: `|w + B|² = S + (1 − u.y)·L`
+    /// (`4 − u.y·L` for unit vectors) to `10⁻⁷` relative, for `Ĉ` `10⁻⁶` from `−B`. The
+    /// planted two-square-root form `sin θ = √((1 − z)(2 − (1 − z)))`, `e/|e|`, loses
+    /// `2 − (1 − z) ≈ S/2` to cancellation and is rejected by the same bound.
+    #[test]
+    fn arc_from_b_keeps_its_digits_near_the_antipode() {
+        let t = SphericalTriangle::new(
+            DVec3::ZERO,
+            DVec3::new(1.0, 0.0, 1e-6),
+            DVec3::new(0.0, 1.0, 1e-6),
+            DVec3::new(-1.0, -1.0, 1e-6),
+        )
+        .unwrap();
+        let b = t.b;
+        let two_roots = |c: DVec3, u1: f64| {
+            let d = c - b;
+            let one_minus_z = u1 * 0.5 * d.length_squared();
+            let sin_theta = safe_sqrt(one_minus_z * (2.0 - one_minus_z));
+            let e = d - d.dot(b) * b;
+            ((1.0 - one_minus_z) * b + (sin_theta / e.length()) * e).normalize()
+        };
+        let f = Frame::from_z(b);
+        let bound = 1e-7;
+        let (mut worst, mut worst_planted) = (0.0f64, 0.0f64);
+        for phi in [0.0f64, 1.0, 2.5, 4.0] {
+            let c = (-b + 1e-6 * (phi.cos() * f.x + phi.sin() * f.y)).normalize();
+            let (l, s) = ((c - b).length_squared(), (c + b).length_squared());
+            for u1 in [
+                ONE_MINUS_EPSILON,
+                1.0 - 1e-12,
+                1.0 - 1e-10,
+                0.999_999,
+                0.99,
+                0.5,
+            ] {
+                let expected = s + (1.0 - u1) * l;
+                let rel = |w: DVec3| ((w + b).length_squared() - expected).abs() / expected;
+                worst = worst.max(rel(t.on_arc_from_b(c, u1)));
+                worst_planted = worst_planted.max(rel(two_roots(c, u1)));
+            }
+        }
+        assert!(worst <= bound, "{worst:e}");
+        assert!(worst_planted > bound, "planted {worst_planted:e}");
     }
 
     #[test]
