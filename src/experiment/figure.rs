@@ -64,8 +64,8 @@ pub struct CurveFit {
     pub regime: Regime,
     /// The fit of the measured points, with two or more usable points in the window.
     pub fit: Option<PowerFit>,
-    /// The same fit of the theory curve at the `x` of the points used, where every one has
-    /// a positive finite theory value.
+    /// The same fit, with the same weights, of the theory curve at the `x` of the points
+    /// used, where every one has a positive finite theory value.
     pub theory: Option<PowerFit>,
     /// The `x` of the points used.
     pub used: Vec<f64>,
@@ -319,9 +319,15 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
                 };
                 let theory_ys: Option<Vec<f64>> =
                     used.iter().map(|p| theory_of(p.2)).collect::<Option<_>>();
+                // The theory curve is fitted with the points' own weights: on a curve that is
+                // not a power law (MIS, whose relative variance bends), a weighted and an
+                // unweighted fit of the same values have different slopes.
                 let theory = theory_ys
                     .filter(|ty| ty.iter().all(|v| v.is_finite() && *v > 0.0))
-                    .and_then(|ty| fit_power_law(&xs, &ty));
+                    .and_then(|ty| match &sigmas {
+                        Some(sg) => fit_power_law_weighted(&xs, &ty, sg),
+                        None => fit_power_law(&xs, &ty),
+                    });
                 if let Some(f) = &fit {
                     fitted.extend(used.iter().map(|p| p.2.clone()));
                     series.push(fit_line(f, &xs, colour));
@@ -531,6 +537,43 @@ mod tests {
         let svg = d.chart.to_svg(900, 560);
         assert!(svg.contains("radius ≤ 0.1"), "the window is stated");
         assert!(svg.contains("whose verdict is unreliable"));
+    }
+
+    /// The theory's slope is fitted with the points' weights: on a bent curve
+    /// (`y = 1 − x²`, not a power law) whose measured points are its exact values, with
+    /// intervals 100× tighter at the large `x`, the measured and the theory slope are the
+    /// same and the interval holds it. The unweighted theory fit, planted beside it, has
+    /// another slope, outside the interval.
+    #[test]
+    fn theory_slope_uses_the_points_weights() {
+        let s = spec("error_bars = true\n");
+        let mut t = Table::default();
+        let xs = [0.01, 0.03, 0.1, 0.3, 0.6];
+        let mut ys = Vec::new();
+        for &x in &xs {
+            let y = 1.0 - x * x;
+            ys.push(y);
+            let mut r = row("mis-one-sample", x, y, "consistent");
+            r.set("theory_rel_variance", Value::Num(y));
+            let half = if x > 0.2 { 1e-5 } else { 1e-3 };
+            r.set("rel_variance_lo", Value::Num(y * (1.0 - half)));
+            r.set("rel_variance_hi", Value::Num(y * (1.0 + half)));
+            t.push(r);
+        }
+        let d = draw(&s, &s.figures[0], &t);
+        let f = &d.fits[0];
+        let (fit, theory) = (f.fit.unwrap(), f.theory.unwrap());
+        assert!(
+            (fit.slope - theory.slope).abs() < 1e-12,
+            "{fit:?} {theory:?}"
+        );
+        assert_eq!(f.agrees_with_theory(), Some(true));
+        let planted = fit_power_law(&xs, &ys).unwrap();
+        let (lo, hi) = fit.slope_ci.unwrap();
+        assert!(
+            planted.slope < lo || planted.slope > hi,
+            "{planted:?} {fit:?}"
+        );
     }
 
     /// Regimes are fitted separately: a kink at x = 0.01 gives the two slopes, not their mix.
