@@ -313,10 +313,11 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
                             .then(|| (hi.ln() - lo.ln()) / (2.0 * 1.959_963_984_540_054))
                     })
                     .collect();
-                let fit = match &sigmas {
-                    Some(sg) => fit_power_law_weighted(&xs, &ys, sg),
-                    None => fit_power_law(&xs, &ys),
+                let fit_of = |ys: &[f64]| match &sigmas {
+                    Some(sg) => fit_power_law_weighted(&xs, ys, sg),
+                    None => fit_power_law(&xs, ys),
                 };
+                let fit = fit_of(&ys);
                 let theory_ys: Option<Vec<f64>> =
                     used.iter().map(|p| theory_of(p.2)).collect::<Option<_>>();
                 // The theory curve is fitted with the points' own weights: on a curve that is
@@ -324,10 +325,7 @@ pub fn draw(spec: &Spec, fig: &Figure, table: &Table) -> DrawnFigure {
                 // unweighted fit of the same values have different slopes.
                 let theory = theory_ys
                     .filter(|ty| ty.iter().all(|v| v.is_finite() && *v > 0.0))
-                    .and_then(|ty| match &sigmas {
-                        Some(sg) => fit_power_law_weighted(&xs, &ty, sg),
-                        None => fit_power_law(&xs, &ty),
-                    });
+                    .and_then(|ty| fit_of(&ty));
                 if let Some(f) = &fit {
                     fitted.extend(used.iter().map(|p| p.2.clone()));
                     series.push(fit_line(f, &xs, colour));

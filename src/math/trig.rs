@@ -99,17 +99,18 @@ pub fn sin_cos_quarter_turn(f: f64) -> (f64, f64) {
 /// assumed); a call on any path makes the caller spill and reload its registers around it.
 #[inline]
 pub fn round_half_even(x: f64) -> f64 {
-    const TWO_52: f64 = 4503599627370496.0; // 2⁵²
     let a = x.abs();
-    let r = ((a + TWO_52) - TWO_52).copysign(x);
+    let r = round_unsigned(a).copysign(x);
     if a < TWO_52 { r } else { x }
 }
+
+/// `2⁵²`: from it up, consecutive `f64` are at least 1 apart.
+const TWO_52: f64 = 4503599627370496.0;
 
 /// `x` rounded to the nearest integer, ties to even, for `0 ≤ x < 2⁵²` (as
 /// [`round_half_even`] there, without its sign and range handling).
 #[inline]
 fn round_unsigned(x: f64) -> f64 {
-    const TWO_52: f64 = 4503599627370496.0; // 2⁵²
     (x + TWO_52) - TWO_52
 }
 
