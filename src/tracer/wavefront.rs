@@ -117,6 +117,9 @@ pub struct Wavefront {
     /// [`Scene::light_pdf`] takes them (`LightSelector::pmf`, `AreaSampler::pdf_area`).
     light_pmf: f64,
     light_pdf_area: f64,
+    /// Bit `k` set when object `k` is among some object's occluders: the only objects a
+    /// shadow ray is tested against (the others block no lane's ray).
+    casters: u64,
 }
 
 /// The per-lane state of a wave (structure of arrays).
@@ -162,6 +165,8 @@ struct Lanes {
     bpdf: [f64; L],
     prev: [[f64; L]; 3],
     pb: [f64; L],
+    /// Each pixel's sample values of the batch, by sample.
+    vals: [[f64; SPP_BATCH as usize]; L],
 }
 
 /// A lane kernel compiled once per [`Width`], each copy its own non-inlined function taking
@@ -368,8 +373,10 @@ impl Wavefront {
                 occluders,
             });
         }
+        let casters = objects.iter().fold(0u64, |m, o| m | o.occluders);
         Some(Wavefront {
             objects,
+            casters,
             light,
             integrator: *integrator,
             light_pmf: scene.selector().pmf(0),
@@ -427,9 +434,10 @@ impl Wavefront {
         let npix = (tw * (y1 - y0) as usize).min(L);
         let ns = ((spp - b * SPP_BATCH).min(SPP_BATCH)) as usize;
         let image_width = scene.camera.width as u64;
-        // The lanes' arrays (~70 kB) are kept per thread between calls: every value a wave
-        // reads is written earlier in the same wave, so what is left from the last call
-        // never matters.
+        // The lanes' arrays (~100 kB) are kept per thread between calls: every value a wave
+        // reads is written earlier in the same wave, and every sample value `vals[p][j]`
+        // (`p < npix`, `j < ns`) when its path ends, before the moments read it, so what is
+        // left from the last call never matters.
         let mut st = SCRATCH
             .with(|c| c.borrow_mut().take())
             .unwrap_or_else(lanes);
@@ -444,7 +452,6 @@ impl Wavefront {
                 rng[k][i] = s[k];
             }
         }
-        let mut vals = vec![[0.0f64; SPP_BATCH as usize]; npix];
         let mut rays = 0u64;
         for j in 0..ns {
             st.s = rng;
@@ -453,17 +460,19 @@ impl Wavefront {
             let mut depth = 1u32;
             while n > 0 {
                 rays += n as u64;
-                self.trace(width, &mut st, n);
+                self.trace(width, &mut st, n, self.needs_hit_points(depth));
                 rays += self.vertex(width, &mut st, n, depth);
                 // Paths that end: their result and stream go back to the pixel.
                 let mut w = 0;
                 for i in 0..n {
                     let p = st.pix[i] as usize;
                     if st.more[i] {
-                        move_lane(&mut st, i, w);
+                        if w != i {
+                            move_lane(&mut st, i, w);
+                        }
                         w += 1;
                     } else {
-                        vals[p][j] = st.l[i];
+                        st.vals[p][j] = st.l[i];
                         for k in 0..4 {
                             rng[k][p] = st.s[k][i];
                         }
@@ -473,7 +482,10 @@ impl Wavefront {
                 depth += 1;
             }
         }
-        let out = vals.iter().map(|v| Moments::from_batch(&v[..ns])).collect();
+        let out = st.vals[..npix]
+            .iter()
+            .map(|v| Moments::from_batch(&v[..ns]))
+            .collect();
         SCRATCH.with(|c| *c.borrow_mut() = Some(st));
         (out, rays)
     }
@@ -501,10 +513,23 @@ impl Wavefront {
         );
     }
 
-    /// The nearest hit of every lane's ray: `t`, `obj` and the object's plane data, then the
-    /// hit point re-projected onto the plane and its error bound ([`Shape::hit_at`]).
+    /// Whether the vertices at depth `depth` read their hit points: `light` samples the
+    /// light at its one vertex, `mis` weights the emission it finds by the light's density
+    /// from the previous vertex toward the hit point, and the others read the point only
+    /// where they scatter (`depth ≤ max_depth`).
     #[inline(always)]
-    fn trace(&self, width: Width, st: &mut Lanes, n: usize) {
+    fn needs_hit_points(&self, depth: u32) -> bool {
+        matches!(
+            self.integrator.kind,
+            IntegratorKind::Light | IntegratorKind::Mis
+        ) || depth <= self.integrator.settings.max_depth
+    }
+
+    /// The nearest hit of every lane's ray: `t`, `obj` and the object's plane data, then,
+    /// where `points`, the hit point re-projected onto the plane and its error bound
+    /// ([`Shape::hit_at`]).
+    #[inline(always)]
+    fn trace(&self, width: Width, st: &mut Lanes, n: usize, points: bool) {
         let n = n.min(L);
         for i in 0..n {
             st.t[i] = f64::INFINITY;
@@ -524,6 +549,9 @@ impl Wavefront {
                     nearest_disk(width, n, k, obj, radius, o, d, t, hit, gn, gc, extent, cmax)
                 }
             }
+        }
+        if !points {
+            return;
         }
         hit_points(
             width,
@@ -602,6 +630,12 @@ impl Wavefront {
             st.albedo[i] = o.albedo;
             st.occ[i] = o.occluders;
             st.live[i] = true;
+        }
+        if !st.live[..n].iter().any(|&l| l) {
+            // No lane scatters here (past `max_depth`, a miss, the back of a one-sided
+            // surface, a black material): every path ends with what it has, and no stage
+            // below would draw a number, trace a ray or change a result.
+            return 0;
         }
         let mut shadow = 0;
         if !bsdf_only {
@@ -713,8 +747,11 @@ impl Wavefront {
         for i in 0..n {
             shadow += u64::from(st.more[i]);
         }
-        // Shadow rays against each object that can block some lane.
+        // Shadow rays against each object that can block some lane's ray.
         for (k, obj) in self.objects.iter().enumerate() {
+            if (self.casters >> k) & 1 == 0 {
+                continue;
+            }
             let (center, normal) = (obj.center, obj.n);
             let (o, d, t, occ, val) = (&st.o, &st.wi, &st.t, &st.occ, &mut st.val);
             match obj.kind {
@@ -1206,6 +1243,7 @@ fn lanes() -> Box<Lanes> {
         bpdf: [0.0; L],
         prev: [[0.0; L]; 3],
         pb: [0.0; L],
+        vals: [[0.0; SPP_BATCH as usize]; L],
     })
 }
 
