@@ -541,12 +541,18 @@ impl Wavefront {
             let (t, hit, gn, gc) = (&mut st.t, &mut st.obj, &mut st.gn, &mut st.gc);
             let (extent, cmax) = (&mut st.extent, &mut st.cmax);
             let k = k as u32;
-            match obj.kind {
-                Planar::Rectangle { dual_u, dual_v } => nearest_rect(
+            match (obj.kind, points) {
+                (Planar::Rectangle { dual_u, dual_v }, true) => nearest_rect(
                     width, n, k, obj, dual_u, dual_v, o, d, t, hit, gn, gc, extent, cmax,
                 ),
-                Planar::Disk { radius } => {
+                (Planar::Rectangle { dual_u, dual_v }, false) => nearest_rect_hit(
+                    width, n, k, obj, dual_u, dual_v, o, d, t, hit, gn, gc, extent, cmax,
+                ),
+                (Planar::Disk { radius }, true) => {
                     nearest_disk(width, n, k, obj, radius, o, d, t, hit, gn, gc, extent, cmax)
+                }
+                (Planar::Disk { radius }, false) => {
+                    nearest_disk_hit(width, n, k, obj, radius, o, d, t, hit, gn, gc, extent, cmax)
                 }
             }
         }
@@ -834,8 +840,11 @@ type NearestOut<'a> = (
     &'a mut [f64; L],
 );
 
+/// The nearest-hit update of every lane against object `k` (inside test `inside`): `t`,
+/// object and normal where it is hit first, and with `POINTS` the center, error extent and
+/// `|center|∞` that [`hit_points`] reads (without, those three are left as they are).
 #[inline(always)]
-fn nearest_kernel(
+fn nearest_kernel<const POINTS: bool>(
     n: usize,
     k: u32,
     obj: WaveObject,
@@ -849,10 +858,14 @@ fn nearest_kernel(
         obj_out[i] = if hit { k } else { obj_out[i] };
         for c in 0..3 {
             gn[c][i] = pick(hit, obj.n[c], gn[c][i]);
-            gc[c][i] = pick(hit, obj.center[c], gc[c][i]);
         }
-        extent[i] = pick(hit, obj.extent, extent[i]);
-        cmax[i] = pick(hit, obj.center_max, cmax[i]);
+        if POINTS {
+            for c in 0..3 {
+                gc[c][i] = pick(hit, obj.center[c], gc[c][i]);
+            }
+            extent[i] = pick(hit, obj.extent, extent[i]);
+            cmax[i] = pick(hit, obj.center_max, cmax[i]);
+        }
     }
 }
 
@@ -975,7 +988,30 @@ kernel! {
         cmax: &mut [f64; L],
     ) {
         let out = (t, hit, gn, gc, extent, cmax);
-        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_parallelogram(p, dual_u, dual_v));
+        nearest_kernel::<true>(n, k, obj, (o, d), out, move |p| inside_parallelogram(p, dual_u, dual_v));
+    }
+}
+
+kernel! {
+    /// [`nearest_rect`] for a trace whose hit points are not read: `gc`, `extent` and `cmax`
+    /// are left as they are.
+    fn nearest_rect_hit(
+        n: usize,
+        k: u32,
+        obj: WaveObject,
+        dual_u: DVec3,
+        dual_v: DVec3,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &mut [f64; L],
+        hit: &mut [u32; L],
+        gn: &mut [[f64; L]; 3],
+        gc: &mut [[f64; L]; 3],
+        extent: &mut [f64; L],
+        cmax: &mut [f64; L],
+    ) {
+        let out = (t, hit, gn, gc, extent, cmax);
+        nearest_kernel::<false>(n, k, obj, (o, d), out, move |p| inside_parallelogram(p, dual_u, dual_v));
     }
 }
 
@@ -997,7 +1033,30 @@ kernel! {
     ) {
         let out = (t, hit, gn, gc, extent, cmax);
         let nn = obj.n;
-        nearest_kernel(n, k, obj, (o, d), out, move |p| inside_disk(p, nn, radius));
+        nearest_kernel::<true>(n, k, obj, (o, d), out, move |p| inside_disk(p, nn, radius));
+    }
+}
+
+kernel! {
+    /// [`nearest_disk`] for a trace whose hit points are not read: `gc`, `extent` and `cmax`
+    /// are left as they are.
+    fn nearest_disk_hit(
+        n: usize,
+        k: u32,
+        obj: WaveObject,
+        radius: f64,
+        o: &[[f64; L]; 3],
+        d: &[[f64; L]; 3],
+        t: &mut [f64; L],
+        hit: &mut [u32; L],
+        gn: &mut [[f64; L]; 3],
+        gc: &mut [[f64; L]; 3],
+        extent: &mut [f64; L],
+        cmax: &mut [f64; L],
+    ) {
+        let out = (t, hit, gn, gc, extent, cmax);
+        let nn = obj.n;
+        nearest_kernel::<false>(n, k, obj, (o, d), out, move |p| inside_disk(p, nn, radius));
     }
 }
 
