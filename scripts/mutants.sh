@@ -106,6 +106,14 @@ lab=$(realpath -m "${MUTANTS_LAB:-/tmp/mclab-mutants-lab}")
 CARGO_TARGET_DIR=$(realpath -m "${MUTANTS_TARGET_DIR:-../mutants-target}")
 export CARGO_TARGET_DIR
 mkdir -p "$out" "$lab"
+# One run at a time per copy: a second run (even `-- --list`) would refresh the copy from
+# the worktree while the first has a mutant written into it, putting the original back
+# under the first run's build and making that mutant look missed.
+exec 9>"$lab.lock"
+if ! flock -n 9; then
+  echo "MUTANTS_LAB: $lab is in use by another run of this script; wait for it, or set MUTANTS_LAB and MUTANTS_TARGET_DIR to another copy" >&2
+  exit 2
+fi
 # The tracked and new files of the worktree (not target/, not git's own files). Only files
 # whose content differs are copied, and with a new modification time: a file a mutant
 # touched is then newer than the build of that mutant, so cargo rebuilds it (copying with
