@@ -623,7 +623,8 @@ mod tests {
 
     /// Runs of 0 and 1 samples have no variance estimate: `unreliable` for that reason (not
     /// for want of hits), no upper variance bound, and no efficiency or time to 1%; at 2
-    /// samples the variance, efficiency and time to 1% are reported.
+    /// samples the variance and efficiency are reported, and the time to 1% where it lies
+    /// within 2× of the measured time.
     #[test]
     fn runs_of_zero_one_and_two_samples() {
         for (m, n) in [(Moments::new(), 0), (Moments::from_slice(&[0.4]), 1)] {
@@ -648,13 +649,22 @@ mod tests {
         assert_eq!(r.time_to_1pct, None);
         assert!((r.efficiency.unwrap() - 1e5).abs() < 1e-6);
         assert_eq!(r.efficiency_ci, None);
+        // 0.495 and 0.505: s² = 5e-5 needs N = 5e-5/0.005² = 2 samples for 1 % of 0.5,
+        // the measured 1 ms itself: two samples are enough for a time to 1 %.
+        let r = report(Moments::from_slice(&[0.495, 0.505]), 0.5);
+        let t = r
+            .time_to_1pct
+            .expect("two samples, within the measured range");
+        assert!((t / 1e-3 - 1.0).abs() < 1e-12, "{t}");
     }
 
-    /// `time_to_1pct` is given within 2× of the measured time only. Values `0.5 ± 1`
-    /// (`s² = N/(N − 1)`) need `N₁% = 40000·N/(N − 1)` samples for 1 % of 0.5, so
-    /// `T = 40000/(N − 1)·seconds`: `2.0001×` at `N = 20000` (not given), `1.9999×` at
-    /// `N = 20002` (given), `1.000025×` at `N = 40000`, `4×` at `10000` (not given); a rule
-    /// that extrapolates without limit would give all four.
+    /// `time_to_1pct` is given within 2× of the measured time only, on both sides. Values
+    /// `0.5 ± 1` (`s² = N/(N − 1)`) need `N₁% = 40000·N/(N − 1)` samples for 1 % of 0.5, so
+    /// `T = 40000/(N − 1)·seconds`: `4×` at `N = 10000` and `2.0001×` at `20000` (not
+    /// given), `1.9999×` at `20002`, `1.000025×` at `40000` and `0.500006×` at `80000`
+    /// (given), `0.49999×` at `80004` and `0.4×` at `100000` (not given: the run is already
+    /// more precise than 1 %, and the time is an interpolation below half the measured
+    /// one). A rule that extrapolates without limit would give all seven.
     #[test]
     fn time_to_1pct_is_not_extrapolated_beyond_twice_the_measured_time() {
         for (n, given) in [
@@ -662,6 +672,9 @@ mod tests {
             (20_000, false),
             (20_002, true),
             (40_000, true),
+            (80_000, true),
+            (80_004, false),
+            (100_000, false),
         ] {
             let mut m = Moments::repeated(1.5, n / 2);
             m.merge(&Moments::repeated(-0.5, n / 2));
