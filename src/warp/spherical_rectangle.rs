@@ -21,15 +21,20 @@ use glam::{DVec2, DVec3};
 /// abscissa `x_u` such that the strip `[x₀, x_u] × [y₀, y₁]` holds solid angle `u.x·Ω`, and
 /// `u.y` is linear in `h = y/√(x_u² + y² + z₀²)` along the chosen line. `u = (0, 0)` is the
 /// corner `center − edge_u/2 − edge_v/2`, `u.x` runs along `edge_u`, `u.y` along `edge_v`.
-/// The closed form for `x_u` loses about `log₁₀(1/s²)` digits for rectangles of angular
-/// size `s` (its offset `k` is `O(1)` while `Ω = O(s²)`), so it is refined by Newton steps
-/// on the strip's solid angle from two Van Oosterom–Strackee triangles, which stop when the
-/// step, or the next step by Newton's quadratic convergence, is below rounding (one strip
-/// evaluation for a start within about `10⁻⁸` of the rectangle's distance); results are
-/// clamped to the rectangle; a direction that rounding puts a hair outside (edge-on views)
-/// is pulled towards the centre direction until the ray test passes. Measured round trip
-/// `max|u − invert(sample(u))|` (`tests::accuracy_against_size`, 41² points): `8.9·10⁻¹⁵`
-/// at `s = 10⁻¹`, `8.9·10⁻¹³` at `10⁻³`, `8.4·10⁻¹¹` at `10⁻⁵`, `7.0·10⁻⁹` at `10⁻⁷`.
+/// The closed form for `x_u` (one square root and one division from Ureña et al.'s angle
+/// `u.x·Ω + k`) loses about `log₁₀(1/s²)` digits for rectangles of angular size `s` (its
+/// offset `k` is `O(1)` while `Ω = O(s²)`), so it is refined by Newton steps on the
+/// strip's solid angle from two Van Oosterom–Strackee triangles, their residual against
+/// the target taken as a tangent (no `atan2`), which stop when the step, or the next step
+/// by Newton's quadratic convergence, is below rounding (one strip evaluation for a start
+/// within about `10⁻⁸` of the rectangle's distance); results are clamped to the
+/// rectangle. The direction is `(x_u/|p|, h, z₀/|p|)` for the point `p` of the line,
+/// `1/|p|` one square root of a sum of positive terms (see `sample`), so no normalisation
+/// follows and `u.y = 0` is the normalised edge point; a direction that rounding
+/// puts a hair outside (edge-on views) is pulled towards the centre direction until the
+/// ray test passes. Measured round trip `max|u − invert(sample(u))|`
+/// (`tests::accuracy_against_size`, 41² points): `6.8·10⁻¹⁵` at `s = 10⁻¹`, `8.3·10⁻¹³`
+/// at `10⁻³`, `8.2·10⁻¹¹` at `10⁻⁵`, `7.1·10⁻⁹` at `10⁻⁷`.
 ///
 /// # Inverse
 /// Intersect the ray with the plane, then `u.x = Ω([x₀, x_u] × [y₀, y₁])/Ω` (two triangles)
@@ -69,6 +74,10 @@ pub struct SphericalRectangle {
     /// `Ω/(2π)` and `k/(2π)`: Ureña et al.'s angle `u.x·Ω + k` in turns.
     solid_angle_turns: f64,
     k_turns: f64,
+    /// `Ω/(4π)`: `u.x` times this is the half target angle `u.x·Ω/2` in turns.
+    half_turns: f64,
+    /// `z₀²/(y₀² + z₀²)`, which is `1 − b₀²` without its cancellation when `|y₀| ≫ |z₀|`.
+    q: f64,
     /// `y₀² + z₀²`, `y₁² + z₀²`, `y₀y₁ + z₀²`: the parts of the corners' lengths and dot
     /// products that do not depend on the strip's moving edge `x`.
     c0: f64,
@@ -80,8 +89,10 @@ pub struct SphericalRectangle {
     /// `1/(|(x₀, y₀, z₀)|²·|(x₀, y₁, z₀)|)`: brings the triangles' Van Oosterom–Strackee
     /// numerators and denominators to `O(1)` before their product is taken.
     vos_scale: f64,
-    /// `1/|z₀|`, a bound on `|f''/(2f')|` of the strip's solid angle in `x`.
-    inv_depth: f64,
+    /// The Newton step that ends [`Self::refine_x`]: `max(tol, √(tol·|z₀|/4))` with the
+    /// rounding tolerance `tol = 2ε·max(|x₀|, |x₁|)`; one comparison in place of two
+    /// (which of them holds varies from call to call, a branch mispredicted often).
+    newton_stop: f64,
     /// `|edge_v|`, the strip's height, exact (`y₁ − y₀` rounds `y₀` and `y₁`' errors into it).
     height: f64,
     /// How far outside the rectangle (in `x` and `y`) a hit still counts as on it.
@@ -162,13 +173,18 @@ impl SphericalRectangle {
             b1: n2.z,
             solid_angle_turns: 0.0,
             k_turns: k / TWO_PI,
+            half_turns: 0.0,
+            q: z0 * z0 / c0,
             c0,
             c1,
             c01,
             l0,
             l1,
             vos_scale: 1.0 / (l0 * l0 * l1),
-            inv_depth: -1.0 / z0,
+            newton_stop: {
+                let tol = 2.0 * f64::EPSILON * x0.abs().max(x1.abs());
+                tol.max((0.25 * tol * -z0).sqrt())
+            },
             height: lv,
             edge_tol: 8.0 * f64::EPSILON * (x0.abs() + x1.abs() + y0.abs() + y1.abs() - z0),
             solid_angle: 0.0,
@@ -178,6 +194,7 @@ impl SphericalRectangle {
         r.solid_angle = solid_angle;
         r.density = 1.0 / solid_angle;
         r.solid_angle_turns = solid_angle / TWO_PI;
+        r.half_turns = solid_angle / (2.0 * TWO_PI);
         if !(solid_angle > 0.0 && (1.0 / solid_angle).is_finite() && k.is_finite()) {
             return Err(ParamError::new(
                 "edge_u, edge_v",
@@ -231,6 +248,15 @@ impl SphericalRectangle {
     ///   Trans. Biomed. Eng. BME-30(2).
     #[inline]
     fn strip(&self, x: f64, w: f64) -> (f64, f64, f64) {
+        let (re, im, lb, lc) = self.strip_parts(x, w);
+        (2.0 * im.atan2(re).abs(), lb, lc)
+    }
+
+    /// The parts of [`Self::strip`]'s product `(N₁ + iD)(N₂ + iD)`, real `N₁N₂ − D²` and
+    /// imaginary `D(N₁ + N₂)` (`≤ 0`; the strip's `Ω/2` is the argument of
+    /// `re − i·im`), with `|(x, y₀, z₀)|` and `|(x, y₁, z₀)|`.
+    #[inline]
+    fn strip_parts(&self, x: f64, w: f64) -> (f64, f64, f64, f64) {
         let (xx, xx0) = (x * x, x * self.x0);
         let (lb, lc) = self.lengths(x);
         let (la, ld) = (self.l0, self.l1);
@@ -245,42 +271,58 @@ impl SphericalRectangle {
             n1 * self.vos_scale,
             n2 * self.vos_scale,
         );
-        let half = (d * (n1 + n2)).atan2(n1 * n2 - d * d);
-        (2.0 * half.abs(), lb, lc)
+        (n1 * n2 - d * d, d * (n1 + n2), lb, lc)
     }
 
     /// Newton steps on `Ω([x₀, x]) = target` from Ureña et al.'s `x`, with the accurate
     /// strip solid angle and `dΩ/dx = |z₀|/(x² + z₀²)·(h₁ − h₀)`: restores the digits the
     /// closed form loses for small rectangles (its offset `k` is `O(1)` while `Ω = O(s²)`).
-    /// Returns `x` and `|(x, y₀, z₀)|`, `|(x, y₁, z₀)|`.
+    /// `target` is given by `(sin τ, cos τ)` of its half `τ = target/2`. Returns `x` and
+    /// `|(x, y₀, z₀)|`, `|(x, y₁, z₀)|`.
+    ///
+    /// The residual is taken without an `atan2`: with the strip's product `re − i·im`
+    /// ([`Self::strip_parts`], argument `Ω(x)/2`), `r = Ω(x)/2 − τ` is the argument of
+    /// `(re − i·im)(cos τ − i sin τ)`, so `tan r = num/den` with
+    /// `num = −(im·cos τ + re·sin τ)`, `den = re·cos τ − im·sin τ`. Where `|r| < π/4`
+    /// (`den > |num|`, every call whose start is anywhere near the root) the step is
+    /// `2·tan r/Ω'` in place of `2r/Ω'`: Newton's iteration on `tan(Ω(x)/2 − τ)`, which has
+    /// the same root and, there, the same first and second derivatives up to the factor
+    /// `½` (`tan r = r + r³/3`), so the convergence below is unchanged; elsewhere `r` itself
+    /// is taken by `atan2(num, den)`. `num` loses no digits to the product: both of its
+    /// terms are `O(τ)` for a small strip, so its error is `ε·O(τ)`, relative to `Ω`.
     ///
     /// Newton's error after a step of size `e` is `|f''/(2f')|·e²` to leading order, and
     /// `|f''/f'| ≤ 4|x|/(x² + z₀²) ≤ 2/|z₀|` (from `d ln f'/dx`, the mean value of
-    /// `∂ᵧ(y/r³)/∂ᵧ(y/r)` bounded by `2/(x² + z₀²)`); so the iteration stops, without
+    /// `∂ᵧ(y/r³)/∂ᵧ(y/r)` bounded by `2/(x² + z₀²)`); the tangent's `r³/3` adds at most
+    /// `e³/(3z₀²)`, a fraction `2e/(3|z₀|)` of that. So the iteration stops, without
     /// evaluating the strip again, once the step is below the rounding tolerance or the
-    /// next one would be (`e²/|z₀| ≤ tol/4`).
-    fn refine_x(&self, mut x: f64, target: f64) -> (f64, f64, f64) {
+    /// next one would be (`e²/|z₀| ≤ tol/4`, `e ≤ √(tol·|z₀|/4)`): `e ≤ newton_stop`.
+    fn refine_x(&self, mut x: f64, (sin_t, cos_t): (f64, f64)) -> (f64, f64, f64) {
         let z0 = self.z0;
-        let tol = 2.0 * f64::EPSILON * self.x0.abs().max(self.x1.abs());
-        let (mut omega, mut lb, mut lc) = self.strip(x, x - self.x0);
+        let (mut re, mut im, mut lb, mut lc) = self.strip_parts(x, x - self.x0);
         for _ in 0..4 {
-            let f = omega - target;
             let slope = -z0 / (x * x + z0 * z0) * (self.y1 / lc - self.y0 / lb);
-            if !(slope > 0.0 && f.is_finite()) {
+            let num = -(im * cos_t + re * sin_t);
+            let den = re * cos_t - im * sin_t;
+            let newton = if den > num.abs() {
+                2.0 * num / (den * slope)
+            } else {
+                2.0 * num.atan2(den) / slope
+            };
+            if !(slope > 0.0 && newton.is_finite()) {
                 break;
             }
-            let next = (x - f / slope).clamp(self.x0, self.x1);
+            let next = (x - newton).clamp(self.x0, self.x1);
             let step = (next - x).abs();
-            if step == 0.0 {
-                break;
-            }
             x = next;
-            if step <= tol || step * step * self.inv_depth <= 0.25 * tol {
-                (lb, lc) = self.lengths(x);
+            if step <= self.newton_stop {
                 break;
             }
-            (omega, lb, lc) = self.strip(x, x - self.x0);
+            (re, im, lb, lc) = self.strip_parts(x, x - self.x0);
         }
+        // Whether or not the last step moved `x` (a zero step and a step of a few ulps are
+        // equally likely, so no branch on which), the lengths of the `x` returned.
+        let (lb, lc) = self.lengths(x);
         (x, lb, lc)
     }
 
@@ -307,34 +349,40 @@ impl Warp for SphericalRectangle {
         debug_assert!(u.x >= 0.0 && u.x < 1.0 && u.y >= 0.0 && u.y < 1.0);
         let z0 = self.z0;
         // Ureña et al.'s angle `u.x·Ω + k`, in turns (a starting point for Newton's
-        // steps, which fix the digits its offset `k` costs).
+        // steps, which fix the digits its offset `k` costs), and the target's half angle.
         let (sin_au, cos_au) = sin_cos_2pi(u.x * self.solid_angle_turns + self.k_turns);
-        let fu = (cos_au * self.b0 - self.b1) / sin_au;
-        let cu = (1.0 / (fu * fu + self.b0 * self.b0).sqrt())
-            .copysign(fu)
-            .clamp(-1.0, 1.0);
-        let xu = -(cu * z0) / safe_sqrt((1.0 - cu) * (1.0 + cu));
+        let target = sin_cos_2pi(u.x * self.half_turns);
+        // Ureña et al.'s `f = (cos a·b₀ − b₁)/sin a`, `c = sign(f)/√(f² + b₀²)`,
+        // `x = −c·z₀/√(1 − c²)`, in one square root and one division: with
+        // `n = cos a·b₀ − b₁`, `c²/(1 − c²) = 1/(f² + b₀² − 1) = sin²a/(n² − q·sin²a)`,
+        // `q = 1 − b₀²`, and `x` has the sign of `f` (`−z₀ > 0`).
+        let n = cos_au * self.b0 - self.b1;
+        let r2 = n * n - self.q * (sin_au * sin_au);
+        let xu = -z0 * sin_au / safe_sqrt(r2).copysign(n);
         let xu = if xu.is_nan() {
             self.x0
         } else {
             xu.clamp(self.x0, self.x1)
         };
-        let (xu, lb, lc) = self.refine_x(xu, u.x * self.solid_angle);
+        let (xu, lb, lc) = self.refine_x(xu, target);
+        // The point `p = (x_u, y, z₀)` with `y/|p| = h` has `|p|² = d²/(1 − h²)`
+        // (`d² = x_u² + z₀²`), so its direction is `(x_u/|p|, h, z₀/|p|)`. With
+        // `h = (1 − t)h₀ + t·h₁` (`t = u.y`), `1 − h² = (1 − t)(1 − h₀²) + t(1 − h₁²) +
+        // t(1 − t)(h₁ − h₀)²`, and at the ends `1 − h₀² = d²/|(x_u, y₀, z₀)|²`,
+        // `1 − h₁² = d²/|(x_u, y₁, z₀)|²`: every term is positive, so `1/|p|` keeps its
+        // digits where `|h| → 1` (a reference near the plane), and `t = 0` is exactly the
+        // normalised edge point.
+        let (inv_lb, inv_lc) = (1.0 / lb, 1.0 / lc);
         let (h0, h1) = (self.y0 / lb, self.y1 / lc);
-        let hv = h0 + u.y * (h1 - h0);
-        let hv2 = hv * hv;
-        let d2 = xu * xu + z0 * z0;
-        let yv = if hv2 < 1.0 {
-            hv * (d2 / ((1.0 - hv) * (1.0 + hv))).sqrt()
-        } else {
-            self.y1
-        };
-        let yv = if yv.is_nan() {
-            self.y0
-        } else {
-            yv.clamp(self.y0, self.y1)
-        };
-        let w = (xu * self.ex + yv * self.ey + z0 * self.ez).normalize();
+        let t = u.y;
+        let hv = (h0 + t * (h1 - h0)).max(h0).min(h1);
+        let inv_d2 = 1.0 / (xu * xu + z0 * z0);
+        let dh = h1 - h0;
+        let inv_len2 = (1.0 - t) * (inv_lb * inv_lb)
+            + t * (inv_lc * inv_lc)
+            + (t * (1.0 - t)) * (dh * dh) * inv_d2;
+        let inv_len = inv_len2.sqrt();
+        let w = (xu * inv_len) * self.ex + hv * self.ey + (z0 * inv_len) * self.ez;
         // Edge-on views (the reference nearly in the plane) can put a corner a hair outside.
         let w = pull_inside(w, self.centre, |v| self.pdf(v) > 0.0);
         Sampled {
