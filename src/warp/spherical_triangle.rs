@@ -98,11 +98,11 @@ pub(crate) fn angle_between(u: DVec3, v: DVec3) -> f64 {
 /// from chords (`1 − B·Ĉ = |Ĉ − B|²/2`) and tangents from edge vectors, so only the chord
 /// `|B − A|` of unit vectors is left inexact: errors grow as `ε/s`. Measured round-trip
 /// error `max|u − invert(sample(u))|` (`tests::accuracy_against_size`, 41² points,
-/// `u.y ≥ 0.05`): `1.6·10⁻¹⁵` at `s = 10⁻¹`, `2.2·10⁻¹³` at `10⁻³`, `1.7·10⁻¹¹` at `10⁻⁵`,
+/// `u.y ≥ 0.05`): `1.7·10⁻¹⁵` at `s = 10⁻¹`, `2.2·10⁻¹³` at `10⁻³`, `1.7·10⁻¹¹` at `10⁻⁵`,
 /// `1.8·10⁻⁹` at `10⁻⁷`. A sample that rounding would put outside the triangle (beyond
 /// the inside test's few-ulp tolerance) is moved towards the centroid direction by the
 /// smallest power-of-ten fraction that brings it inside, so output is always finite, unit
-/// and inside.
+/// (to a few ulps) and inside.
 ///
 /// # Inverse
 /// As pbrt-v4 §6.5.4 (InvertSphericalTriangleSample)[^pbrt]: `Ĉ` is where the great circle
@@ -146,6 +146,8 @@ pub struct SphericalTriangle {
     half_area_turns: f64,
     cos_c: f64,
     one_minus_cos_c: f64,
+    /// `sin α·(1 − cos c)`, the constant factor of two of Arvo's terms.
+    sin_alpha_omcc: f64,
     solid_angle: f64,
     /// `1/Ω`.
     density: f64,
@@ -225,6 +227,7 @@ impl SphericalTriangle {
             half_area_turns: solid_angle / (4.0 * PI),
             cos_c,
             one_minus_cos_c,
+            sin_alpha_omcc: alpha.sin() * one_minus_cos_c,
             solid_angle,
             density: 1.0 / solid_angle,
             centroid,
@@ -274,6 +277,8 @@ impl SphericalTriangle {
     /// whether `Ĉ` is near `B` (small triangles, `L → 0`) or near `−B` (triangles around
     /// the reference point's foot, `S → 0`). For the same reason `e` is taken as
     /// `v − (v·B) B` from the shorter of `v = Ĉ − B` and `v = Ĉ + B` (both give `e`).
+    /// `w` is not normalised again: `B` is unit and `Ĉ` unit to rounding, so `|w| = 1` to a
+    /// few ulps, and a normalisation would change only that radial rounding.
     #[inline]
     fn on_arc_from_b(&self, c_hat: DVec3, u1: f64) -> DVec3 {
         let b = self.b;
@@ -287,7 +292,7 @@ impl SphericalTriangle {
         let ratio = (u1 * (big_s + (1.0 - u1) * l)) / big_s;
         let v = if l <= big_s { d } else { s };
         let e = v - v.dot(b) * b;
-        ((1.0 - one_minus_z) * b + ratio.sqrt() * e).normalize()
+        (1.0 - one_minus_z) * b + ratio.sqrt() * e
     }
 }
 
@@ -319,11 +324,11 @@ impl Warp for SphericalTriangle {
         let c_half = cos_a * ch + sin_a * sh;
         let sin_alpha_minus_area = s_half * ch - c_half * sh;
         let uu = 2.0 * sh * s_half;
-        let v = 2.0 * sh * c_half - sin_a * self.one_minus_cos_c;
+        let v = 2.0 * sh * c_half - self.sin_alpha_omcc;
         // Two plain products: `v` and `uu` carry a rounding each already, so a fused sum
         // (a libm call without a target FMA unit) would not make `num` more accurate.
         let num = v * omc_area + uu * sin_area;
-        let den = (omc_area + sin_a * sin_alpha_minus_area * self.one_minus_cos_c) * sin_a;
+        let den = (omc_area + sin_alpha_minus_area * self.sin_alpha_omcc) * sin_a;
         let delta = num / den;
         let delta = if delta.is_finite() {
             delta.clamp(0.0, 2.0)
