@@ -568,7 +568,7 @@ mod tests {
     }
 
     /// Round-trip error against angular size `s`; model `|Δu| ≤ 10⁴·ε/s` (Newton-refined
-    /// `x_u`; `h₁ − h₀` keeps `ε/s` of `u.y`). Without the refinement it was `ε/s²`
+    /// `x_u`; `h₁ − h₀` keeps `ε/s` of `u.y`). The closed form alone would give `ε/s²`
     /// (`5·10⁻¹⁰` at `s = 10⁻³`, `8·10⁻⁶` at `10⁻⁵`).
     #[test]
     fn accuracy_against_size() {
