@@ -246,6 +246,31 @@ mod tests {
         assert!(r.pieces.pieces().map(|(s, _)| s).sum::<f64>() <= r.seconds);
     }
 
+    /// Only full batches give a batch mean (the replicates of stratified and Sobol
+    /// points): a run of two full batches and 100 samples more has the two of a run of two
+    /// batches; one batch's is the mean of its values; a run shorter than one batch has none.
+    #[test]
+    fn only_full_batches_give_batch_means() {
+        const SEED: u64 = 0x5eed_ba7c;
+        let est = LineEstimator::new(
+            Line1D::Square,
+            Sampler1D::Uniform {
+                lo: 0.0,
+                width: 2.0,
+            },
+        );
+        let samples = 2 * ESTIMATOR_BATCH + 100;
+        let r = run(&est, PointSet::Independent, samples, SEED);
+        assert_eq!(r.batch_means.count(), 2);
+        let whole = run(&est, PointSet::Independent, 2 * ESTIMATOR_BATCH, SEED);
+        assert_eq!(r.batch_means, whole.batch_means);
+        let one = run(&est, PointSet::Independent, ESTIMATOR_BATCH, SEED);
+        assert_eq!(one.batch_means.count(), 1);
+        assert_eq!(one.batch_means.mean(), one.moments.mean());
+        let short = run(&est, PointSet::Independent, ESTIMATOR_BATCH - 1, SEED);
+        assert_eq!(short.batch_means.count(), 0);
+    }
+
     /// Piece boundaries: increasing, ending at the batch count, multiples of the lane
     /// width when every piece can hold a group of lanes, one batch a piece below eight.
     #[test]

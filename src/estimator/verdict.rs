@@ -621,6 +621,19 @@ mod tests {
         assert_eq!((r.efficiency, r.time_to_1pct), (None, None));
     }
 
+    /// The sample count's range is `[1, MAX_SAMPLES]`, both ends included, and a count in
+    /// it is returned unchanged: 0 and `MAX_SAMPLES + 1` are errors naming `--samples`.
+    #[test]
+    fn sample_counts_from_one_to_the_maximum() {
+        for n in [1, 2, 12_345, MAX_SAMPLES] {
+            assert_eq!(check_samples(n), Ok(n));
+        }
+        for n in [0, MAX_SAMPLES + 1, u64::MAX] {
+            let e = check_samples(n).unwrap_err();
+            assert!(e.to_string().contains("--samples"), "{e}");
+        }
+    }
+
     /// Runs of 0 and 1 samples have no variance estimate: `unreliable` for that reason (not
     /// for want of hits), no upper variance bound, and no efficiency or time to 1%; at 2
     /// samples the variance and efficiency are reported, and the time to 1% where it lies
