@@ -621,6 +621,83 @@ mod tests {
         assert_eq!((r.efficiency, r.time_to_1pct), (None, None));
     }
 
+    /// A rare branch's variance bound is judged against the half-width `(hi − lo)/2` of
+    /// the report's variance interval: with values `−0.5`, `0.5`, `1.5` equally often in
+    /// `10⁶` samples (`s² = 2/3`, kurtosis 1.5, `h ≈ 6·10⁻⁴`) and a branch seen 3 times
+    /// whose term bound `M = 10` gives `B_μ < 0.1·SE` but `0.1·h < B_σ² < 0.01`, the
+    /// verdict is `unreliable` for the variance; at `M = 0.5` (`B_σ² < 0.1·h`) it stays
+    /// `consistent`. A half-width taken as `0.5 + (hi − lo)`, `0.5/(hi − lo)`, `hi/(2lo)`
+    /// or `(hi + lo)/2` would be about 0.5 or more and pass `M = 10`.
+    #[test]
+    fn rare_branch_variance_is_judged_against_the_interval_half_width() {
+        use crate::estimator::rare_branch::{BranchBound, Coupling, rare_share};
+        let n = 999_999u64;
+        let mut m = Moments::repeated(1.5, n / 3);
+        m.merge(&Moments::repeated(0.5, n / 3));
+        m.merge(&Moments::repeated(-0.5, n / 3));
+        let ci = variance_ci(&m, CI_LEVEL);
+        let h = 0.5 * (ci.hi - ci.lo);
+        let report_with = |max_term: f64| {
+            let bound = BranchBound {
+                max_term,
+                hit_probability: 3e-6,
+                coupling: Coupling::Independent,
+            };
+            let s = rare_share(bound, 3, n, 0.5, m.std_dev());
+            let r = RunResult {
+                moments: m,
+                batch_means: Moments::new(),
+                branches: &["a", "b"],
+                branch_hits: [MIN_HITS, 3],
+                branch_bounds: [None, Some(bound)],
+                dims: 1,
+                seconds: 1e-3,
+                pieces: even_pieces(n, 1e-3),
+            };
+            let report = report_from_run(
+                "case",
+                &Params::default(),
+                "e",
+                PointSet::Independent,
+                7,
+                0.5,
+                &r,
+            );
+            (s, report)
+        };
+        let (s, r) = report_with(10.0);
+        assert!(s.mean_bound < 0.1 * m.std_error(), "{s:?}");
+        assert!(
+            s.variance_bound > 0.1 * h && s.variance_bound < 0.01,
+            "{s:?}, h = {h}"
+        );
+        assert_eq!(r.verdict, Verdict::Unreliable, "{:?}", r.reasons);
+        assert!(
+            r.reasons.iter().any(|x| x.contains("variance")),
+            "{:?}",
+            r.reasons
+        );
+        let (s, r) = report_with(0.5);
+        assert!(s.variance_bound < 0.1 * h, "{s:?}, h = {h}");
+        assert_eq!(r.verdict, Verdict::Consistent, "{:?}", r.reasons);
+    }
+
+    /// The report's variance interval: both ends for a run of many samples (`lo < s² <
+    /// hi`, finite).
+    #[test]
+    fn variance_interval_is_reported_with_both_ends() {
+        let mut m = Moments::repeated(1.5, 5000);
+        m.merge(&Moments::repeated(-0.5, 5000));
+        let r = report(m, 0.5);
+        let [lo, hi] = r.variance_ci;
+        let (lo, hi) = (lo.unwrap(), hi.expect("a finite upper end"));
+        assert!(
+            lo < r.variance && r.variance < hi,
+            "[{lo}, {hi}] vs {}",
+            r.variance
+        );
+    }
+
     /// The sample count's range is `[1, MAX_SAMPLES]`, both ends included, and a count in
     /// it is returned unchanged: 0 and `MAX_SAMPLES + 1` are errors naming `--samples`.
     #[test]
