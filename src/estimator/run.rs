@@ -218,18 +218,23 @@ mod tests {
     use crate::case::Line1D;
     use crate::estimator::line::{LineEstimator, Sampler1D};
 
-    /// A run is the fold of its chunks in chunk order, bit for bit (what a merge of shards
-    /// reproduces); would catch a loop that merges batches straight into the total.
-    #[test]
-    fn run_is_the_fold_of_its_chunks() {
-        const SEED: u64 = 0x5eed_c401;
-        let est = LineEstimator::new(
+    /// `x²` on `[0, 2]` by uniform samples: a cheap estimator for the loop's tests.
+    fn square_on_0_2() -> LineEstimator {
+        LineEstimator::new(
             Line1D::Square,
             Sampler1D::Uniform {
                 lo: 0.0,
                 width: 2.0,
             },
-        );
+        )
+    }
+
+    /// A run is the fold of its chunks in chunk order, bit for bit (what a merge of shards
+    /// reproduces); would catch a loop that merges batches straight into the total.
+    #[test]
+    fn run_is_the_fold_of_its_chunks() {
+        const SEED: u64 = 0x5eed_c401;
+        let est = square_on_0_2();
         let samples = 2 * CHUNK + 12_345;
         let r = run(&est, PointSet::Independent, samples, SEED);
         let mut t = Tally::default();
@@ -252,13 +257,7 @@ mod tests {
     #[test]
     fn only_full_batches_give_batch_means() {
         const SEED: u64 = 0x5eed_ba7c;
-        let est = LineEstimator::new(
-            Line1D::Square,
-            Sampler1D::Uniform {
-                lo: 0.0,
-                width: 2.0,
-            },
-        );
+        let est = square_on_0_2();
         let samples = 2 * ESTIMATOR_BATCH + 100;
         let r = run(&est, PointSet::Independent, samples, SEED);
         assert_eq!(r.batch_means.count(), 2);

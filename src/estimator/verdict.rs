@@ -388,6 +388,19 @@ mod tests {
         t
     }
 
+    /// The report of the run `r` on independent points, of a case of exact value `exact`.
+    fn report_of(r: &RunResult, exact: f64) -> EstimateReport {
+        report_from_run(
+            "case",
+            &Params::default(),
+            "e",
+            PointSet::Independent,
+            7,
+            exact,
+            r,
+        )
+    }
+
     /// The report of a run on independent points whose values have moments `m`.
     fn report(m: Moments, exact: f64) -> EstimateReport {
         report_mis(m, exact, &[], [0, 0])
@@ -654,16 +667,7 @@ mod tests {
                 seconds: 1e-3,
                 pieces: even_pieces(n, 1e-3),
             };
-            let report = report_from_run(
-                "case",
-                &Params::default(),
-                "e",
-                PointSet::Independent,
-                7,
-                0.5,
-                &r,
-            );
-            (s, report)
+            (s, report_of(&r, 0.5))
         };
         let (s, r) = report_with(10.0);
         assert!(s.mean_bound < 0.1 * m.std_error(), "{s:?}");
@@ -799,15 +803,7 @@ mod tests {
                 seconds: 1e-2,
                 pieces,
             };
-            report_from_run(
-                "case",
-                &Params::default(),
-                "e",
-                PointSet::Independent,
-                7,
-                0.5,
-                &r,
-            )
+            report_of(&r, 0.5)
         };
         let even = mk(even_pieces(200_000, 1e-2));
         let [lo, hi] = even.efficiency_ci.unwrap();
