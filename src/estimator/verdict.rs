@@ -443,21 +443,125 @@ mod tests {
         report_points(points, m, b, exact)
     }
 
-    /// The report of a run on `points` whose values have moments `m` and whose full
-    /// batches have means `b`.
+    /// The report of a one-dimensional run on `points` whose values have moments `m` and
+    /// whose full batches have means `b`.
     fn report_points(points: PointSet, m: Moments, b: Moments, exact: f64) -> EstimateReport {
+        report_points_in(points, 1, m, b, exact)
+    }
+
+    /// As [`report_points`], for an estimator of `dims` dimensions.
+    fn report_points_in(
+        points: PointSet,
+        dims: usize,
+        m: Moments,
+        b: Moments,
+        exact: f64,
+    ) -> EstimateReport {
         let r = RunResult {
             moments: m,
             batch_means: b,
             branches: &[],
             branch_hits: [0, 0],
             branch_bounds: [None, None],
-            dims: 1,
+            dims,
             seconds: 1e-3,
             pieces: even_pieces(m.count(), 1e-3),
         };
         let params = Params::default();
         report_from_run("case", &params, "estimator", points, 7, exact, &r)
+    }
+
+    /// A point set that spans the run widens the z test's standard error by `√Γ` and
+    /// divides z by it, then judges the new z at `ALPHA`. The run: 2¹⁶ values `exact +
+    /// shift ± 1`, `shift` three standard errors of independent points. With the scrambled
+    /// Sobol' run in 2 dimensions (`Γ = 2`) the standard error is `√2·SE`, z = 3/√2 ≈ 2.12
+    /// and p ≈ 0.034 ≥ α: consistent. Jittered points (`Γ = 1`) keep SE and z = 3, p ≈ 0.0027
+    /// < α: biased. Three dimensions, or a Sobol' run of 2¹⁶ + 2 samples, have no bound:
+    /// unreliable, with the z test's values as it left them.
+    #[test]
+    fn spanning_sets_judge_z_over_the_root_of_their_variance_bound() {
+        let (exact, n) = (0.5, 1u64 << 16);
+        let values = |n: u64, shift: f64| {
+            let mut m = Moments::repeated(exact + shift - 1.0, n / 2);
+            m.merge(&Moments::repeated(exact + shift + 1.0, n - n / 2));
+            m
+        };
+        let se = values(n, 0.0).std_error();
+        let m = values(n, 3.0 * se);
+        assert!((m.std_error() / se - 1.0).abs() < 1e-12);
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        let sobol = report_points_in(PointSet::SobolRun, 2, m, Moments::new(), exact);
+        assert!(
+            rel(sobol.std_error, 2f64.sqrt() * se) < 1e-12,
+            "{}",
+            sobol.std_error
+        );
+        assert!(rel(sobol.z, 3.0 / 2f64.sqrt()) < 1e-9, "{}", sobol.z);
+        assert_eq!(sobol.p_value, two_sided_p(sobol.z));
+        assert_eq!(sobol.verdict, Verdict::Consistent, "{:?}", sobol.reasons);
+        assert!(
+            sobol
+                .reasons
+                .iter()
+                .any(|r| r.contains("Var[mean] <= 2·σ²/N"))
+        );
+        let jitter = report_points_in(PointSet::StratifiedRun, 2, m, Moments::new(), exact);
+        assert!(rel(jitter.std_error, se) < 1e-12, "{}", jitter.std_error);
+        assert!(rel(jitter.z, 3.0) < 1e-9, "{}", jitter.z);
+        assert_eq!(jitter.p_value, two_sided_p(jitter.z));
+        assert_eq!(jitter.verdict, Verdict::Biased, "{:?}", jitter.reasons);
+        assert!(
+            jitter
+                .reasons
+                .iter()
+                .any(|r| r.contains("Var[mean] <= 1·σ²/N"))
+        );
+        let odd = values(n + 2, 3.0 * se);
+        for (set, dims, m) in [
+            (PointSet::StratifiedRun, 3, m),
+            (PointSet::SobolRun, 2, odd),
+        ] {
+            let r = report_points_in(set, dims, m, Moments::new(), exact);
+            assert_eq!(r.verdict, Verdict::Unreliable, "{set:?} in {dims}");
+            assert!(
+                r.reasons
+                    .iter()
+                    .any(|x| x.contains("no bound on the variance"))
+            );
+            assert!(rel(r.z, 3.0) < 1e-4, "{set:?} in {dims}: z {}", r.z);
+        }
+    }
+
+    /// The z test's `p < ALPHA` has no tie: no f64 z gives a p-value of exactly
+    /// `ALPHA = 0.01`. `two_sided_p` falls monotonically over the 2·10⁵ floats around its
+    /// root and skips 0.01 (its step there is about 1.3·10⁻¹⁷, eight ulps of 0.01); farther
+    /// away p is more than 10⁻¹² from 0.01, beyond statrs' `erfc` error. So `p < ALPHA`
+    /// and `p <= ALPHA` decide alike for every input.
+    #[test]
+    fn no_z_has_a_p_value_of_exactly_alpha() {
+        let (mut lo, mut hi) = (2.0f64, 3.0f64);
+        while lo.next_up() < hi {
+            let mid = 0.5 * (lo + hi);
+            if two_sided_p(mid) > ALPHA {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        assert!(two_sided_p(lo) > ALPHA && two_sided_p(hi) < ALPHA);
+        let mut z = lo;
+        for _ in 0..100_000 {
+            z = z.next_down();
+        }
+        let mut prev = two_sided_p(z);
+        assert!(prev - ALPHA > 1e-12, "{prev}");
+        for _ in 0..200_000 {
+            z = z.next_up();
+            let p = two_sided_p(z);
+            assert!(p != ALPHA && p <= prev, "z {z:e}: p {p:e}");
+            prev = p;
+        }
+        assert!(ALPHA - prev > 1e-12, "{prev}");
     }
 
     /// `b` full batch means: half `exact + shift − d`, half `exact + shift + d`, so that
