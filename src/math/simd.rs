@@ -12,6 +12,10 @@
 //!
 //! The closure and the loops inside it must be inlined into the copy (`#[inline(always)]`),
 //! or they are compiled once, for the baseline.
+//!
+//! The repository's `.cargo/config.toml` asks LLVM to interleave every vectorised loop by 2:
+//! two vectors an iteration, their instructions side by side, so the long dependency chain
+//! of one vector of a warp overlaps the next (the same operations on every element).
 
 /// A vector unit [`widest`] can compile for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
