@@ -856,6 +856,36 @@ mod tests {
         assert!((t / 1e-3 - 1.0).abs() < 1e-12, "{t}");
     }
 
+    /// A time to 1 % needs a relative error: with an exact value of 0, or no non-zero sample,
+    /// none is given, even for a run whose clock did not advance (`seconds = 0`), where a
+    /// spread of zero would otherwise need zero seconds and pass the 2× window. The
+    /// control: the same zero-second run of a constant equal to a non-zero exact value is
+    /// given that time, 0 s.
+    #[test]
+    fn no_time_to_1pct_without_a_relative_error_even_at_zero_seconds() {
+        let zero_time = |m: Moments| RunResult {
+            moments: m,
+            batch_means: Moments::new(),
+            branches: &[],
+            branch_hits: [0, 0],
+            branch_bounds: [None, None],
+            dims: 1,
+            seconds: 0.0,
+            pieces: even_pieces(m.count(), 0.0),
+        };
+        let constant = Moments::repeated(0.7, 2 * MIN_HITS);
+        let no_hits = Moments::repeated(0.0, 2 * MIN_HITS);
+        for (m, exact, expected) in [
+            (constant, 0.0, None),
+            (no_hits, 0.5, None),
+            (constant, 0.7, Some(0.0)),
+        ] {
+            let r = report_of(&zero_time(m), exact);
+            assert_eq!(r.time_to_1pct, expected, "mean {} exact {exact}", r.mean);
+            assert_eq!((r.efficiency, r.efficiency_ci), (None, None));
+        }
+    }
+
     /// `time_to_1pct` is given within 2× of the measured time only, on both sides. Values
     /// `0.5 ± 1` (`s² = N/(N − 1)`) need `N₁% = 40000·N/(N − 1)` samples for 1 % of 0.5, so
     /// `T = 40000/(N − 1)·seconds`: `4×` at `N = 10000` and `2.0001×` at `20000` (not
