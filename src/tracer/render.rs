@@ -6,7 +6,7 @@ use super::image_io::{FloatFormat, output_paths, png_bytes};
 use super::integrator::{Integrator, RayCount, Sampler};
 use super::passes::{RenderTiming, passes};
 use super::scene::Scene;
-use super::tiling::{SPP_BATCH, TILE, batch_count, pixel_batch_rng, tiles};
+use super::tiling::{SPP_BATCH, TILE, batch_count, pixel_batch_rng, tile_rows, tiles};
 use super::wavefront::Wavefront;
 use crate::output::write_group;
 use rayon::prelude::*;
@@ -141,8 +141,8 @@ pub struct Checkpoint<'a> {
 
 /// [`render`], timed pass by pass ([`passes`]): the film, and each pass's seconds and
 /// samples with the checkpoints' spp and cumulative seconds. `on_checkpoint`, where given,
-/// sees the film at each checkpoint (the last is the whole render); without it no
-/// intermediate film is built.
+/// sees the film at each checkpoint (the last is the whole render): the render's own film,
+/// lent between passes, never a copy.
 ///
 /// # Example
 ///
@@ -173,19 +173,11 @@ pub fn render_timed(
     let batches = batch_count(spp);
     let wave = Wavefront::new(scene, integrator);
     let area = |&(x0, y0, x1, y1): &(u32, u32, u32, u32)| ((x1 - x0) * (y1 - y0)) as usize;
-    // Each tile's per-pixel moments (row-major inside the tile) and rays, merged into batch
-    // by batch in batch order.
-    let mut accs: Vec<(Vec<Moments>, u64)> = tiles
-        .iter()
-        .map(|t| (vec![Moments::new(); area(t)], 0))
-        .collect();
-    let gather = |accs: &[(Vec<Moments>, u64)]| {
-        let mut film = Film::new(w, h);
-        for (&tile, (pixels, _)) in tiles.iter().zip(accs) {
-            film.merge_tile(tile, pixels);
-        }
-        film
-    };
+    // The film is the accumulator: each tile's batches are merged into its pixels in place,
+    // in batch order, so the film after a pass is the checkpoint's film as it stands, and
+    // the last one is the render's. Rays are counted per tile and summed in tile order.
+    let mut film = Film::new(w, h);
+    let mut tile_rays = vec![0u64; tiles.len()];
     let mut timing = RenderTiming {
         pixels: w as u64 * h as u64,
         ..RenderTiming::default()
@@ -193,18 +185,29 @@ pub fn render_timed(
     let mut elapsed = 0.0;
     for (i, pass) in passes(batches, tiles.len()).iter().enumerate() {
         let start = std::time::Instant::now();
-        accs.par_iter_mut()
-            .zip(tiles.par_iter())
+        // The pass's tiles, one rayon job each: a thread that runs out of work takes any
+        // tile not yet started, so the pass waits at its end for at most one tile.
+        let jobs: Vec<_> = tile_rows(&mut film.pixels, w, h)
+            .into_iter()
+            .zip(tile_rays.iter_mut())
+            .zip(&tiles)
             .enumerate()
             .filter(|(t, _)| pass.has_tile(*t))
-            .for_each(|(_, ((acc, rays), &tile))| {
+            .map(|(_, job)| job)
+            .collect();
+        jobs.into_par_iter()
+            .with_max_len(1)
+            .for_each(|((mut rows, rays), &tile)| {
+                let tw = (tile.2 - tile.0) as usize;
                 for b in pass.batches.clone() {
                     let (m, r) = match &wave {
                         Some(wf) => wf.tile_batch(scene, spp, seed, tile, b),
                         None => tile_batch_scalar(scene, integrator, spp, seed, tile, b),
                     };
-                    for (a, m) in acc.iter_mut().zip(&m) {
-                        a.merge(m);
+                    for (row, m) in rows.iter_mut().zip(m.chunks_exact(tw)) {
+                        for (a, m) in row.iter_mut().zip(m) {
+                            a.merge(m);
+                        }
                     }
                     *rays += r;
                 }
@@ -231,19 +234,13 @@ pub fn render_timed(
                 f(&Checkpoint {
                     spp: done,
                     seconds: elapsed,
-                    film: &gather(&accs),
+                    film: &film,
                 });
             }
         }
     }
-    let rays = accs.iter().map(|(_, r)| r).sum();
-    (
-        Rendered {
-            film: gather(&accs),
-            rays,
-        },
-        timing,
-    )
+    let rays = tile_rays.iter().sum();
+    (Rendered { film, rays }, timing)
 }
 
 /// The number of tiles [`render`] cuts the image into.
