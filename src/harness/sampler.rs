@@ -6,7 +6,7 @@
 //! is `(x, y, 0)`, a point on the line or a category index `(x, 0, 0)`, a 1D input `u` is
 //! `u.x` (its `u.y` is 0 and unused).
 
-use crate::stats::chart::Chi2Chart;
+use crate::stats::chart::{ChartVisitor, Chi2Chart};
 use crate::stats::chi2::{self, CellProbabilities, Layout};
 use crate::stats::quadrature::Tolerance;
 use glam::{DVec2, DVec3};
@@ -22,11 +22,25 @@ pub fn charted_cell_probabilities<P: Fn(DVec3) -> f64 + Sync>(
     tol: Tolerance,
     pdf: P,
 ) -> CellProbabilities {
-    let density = |s: DVec2| {
-        let v = pdf(chart.from_chart(s)) * chart.jacobian(s);
-        if v.is_finite() { v } else { 0.0 }
-    };
-    chi2::cell_probabilities(layout, &density, tol)
+    /// The quadrature over the chart's map, monomorphic in it ([`Chi2Chart::with_map`]).
+    struct Cells<'a, P> {
+        layout: &'a Layout,
+        tol: Tolerance,
+        pdf: P,
+    }
+    impl<P: Fn(DVec3) -> f64 + Sync> ChartVisitor for Cells<'_, P> {
+        type Output = CellProbabilities;
+        fn visit<M: Fn(DVec2) -> (DVec3, f64) + Sync>(self, map: M) -> CellProbabilities {
+            let pdf = self.pdf;
+            let density = |s: DVec2| {
+                let (x, jacobian) = map(s);
+                let v = pdf(x) * jacobian;
+                if v.is_finite() { v } else { 0.0 }
+            };
+            chi2::cell_probabilities(self.layout, &density, self.tol)
+        }
+    }
+    chart.with_map(Cells { layout, tol, pdf })
 }
 
 /// A sampler under test: a map from uniform inputs to samples with a claimed density.

@@ -214,6 +214,35 @@ impl Chi2Chart {
         }
     }
 
+    /// Runs `visitor` with the chart's map `s ↦ (from_chart(s), jacobian(s))` as a closure of
+    /// its own type per kind of chart: the kind is matched once, not at every point, so a
+    /// caller generic in the map (the expected counts' quadrature, millions of points) gets
+    /// it inlined. The same arithmetic as [`Chi2Chart::from_chart`] and
+    /// [`Chi2Chart::jacobian`], so the same values bit for bit.
+    pub fn with_map<V: ChartVisitor>(&self, visitor: V) -> V::Output {
+        match self {
+            Chi2Chart::Spherical { frame, .. } => {
+                let frame = *frame;
+                visitor
+                    .visit(move |s: DVec2| (frame.from_local(direction_from_phi_w(s.x, s.y)), 1.0))
+            }
+            Chi2Chart::Planar { origin, frame, .. } => {
+                let (origin, frame) = (*origin, *frame);
+                visitor.visit(move |s: DVec2| (origin + frame.x * s.x + frame.y * s.y, 1.0))
+            }
+            Chi2Chart::SphereSurface { center, radius } => {
+                let (center, radius) = (*center, *radius);
+                visitor.visit(move |s: DVec2| {
+                    (
+                        center + radius * direction_from_phi_w(s.x, s.y),
+                        radius * radius,
+                    )
+                })
+            }
+            _ => visitor.visit(|s: DVec2| (self.from_chart(s), self.jacobian(s))),
+        }
+    }
+
     /// The family of binnings tested for `samples` samples: a fine 2D grid with about 500
     /// expected per cell (a power of two per axis, at most 64 × 32) and coarse marginals of
     /// [`MARGINAL_CELLS`] cells along each axis (the fine grid resolves shape; the marginals
@@ -315,6 +344,15 @@ impl Chi2Chart {
     }
 }
 
+/// What [`Chi2Chart::with_map`] runs: a computation generic in the chart's map
+/// `s ↦ (x(s), J(s))`.
+pub trait ChartVisitor {
+    /// What the computation returns.
+    type Output;
+    /// The computation on `map`.
+    fn visit<M: Fn(DVec2) -> (DVec3, f64) + Sync>(self, map: M) -> Self::Output;
+}
+
 /// About `target` cells from `edges` by keeping every k-th edge (and the last).
 fn decimate(edges: &[f64], target: usize) -> Vec<f64> {
     let cells = edges.len() - 1;
@@ -400,6 +438,71 @@ mod tests {
             assert!((back.x - s.x).abs() <= tol, "{s} -> {back}");
             assert!((back.y - s.y).abs() <= 2.0 * tol * s.y, "{s} -> {back}");
         }
+    }
+
+    /// What `with_map` hands its visitor: the chart's map at each point.
+    struct Points(Vec<DVec2>);
+    impl ChartVisitor for Points {
+        type Output = Vec<(DVec3, f64)>;
+        fn visit<M: Fn(DVec2) -> (DVec3, f64) + Sync>(self, map: M) -> Self::Output {
+            self.0.iter().map(|&s| map(s)).collect()
+        }
+    }
+
+    /// `with_map` is `from_chart` and `jacobian` bit for bit on every kind of chart; the
+    /// comparison tells a map that is one rounding off (the plane's origin added last).
+    #[test]
+    fn with_map_is_from_chart_bit_for_bit() {
+        let frame = Frame::from_z(DVec3::new(0.3, -0.2, 0.9).normalize());
+        let charts = [
+            Chi2Chart::Spherical {
+                frame,
+                w_max: 2.0,
+                w_split: Some(1.5),
+            },
+            Chi2Chart::Planar {
+                origin: DVec3::new(1000.1, -3.7, 0.3),
+                frame,
+                lo: DVec2::splat(-1.0),
+                hi: DVec2::ONE,
+            },
+            Chi2Chart::SphereSurface {
+                center: DVec3::new(3.0, -2.0, 1.0),
+                radius: 0.7,
+            },
+            Chi2Chart::Interval { a: -1.0, b: 2.0 },
+            Chi2Chart::HalfLine { a: 0.5, scale: 2.0 },
+        ];
+        let points: Vec<DVec2> = (0..257)
+            .map(|k| {
+                let t = k as f64 / 256.0;
+                DVec2::new(0.1 + 5.9 * t, (0.37 * k as f64).fract() * 1.99)
+            })
+            .collect();
+        let bits = |v: &[(DVec3, f64)]| -> Vec<[u64; 4]> {
+            v.iter()
+                .map(|(x, j)| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits(), j.to_bits()])
+                .collect()
+        };
+        for chart in &charts {
+            let direct: Vec<(DVec3, f64)> = points
+                .iter()
+                .map(|&s| (chart.from_chart(s), chart.jacobian(s)))
+                .collect();
+            let mapped = chart.with_map(Points(points.clone()));
+            assert_eq!(bits(&mapped), bits(&direct), "{chart:?}");
+        }
+        let Chi2Chart::Planar { origin, frame, .. } = &charts[1] else {
+            unreachable!()
+        };
+        let reordered: Vec<(DVec3, f64)> = points
+            .iter()
+            .map(|&s| (frame.x * s.x + frame.y * s.y + *origin, 1.0))
+            .collect();
+        assert_ne!(
+            bits(&charts[1].with_map(Points(points.clone()))),
+            bits(&reordered)
+        );
     }
 
     #[test]

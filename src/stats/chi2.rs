@@ -48,7 +48,9 @@
 //! [^pearson]: Pearson 1900, "On the criterion that a given system of deviations from the
 //!     probable…", Phil. Mag. 50(302).
 
-use super::quadrature::{Quadrature, Tolerance, integrate_1d, integrate_2d, integrate_2d_edges};
+use super::quadrature::{
+    Quadrature, Tolerance, integrate_1d, integrate_2d_edges, integrate_2d_until_jump,
+};
 use crate::error::ParamError;
 use crate::math::NeumaierSum;
 use glam::DVec2;
@@ -316,8 +318,9 @@ impl CellProbabilities {
 /// # Method
 /// Each cell is integrated on its own with `tol` (per cell): [`integrate_1d`] for
 /// [`Layout::OneD`] (the density is called with `DVec2::new(x, 0.0)`; a support edge is
-/// located on the line), [`integrate_2d`] for [`Layout::TwoD`]. In 2D, every cell where the
-/// cubature saw a jump (some rule points zero and others not, or a rim value far outside
+/// located on the line), [`integrate_2d_until_jump`] for [`Layout::TwoD`] (the cubature of
+/// [`integrate_2d`](super::quadrature::integrate_2d), stopped where a cell shows a jump:
+/// that cell's cubature is discarded). In 2D, every cell where the cubature saw a jump (some rule points zero and others not, or a rim value far outside
 /// the interior values), and its eight neighbours (an edge that clips a neighbour between
 /// its 25 points, or a polygon's tip poking into it, continues from a cell where it was
 /// seen), is integrated again by [`integrate_2d_edges`], iterated 1D integrals that locate
@@ -365,7 +368,9 @@ pub fn cell_probabilities<F: Fn(DVec2) -> f64 + Sync + ?Sized>(
                 .into_par_iter()
                 .map(|c| {
                     let (lo, hi) = bounds(c);
-                    integrate_2d(density, lo, hi, tol)
+                    // A cell with a jump is integrated again below and its cubature
+                    // discarded, so its refinement stops once the jump is seen.
+                    integrate_2d_until_jump(density, lo, hi, tol)
                 })
                 .collect();
             // Cells where the cubature saw a jump (a support edge), and their eight
@@ -962,6 +967,7 @@ mod tests {
 #[cfg(test)]
 mod edges {
     use super::*;
+    use crate::stats::quadrature::integrate_2d;
     use std::f64::consts::PI;
 
     /// The family's cell tolerance (`harness::warp_test::CELL_TOLERANCE`).
@@ -1040,6 +1046,72 @@ mod edges {
         let exact = segment(d);
         println!("segment: relative error {:.2e}", (area - exact) / exact);
         assert!((area - exact).abs() < 1e-7 * exact, "{area} vs {exact}");
+    }
+
+    /// The first pass stops refining a cell once it shows a jump
+    /// (`integrate_2d_until_jump`): the cell probabilities are those of the full cubature
+    /// followed by the edge pass, bit for bit, on the disk of radius 0.7 on the family's
+    /// grid, with fewer evaluations. The stopped cubature's own values (what a first pass
+    /// that kept them would report) differ from them: the comparison can fail.
+    #[test]
+    fn the_first_pass_stopped_at_a_jump_changes_no_probability() {
+        let c = centre();
+        let disk = |p: DVec2| {
+            if (p - c).length_squared() < R * R {
+                1.0 / (PI * R * R)
+            } else {
+                0.0
+            }
+        };
+        let cp = cell_probabilities(&grid(), &disk, TOL);
+        let Layout::TwoD { x_edges, y_edges } = grid() else {
+            unreachable!()
+        };
+        let bounds = |k: usize| {
+            let (i, j) = (k % 64, k / 64);
+            (
+                DVec2::new(x_edges[i], y_edges[j]),
+                DVec2::new(x_edges[i + 1], y_edges[j + 1]),
+            )
+        };
+        let full: Vec<Quadrature> = (0..64 * 64)
+            .map(|k| {
+                let (lo, hi) = bounds(k);
+                integrate_2d(disk, lo, hi, TOL)
+            })
+            .collect();
+        let stopped: Vec<Quadrature> = (0..64 * 64)
+            .map(|k| {
+                let (lo, hi) = bounds(k);
+                integrate_2d_until_jump(disk, lo, hi, TOL)
+            })
+            .collect();
+        let jump = |i: i64, j: i64| {
+            (0..64).contains(&i) && (0..64).contains(&j) && full[(i + 64 * j) as usize].jump
+        };
+        let reference: Vec<f64> = (0..64 * 64)
+            .map(|k| {
+                let (i, j) = ((k % 64) as i64, (k / 64) as i64);
+                if (-1..=1).any(|di| (-1..=1).any(|dj| jump(i + di, j + dj))) {
+                    let (lo, hi) = bounds(k);
+                    integrate_2d_edges(disk, lo, hi, TOL).value
+                } else {
+                    full[k].value
+                }
+            })
+            .collect();
+        let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&cp.p), bits(&reference));
+        assert!(full.iter().zip(&stopped).all(|(f, s)| f.jump == s.jump));
+        let evals = |q: &[Quadrature]| q.iter().map(|q| q.evals).sum::<usize>();
+        println!(
+            "first pass: {} evaluations, stopped at jumps {}",
+            evals(&full),
+            evals(&stopped)
+        );
+        assert!(evals(&stopped) < evals(&full));
+        let kept: Vec<f64> = stopped.iter().map(|q| q.value).collect();
+        assert_ne!(bits(&kept), bits(&reference));
     }
 
     /// A mutant: the disk's density with a sliver of probability 5·10⁻⁶ missing (a segment

@@ -628,6 +628,34 @@ fn oriented(lo: DVec2, hi: DVec2) -> Option<(f64, DVec2, DVec2)> {
 /// [^genz]: Genz, Malik 1980, "An adaptive algorithm for numerical integration over an
 ///     n-dimensional rectangular region", J. Comput. Appl. Math. 6(4).
 pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Tolerance) -> Quadrature {
+    cubature_2d(f, lo, hi, tol, false)
+}
+
+/// [`integrate_2d`] up to the first piece that shows a jump, where refinement stops:
+/// `jump = true` and `value` is that of the pieces so far. For a caller that integrates
+/// every cell with a jump again by [`integrate_2d_edges`] and discards its cubature (the
+/// first pass of [`crate::stats::chi2::cell_probabilities`]): the refinements of the
+/// cubature's queue are the same until the jump is seen, so `jump` is the one
+/// [`integrate_2d`] reports (a jump stays seen), and a cell without a jump gets
+/// [`integrate_2d`]'s result bit for bit.
+pub fn integrate_2d_until_jump(
+    f: impl Fn(DVec2) -> f64,
+    lo: DVec2,
+    hi: DVec2,
+    tol: Tolerance,
+) -> Quadrature {
+    cubature_2d(f, lo, hi, tol, true)
+}
+
+/// The adaptive cubature of [`integrate_2d`]; with `until_jump`, that of
+/// [`integrate_2d_until_jump`].
+fn cubature_2d(
+    f: impl Fn(DVec2) -> f64,
+    lo: DVec2,
+    hi: DVec2,
+    tol: Tolerance,
+    until_jump: bool,
+) -> Quadrature {
     debug_assert!(lo.is_finite() && hi.is_finite(), "finite bounds");
     let Some((sign, lo, hi)) = oriented(lo, hi) else {
         return Quadrature::ZERO;
@@ -640,7 +668,10 @@ pub fn integrate_2d(f: impl Fn(DVec2) -> f64, lo: DVec2, hi: DVec2, tol: Toleran
     let mut queue = BinaryHeap::new();
     queue.push(ByError(first.error, first));
     let mut done: Vec<Piece2> = Vec::new();
-    while !tol.met(error, value) && evals + 2 * RULE_2D_EVALS <= tol.max_evals {
+    while !tol.met(error, value)
+        && evals + 2 * RULE_2D_EVALS <= tol.max_evals
+        && !(until_jump && jump)
+    {
         let Some(ByError(_, worst)) = queue.pop() else {
             break;
         };
