@@ -18,6 +18,7 @@ use mclab::stats::chi2::Layout;
 use mclab::stats::sidak::sidak_alpha;
 use mclab::warp::cone::UniformCone;
 use mclab::warp::disk::{UniformDiskConcentric, UniformDiskPolar};
+use rayon::prelude::*;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -288,9 +289,18 @@ fn family_of_every_warp() {
     );
     let mut failures = Vec::new();
     let mut integral_failures = Vec::new();
-    for (i, c) in cases.iter().enumerate() {
+    // The cases run in parallel (each also runs its batches and cells in parallel) and are
+    // reported in order; each depends on its own seed alone.
+    let reports: Vec<_> = cases
+        .par_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let seed = SEED + i as u64;
+            warp_test(c.warp.as_ref(), c.params.clone(), SAMPLES, seed, alpha)
+        })
+        .collect();
+    for ((i, c), r) in cases.iter().enumerate().zip(reports) {
         let seed = SEED + i as u64;
-        let r = warp_test(c.warp.as_ref(), c.params.clone(), SAMPLES, seed, alpha);
         let decider = r
             .binnings
             .iter()
