@@ -259,7 +259,12 @@ fn read_lines(stdout: impl Read, send: Sender<Line>) {
                 while matches!(buf.last(), Some(b'\n' | b'\r')) {
                     buf.pop();
                 }
-                let line = String::from_utf8_lossy(&buf).into_owned();
+                // Valid UTF-8 (what children print) is checked by the fast validator;
+                // anything else is decoded lossily, which gives the same string for it.
+                let line = match std::str::from_utf8(&buf) {
+                    Ok(s) => s.to_owned(),
+                    Err(_) => String::from_utf8_lossy(&buf).into_owned(),
+                };
                 if send.send(Line::Text(line)).is_err() {
                     return;
                 }

@@ -141,7 +141,7 @@ pub fn parse_answer(
     let mut out = Vec::with_capacity(lines.len() * fields);
     for (i, line) in lines.iter().enumerate() {
         let mut n = 0;
-        for tok in line.split_whitespace() {
+        for tok in fields_of(line) {
             n += 1;
             if n > fields {
                 continue;
@@ -167,6 +167,35 @@ pub fn parse_answer(
         }
     }
     Ok(out)
+}
+
+/// The whitespace-separated fields of `line`, as `str::split_whitespace` cuts them. An ASCII
+/// line (what children print) is cut on its bytes: the ASCII characters of Unicode's
+/// `White_Space` are 9–13 and 32, so the fields are the same, without decoding characters.
+fn fields_of(line: &str) -> impl Iterator<Item = &str> {
+    let ascii = line.is_ascii();
+    let bytes = ascii.then_some(line.as_bytes());
+    let mut at = 0;
+    let mut unicode = (!ascii).then(|| line.split_whitespace());
+    std::iter::from_fn(move || {
+        if let Some(words) = unicode.as_mut() {
+            return words.next();
+        }
+        let b = bytes?;
+        let space = |c: u8| matches!(c, 9..=13 | 32);
+        while at < b.len() && space(b[at]) {
+            at += 1;
+        }
+        if at == b.len() {
+            return None;
+        }
+        let start = at;
+        while at < b.len() && !space(b[at]) {
+            at += 1;
+        }
+        // Byte offsets of an ASCII string are character boundaries.
+        Some(&line[start..at])
+    })
 }
 
 /// Bits of a point, the key of the density table.
@@ -418,4 +447,36 @@ pub fn external_warp_test(
     params.insert("domain".to_string(), s.domain.name().to_string());
     check.report.params = params;
     Ok(check)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `fields_of` cuts lines as `split_whitespace` does: every ASCII whitespace character
+    /// (vertical tab and form feed included), runs of them, leading and trailing ones, and
+    /// lines with non-ASCII whitespace (no-break space, em space). `split_ascii_whitespace`,
+    /// which keeps the vertical tab inside a field, is told apart.
+    #[test]
+    fn fields_are_those_of_split_whitespace() {
+        let lines = [
+            "0.25 0.5",
+            "  1e-7\t-3.5\r",
+            "1\u{0b}2\u{0c}3\n",
+            "",
+            " \t ",
+            "nan inf -inf",
+            "0.1\u{a0}0.2 0.3",
+            "\u{2003}4 5\u{2003}",
+            "x\u{85}y",
+        ];
+        for line in lines {
+            let got: Vec<&str> = fields_of(line).collect();
+            let want: Vec<&str> = line.split_whitespace().collect();
+            assert_eq!(got, want, "{line:?}");
+        }
+        let vt = "1\u{0b}2";
+        let ascii: Vec<&str> = vt.split_ascii_whitespace().collect();
+        assert_ne!(fields_of(vt).collect::<Vec<_>>(), ascii);
+    }
 }
