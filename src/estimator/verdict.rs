@@ -457,18 +457,24 @@ mod tests {
         b: Moments,
         exact: f64,
     ) -> EstimateReport {
-        let r = RunResult {
+        let params = Params::default();
+        let r = run_of(m, b, dims, 1e-3);
+        report_from_run("case", &params, "estimator", points, 7, exact, &r)
+    }
+
+    /// A run of a single-technique estimator of `dims` dimensions whose values have moments
+    /// `m` and whose full batches have means `b`, taking `seconds` in evenly timed pieces.
+    fn run_of(m: Moments, b: Moments, dims: usize, seconds: f64) -> RunResult {
+        RunResult {
             moments: m,
             batch_means: b,
             branches: &[],
             branch_hits: [0, 0],
             branch_bounds: [None, None],
             dims,
-            seconds: 1e-3,
-            pieces: even_pieces(m.count(), 1e-3),
-        };
-        let params = Params::default();
-        report_from_run("case", &params, "estimator", points, 7, exact, &r)
+            seconds,
+            pieces: even_pieces(m.count(), seconds),
+        }
     }
 
     /// A point set that spans the run widens the z test's standard error by `√Γ` and
@@ -490,32 +496,22 @@ mod tests {
         let m = values(n, 3.0 * se);
         assert!((m.std_error() / se - 1.0).abs() < 1e-12);
         let rel = |a: f64, b: f64| ((a - b) / b).abs();
-        let sobol = report_points_in(PointSet::SobolRun, 2, m, Moments::new(), exact);
-        assert!(
-            rel(sobol.std_error, 2f64.sqrt() * se) < 1e-12,
-            "{}",
-            sobol.std_error
-        );
-        assert!(rel(sobol.z, 3.0 / 2f64.sqrt()) < 1e-9, "{}", sobol.z);
-        assert_eq!(sobol.p_value, two_sided_p(sobol.z));
-        assert_eq!(sobol.verdict, Verdict::Consistent, "{:?}", sobol.reasons);
-        assert!(
-            sobol
-                .reasons
-                .iter()
-                .any(|r| r.contains("Var[mean] <= 2·σ²/N"))
-        );
-        let jitter = report_points_in(PointSet::StratifiedRun, 2, m, Moments::new(), exact);
-        assert!(rel(jitter.std_error, se) < 1e-12, "{}", jitter.std_error);
-        assert!(rel(jitter.z, 3.0) < 1e-9, "{}", jitter.z);
-        assert_eq!(jitter.p_value, two_sided_p(jitter.z));
-        assert_eq!(jitter.verdict, Verdict::Biased, "{:?}", jitter.reasons);
-        assert!(
-            jitter
-                .reasons
-                .iter()
-                .any(|r| r.contains("Var[mean] <= 1·σ²/N"))
-        );
+        for (set, gamma, verdict) in [
+            (PointSet::SobolRun, 2.0f64, Verdict::Consistent),
+            (PointSet::StratifiedRun, 1.0, Verdict::Biased),
+        ] {
+            let r = report_points_in(set, 2, m, Moments::new(), exact);
+            assert!(
+                rel(r.std_error, gamma.sqrt() * se) < 1e-12,
+                "{set:?}: {}",
+                r.std_error
+            );
+            assert!(rel(r.z, 3.0 / gamma.sqrt()) < 1e-9, "{set:?}: {}", r.z);
+            assert_eq!(r.p_value, two_sided_p(r.z));
+            assert_eq!(r.verdict, verdict, "{set:?}: {:?}", r.reasons);
+            let bound = format!("Var[mean] <= {gamma}·σ²/N");
+            assert!(r.reasons.iter().any(|x| x.contains(&bound)), "{set:?}");
+        }
         let odd = values(n + 2, 3.0 * se);
         for (set, dims, m) in [
             (PointSet::StratifiedRun, 3, m),
@@ -863,16 +859,7 @@ mod tests {
     /// given that time, 0 s.
     #[test]
     fn no_time_to_1pct_without_a_relative_error_even_at_zero_seconds() {
-        let zero_time = |m: Moments| RunResult {
-            moments: m,
-            batch_means: Moments::new(),
-            branches: &[],
-            branch_hits: [0, 0],
-            branch_bounds: [None, None],
-            dims: 1,
-            seconds: 0.0,
-            pieces: even_pieces(m.count(), 0.0),
-        };
+        let zero_time = |m: Moments| run_of(m, Moments::new(), 1, 0.0);
         let constant = Moments::repeated(0.7, 2 * MIN_HITS);
         let no_hits = Moments::repeated(0.0, 2 * MIN_HITS);
         for (m, exact, expected) in [

@@ -992,6 +992,15 @@ mod edges {
         R * R * (d / R).acos() - d * (R * R - d * d).sqrt()
     }
 
+    /// The uniform density on the disk of radius `R` about `centre()`.
+    fn disk_density(p: DVec2) -> f64 {
+        if (p - centre()).length_squared() < R * R {
+            1.0 / (PI * R * R)
+        } else {
+            0.0
+        }
+    }
+
     /// Σp of the disk indicator to 1e-9 of 1, where the first pass alone (Genz–Malik
     /// refinement per cell, without the edge pass) misses by more than 1e-9
     /// (measured: edge pass 1.1e-10, first pass alone −5.2e-7). The disk cut by the line
@@ -1002,14 +1011,7 @@ mod edges {
     /// 1e-7 and reported as such, not as 1e-9.
     #[test]
     fn edges_inside_cells_are_integrated_to_1e_9() {
-        let c = centre();
-        let disk = |p: DVec2| {
-            if (p - c).length_squared() < R * R {
-                1.0 / (PI * R * R)
-            } else {
-                0.0
-            }
-        };
+        let disk = disk_density;
         let cp = cell_probabilities(&grid(), &disk, TOL);
         let sum = cp.p.iter().sum::<f64>();
         let Layout::TwoD { x_edges, y_edges } = grid() else {
@@ -1032,6 +1034,7 @@ mod edges {
         assert!((first - 1.0).abs() > 1e-9, "{first}");
 
         // The half-plane x + y/3 ≥ 0.2 inside the disk: distance of the line from the centre.
+        let c = centre();
         let n = DVec2::new(1.0, 1.0 / 3.0);
         let d = (0.2 - n.dot(c)) / n.length();
         let cut = |p: DVec2| {
@@ -1055,14 +1058,7 @@ mod edges {
     /// that kept them would report) differ from them: the comparison can fail.
     #[test]
     fn the_first_pass_stopped_at_a_jump_changes_no_probability() {
-        let c = centre();
-        let disk = |p: DVec2| {
-            if (p - c).length_squared() < R * R {
-                1.0 / (PI * R * R)
-            } else {
-                0.0
-            }
-        };
+        let disk = disk_density;
         let cp = cell_probabilities(&grid(), &disk, TOL);
         let Layout::TwoD { x_edges, y_edges } = grid() else {
             unreachable!()
