@@ -404,11 +404,15 @@ fn sphere_area<L>(sp: &SphereArea, radiance: f64, n: DVec3, light: L) -> Area<Ba
 /// One MIS branch of every point: `out[i]` is `term(s, p_b)` of the draw `s` of `a` from
 /// coordinates `O, O + 1` of point `i` and `b`'s density there (the weighted term of
 /// `mis::mis_term`), for points of four coordinates.
+///
+/// Both kernels are made inside the loop's body from the one case kernel `light`, so the
+/// ray test of the draw's integrand and the one of the other technique's density are the
+/// same expression of the same values, computed once.
 #[inline(never)]
-fn mis_loop<const O: usize, A: DirKernel, B: DirKernel, T: Fn(DirSample, f64) -> f64 + Copy>(
+fn mis_loop<const O: usize, L: Copy, P: MakePair<L>, T: Fn(DirSample, f64) -> f64 + Copy>(
     width: Width,
-    a: A,
-    b: B,
+    light: L,
+    pair: P,
     term: T,
     points: &[f64],
     out: &mut [f64],
@@ -419,39 +423,69 @@ fn mis_loop<const O: usize, A: DirKernel, B: DirKernel, T: Fn(DirSample, f64) ->
         out,
         #[inline(always)]
         move |u| {
+            let (a, b) = (pair.first(light), pair.second(light));
             let s = a.sample(DVec2::new(u[O], u[O + 1]));
             term(s, b.pdf(s.wi))
         },
     );
 }
 
-/// A hemisphere technique (the first technique of the catalog's MIS estimators) on case
-/// kernel `L`.
-#[derive(Debug, Clone, Copy)]
-enum Hemi<L> {
-    Uniform(Uniform<L>),
-    Cosine(Cosine<L>),
+/// A pair of technique kernels made from one case kernel `L`: a hemisphere technique first,
+/// the light's technique second. The loops make both from the same `L` value, so what the
+/// two ask of the case is computed once.
+trait MakePair<L>: Copy {
+    /// The first technique's kernel.
+    type First: DirKernel;
+    /// The second technique's kernel.
+    type Second: DirKernel;
+    /// The first kernel on `light`.
+    fn first(&self, light: L) -> Self::First;
+    /// The second kernel on `light`.
+    fn second(&self, light: L) -> Self::Second;
 }
 
-fn hemi<L: LightKernel>(t: &Technique, light: L) -> Option<Hemi<L>> {
-    match t {
-        Technique::UniformHemisphere(frame) => Some(Hemi::Uniform(Uniform {
-            frame: *frame,
-            light,
-        })),
-        Technique::CosineHemisphere(frame) => Some(Hemi::Cosine(Cosine {
-            frame: *frame,
-            light,
-        })),
-        _ => None,
+/// A [`MakePair`] of two functions of the case kernel.
+#[derive(Clone, Copy)]
+struct Pair<FA, FB>(FA, FB);
+
+impl<L, A: DirKernel, B: DirKernel, FA: Fn(L) -> A + Copy, FB: Fn(L) -> B + Copy> MakePair<L>
+    for Pair<FA, FB>
+{
+    type First = A;
+    type Second = B;
+    #[inline(always)]
+    fn first(&self, light: L) -> A {
+        (self.0)(light)
+    }
+    #[inline(always)]
+    fn second(&self, light: L) -> B {
+        (self.1)(light)
     }
 }
 
-/// What runs on a pair of technique kernels (a hemisphere technique `a`, the light's `b`):
-/// a loop generic in both, which [`with_pair`] monomorphises for the pair it finds.
+/// The pair with its techniques swapped.
+#[derive(Clone, Copy)]
+struct Swapped<P>(P);
+
+impl<L, P: MakePair<L>> MakePair<L> for Swapped<P> {
+    type First = P::Second;
+    type Second = P::First;
+    #[inline(always)]
+    fn first(&self, light: L) -> P::Second {
+        self.0.second(light)
+    }
+    #[inline(always)]
+    fn second(&self, light: L) -> P::First {
+        self.0.first(light)
+    }
+}
+
+/// What runs on a pair of technique kernels (a hemisphere technique, the light's
+/// technique) of one case kernel: a loop generic in them, which [`with_pair`] monomorphises
+/// for the pair it finds.
 trait PairLoop {
-    /// The loop over the batch with the techniques' kernels `a` and `b`.
-    fn run<A: DirKernel, B: DirKernel>(self, a: A, b: B);
+    /// The loop over the batch with the kernels `pair` makes from `light`.
+    fn run<L: Copy, P: MakePair<L>>(self, light: L, pair: P);
 }
 
 /// Runs `body` on the kernels of `a` and `b` on `light`: `true` when the pair has kernels —
@@ -466,10 +500,16 @@ fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
     let n = light.receiver_normal();
     macro_rules! with_first {
         ($l:expr, $kb:expr) => {
-            match hemi(a, $l) {
-                Some(Hemi::Uniform(ka)) => body.run(ka, $kb),
-                Some(Hemi::Cosine(ka)) => body.run(ka, $kb),
-                None => return false,
+            match a {
+                Technique::UniformHemisphere(frame) => {
+                    let frame = *frame;
+                    body.run($l, Pair(move |light| Uniform { frame, light }, $kb))
+                }
+                Technique::CosineHemisphere(frame) => {
+                    let frame = *frame;
+                    body.run($l, Pair(move |light| Cosine { frame, light }, $kb))
+                }
+                _ => return false,
             }
         };
     }
@@ -480,22 +520,28 @@ fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
                 surface: Surface::Disk(d),
                 radiance,
             },
-        ) => with_first!(l, disk_area(d, *radiance, n, l)),
+        ) => {
+            let (d, radiance) = (*d, *radiance);
+            with_first!(l, move |l| disk_area(&d, radiance, n, l))
+        }
         (
             Some(Kernel::Sphere(l)),
             Technique::Area {
                 surface: Surface::Sphere(sp),
                 radiance,
             },
-        ) => with_first!(l, sphere_area(sp, *radiance, n, l)),
-        (Some(Kernel::Sphere(l)), Technique::Cone(cone, radiance)) => with_first!(
-            l,
-            Cone {
+        ) => {
+            let (sp, radiance) = (*sp, *radiance);
+            with_first!(l, move |l| sphere_area(&sp, radiance, n, l))
+        }
+        (Some(Kernel::Sphere(l)), Technique::Cone(cone, radiance)) => {
+            let k = Cone {
                 cone: *cone,
                 radiance: *radiance,
                 receiver_normal: n,
-            }
-        ),
+            };
+            with_first!(l, move |_| k)
+        }
         _ => return false,
     }
     true
@@ -511,15 +557,15 @@ struct MisPair<'a, T> {
 
 impl<T: Fn(DirSample, f64) -> f64 + Copy> PairLoop for MisPair<'_, T> {
     #[inline(always)]
-    fn run<A: DirKernel, B: DirKernel>(self, a: A, b: B) {
+    fn run<L: Copy, P: MakePair<L>>(self, light: L, pair: P) {
         let MisPair {
             width,
             term,
             points,
             out: (ya, yb),
         } = self;
-        mis_loop::<0, _, _, _>(width, a, b, term, points, ya);
-        mis_loop::<2, _, _, _>(width, b, a, term, points, yb);
+        mis_loop::<0, _, _, _>(width, light, pair, term, points, ya);
+        mis_loop::<2, _, _, _>(width, light, Swapped(pair), term, points, yb);
     }
 }
 
@@ -550,10 +596,10 @@ pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Co
 /// `a`'s, and `Y = f/(½(p_s + p_o))` (`p_o` taken as `0` where `f = 0`, `Y = 0` where
 /// `p_s ≤ 0`) of the selected draw, by the same operations as the scalar path.
 #[inline(never)]
-fn one_sample_loop<A: DirKernel, B: DirKernel>(
+fn one_sample_loop<L: Copy, P: MakePair<L>>(
     width: Width,
-    a: A,
-    b: B,
+    light: L,
+    pair: P,
     points: &[f64],
     out: &mut [f64],
 ) {
@@ -563,6 +609,7 @@ fn one_sample_loop<A: DirKernel, B: DirKernel>(
         out,
         #[inline(always)]
         move |u| {
+            let (a, b) = (pair.first(light), pair.second(light));
             let v = DVec2::new(u[1], u[2]);
             let sa = a.sample(v);
             let pa_other = b.pdf(sa.wi);
@@ -589,8 +636,8 @@ struct OnePair<'a> {
 
 impl PairLoop for OnePair<'_> {
     #[inline(always)]
-    fn run<A: DirKernel, B: DirKernel>(self, a: A, b: B) {
-        one_sample_loop(self.width, a, b, self.points, self.out);
+    fn run<L: Copy, P: MakePair<L>>(self, light: L, pair: P) {
+        one_sample_loop(self.width, light, pair, self.points, self.out);
     }
 }
 
