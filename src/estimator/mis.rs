@@ -67,6 +67,19 @@ pub(crate) fn mis_term(h: Heuristic, s: DirSample, p_other: f64) -> f64 {
     if s.value == 0.0 { 0.0 } else { y }
 }
 
+/// `ya[i] += yb[i]` (the two branches' terms into `Y`), and how many terms of each branch are
+/// non-zero: one pass, vectorised where it is inlined into a vector copy.
+#[inline(always)]
+fn sum_terms(ya: &mut [f64], yb: &[f64]) -> [u64; 2] {
+    let mut hits = [0; 2];
+    for (a, &b) in ya.iter_mut().zip(yb) {
+        hits[0] += u64::from(*a != 0.0);
+        hits[1] += u64::from(b != 0.0);
+        *a += b;
+    }
+    hits
+}
+
 /// `min(1, p_max·Ω)`: the probability that draws of density at most `p_max` land in a set
 /// of solid angle `Ω`; `1` when either is unbounded.
 fn hit_probability(p_max: f64, omega: f64) -> f64 {
@@ -196,11 +209,12 @@ impl<C: LightCase + Send + Sync> Estimator for MultiSample<C> {
                 t.moments.merge(&Moments::from_batch(ya));
                 return;
             }
-            t.branch_hits[0] += ya.iter().map(|&y| u64::from(y != 0.0)).sum::<u64>();
-            t.branch_hits[1] += yb.iter().map(|&y| u64::from(y != 0.0)).sum::<u64>();
-            for (a, &b) in ya.iter_mut().zip(yb.iter()) {
-                *a += b;
-            }
+            let hits = crate::math::simd::widest(
+                #[inline(always)]
+                || sum_terms(ya, yb),
+            );
+            t.branch_hits[0] += hits[0];
+            t.branch_hits[1] += hits[1];
             t.moments.merge(&Moments::from_batch(ya));
         });
     }
