@@ -641,7 +641,7 @@ mod tests {
     }
 
     /// Replicates equal to rounding (relative to their size, here `10⁶`) are exact or
-    /// biased; replicates whose kurtosis puts the relative error of their variance above
+    /// biased, with `z = ±f64::MAX` on the side of the bias; replicates whose kurtosis puts the relative error of their variance above
     /// `0.5` are `unreliable`: 3 of 32 batch means apart (kurtosis 8.8, error 0.49) are
     /// tested, 1 of 32 apart (kurtosis 30) is not.
     #[test]
@@ -656,11 +656,15 @@ mod tests {
             assert_eq!(r.std_error, 0.0);
             assert!(r.reasons[0].contains("all 32 independently randomised batches"));
         }
-        let r = report_replicates(PointSet::Sobol, n, ulp, big * (1.0 - 1e-9));
-        assert_eq!(
-            (r.verdict, r.z, r.p_value),
-            (Verdict::Biased, f64::MAX, 0.0)
-        );
+        // Biased either way, with z of the sign of `mean − exact`: `mean + exact` or
+        // `mean/exact` would make the second one positive.
+        for (exact, z) in [
+            (big * (1.0 - 1e-9), f64::MAX),
+            (big * (1.0 + 1e-9), -f64::MAX),
+        ] {
+            let r = report_replicates(PointSet::Sobol, n, ulp, exact);
+            assert_eq!((r.verdict, r.z, r.p_value), (Verdict::Biased, z, 0.0));
+        }
 
         let exact = 0.5;
         for (apart, verdict) in [(3, Verdict::Consistent), (1, Verdict::Unreliable)] {
