@@ -15,15 +15,10 @@ use crate::stats::sidak::sidak_alpha;
 use rayon::prelude::*;
 use std::path::PathBuf;
 
-/// The largest `--samples` accepted: `10⁸`. The test keeps every sample's point in memory
-/// for its several binnings (about 16 bytes a sample with the bins: 1.6 GB at `10⁸`,
-/// 16 GB at `10⁹`), so the limit is what fits in a few GB of memory.
+/// The largest `--samples` accepted: `10⁸`. The points are binned batch by batch as they
+/// are drawn (a few MB of buffers per worker), so the limit is one of run time, not of
+/// memory.
 pub const MAX_SAMPLES: u64 = 100_000_000;
-
-/// The most `--samples` at which `--all` tests its warps in parallel: several warps' points
-/// in memory at once (16 bytes a sample each, up to one warp per task a worker holds) stay
-/// within a few hundred MB.
-pub const PARALLEL_SUITE_SAMPLES: u64 = 4_000_000;
 
 /// Arguments of `mclab warp-test`.
 #[derive(Debug, clap::Args)]
@@ -57,8 +52,7 @@ pub struct WarpTestArgs {
     /// A warp parameter `key=value` (repeatable).
     #[arg(long = "param", value_name = "KEY=VALUE", conflicts_with = "all")]
     pub params: Vec<String>,
-    /// Number of samples, in [100, 10^8] (every sample is kept for the binnings: about
-    /// 1.6 GB at 10^8).
+    /// Number of samples, in [100, 10^8].
     #[arg(long, default_value_t = 1_000_000)]
     pub samples: u64,
     /// Seed of the run.
@@ -103,10 +97,9 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
     let alpha = sidak_alpha(FAMILY_ALPHA, tests);
     // Under --all each warp draws its own stream (`suite_seed`), so the suite's tests are
     // independent as Šidák's correction assumes; `seed` stays the run's, `stream_seed` is
-    // the warp's. Up to `PARALLEL_SUITE_SAMPLES` the warps run in parallel (each also runs
-    // its own batches and cells in parallel), collected in catalog order; above it one at
-    // a time, so that only one warp's points are held at once. Every report depends on its
-    // stream alone, so the output is the same either way and whatever the thread count.
+    // the warp's. The warps run in parallel (each also runs its own batches and cells in
+    // parallel), collected in catalog order; every report depends on its stream alone, so
+    // the output is the same whatever the thread count.
     let pairs = params.pairs().clone();
     let run = |w: &dyn DynWarp| {
         if args.all {
@@ -118,11 +111,7 @@ pub fn run(args: WarpTestArgs) -> Result<(), CliError> {
             warp_test(w, pairs.clone(), args.samples, args.seed, alpha)
         }
     };
-    let reports: Vec<WarpTestReport> = if args.samples <= PARALLEL_SUITE_SAMPLES {
-        targets.par_iter().map(|w| run(w.as_ref())).collect()
-    } else {
-        targets.iter().map(|w| run(w.as_ref())).collect()
-    };
+    let reports: Vec<WarpTestReport> = targets.par_iter().map(|w| run(w.as_ref())).collect();
     finish(&args, reports, tests)
 }
 

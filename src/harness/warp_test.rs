@@ -194,41 +194,112 @@ pub fn chart_samples<S: Sampler + ?Sized>(
     seed: u64,
 ) -> (Vec<DVec2>, Option<PdfFailure>) {
     let batches = samples.div_ceil(SAMPLER_BATCH);
-    let dims = sampler.u_dims();
     let parts: Vec<(Vec<DVec2>, Option<PdfFailure>)> = (0..batches)
         .into_par_iter()
-        .map(|k| {
-            let mut rng = batch_rng(seed, k);
-            let n = SAMPLER_BATCH.min(samples - k * SAMPLER_BATCH) as usize;
-            let u: Vec<DVec2> = (0..n)
-                .map(|_| {
-                    let u0 = uniform(&mut rng);
-                    if dims == 2 {
-                        DVec2::new(u0, uniform(&mut rng))
-                    } else {
-                        DVec2::new(u0, 0.0)
-                    }
-                })
-                .collect();
-            let mut x = vec![DVec3::ZERO; n];
-            let mut pdf = vec![0.0; n];
-            sampler.sample_batch(&u, &mut x, &mut pdf);
-            let problem = (0..n)
-                .find(|&i| {
-                    !(pdf[i].is_finite() && pdf[i] > 0.0)
-                        || (x[i].is_finite() && sampler.outside_support(x[i]))
-                })
-                .map(|i| PdfFailure {
-                    sample: k * SAMPLER_BATCH + i as u64,
-                    u: u[i],
-                    pdf: pdf[i],
-                    outside: (pdf[i].is_finite() && pdf[i] > 0.0).then_some(x[i]),
-                });
-            (x.iter().map(|&x| chart.to_chart(x)).collect(), problem)
+        .map_init(Batch::default, |buffers, k| {
+            let problem = buffers.draw(sampler, samples, seed, k);
+            let points = buffers.x.iter().map(|&x| chart.to_chart(x)).collect();
+            (points, problem)
         })
         .collect();
     let problem = parts.iter().find_map(|(_, p)| *p);
     (parts.into_iter().flat_map(|(v, _)| v).collect(), problem)
+}
+
+/// Counts per cell (or the first sample outside the chart or not finite), with the first
+/// sample whose returned pdf is not finite and `> 0` or that lies outside the support.
+pub type Binned = (Result<Vec<u64>, Chi2Failure>, Option<PdfFailure>);
+
+/// The count of `samples` samples of `sampler`, drawn from `seed`, in each cell of `layout`
+/// (a layout of `chart`), or the first sample outside the chart or not finite
+/// ([`chi2::bin_samples`] of [`chart_samples`]' points, the same counts and the same
+/// failure); with the first returned pdf that is not finite and `> 0`, if any. Each batch is
+/// binned as it is drawn, into buffers each worker reuses, so the run's points are never
+/// held at once.
+pub fn binned_samples<S: Sampler + ?Sized>(
+    sampler: &S,
+    chart: &Chi2Chart,
+    layout: &Layout,
+    samples: u64,
+    seed: u64,
+) -> Binned {
+    let batches = samples.div_ceil(SAMPLER_BATCH);
+    let locator = chi2::CellLocator::new(layout);
+    let parts: Vec<Binned> = (0..batches)
+        .into_par_iter()
+        .map_init(Batch::default, |buffers, k| {
+            let problem = buffers.draw(sampler, samples, seed, k);
+            let first = (k * SAMPLER_BATCH) as usize;
+            let mut counts = vec![0u64; locator.cells()];
+            let binned = buffers
+                .x
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, &x)| locator.add(first + i, chart.to_chart(x), &mut counts))
+                .map(|()| counts);
+            (binned, problem)
+        })
+        .collect();
+    let problem = parts.iter().find_map(|(_, p)| *p);
+    let mut counts = vec![0u64; locator.cells()];
+    for (part, _) in parts {
+        match part {
+            Ok(c) => counts.iter_mut().zip(c).for_each(|(a, b)| *a += b),
+            Err(f) => return (Err(f), problem),
+        }
+    }
+    (Ok(counts), problem)
+}
+
+/// One batch's uniform inputs, samples and returned densities, reused from batch to batch.
+#[derive(Default)]
+struct Batch {
+    u: Vec<DVec2>,
+    x: Vec<DVec3>,
+    pdf: Vec<f64>,
+}
+
+impl Batch {
+    /// Draws batch `k` of a run of `samples` from `seed` (stream `(seed, k)`) and maps it
+    /// through `sampler`; returns its first sample with a returned pdf that is not finite and
+    /// `> 0`, or outside the sampler's support.
+    fn draw<S: Sampler + ?Sized>(
+        &mut self,
+        sampler: &S,
+        samples: u64,
+        seed: u64,
+        k: u64,
+    ) -> Option<PdfFailure> {
+        let dims = sampler.u_dims();
+        let mut rng = batch_rng(seed, k);
+        let n = SAMPLER_BATCH.min(samples - k * SAMPLER_BATCH) as usize;
+        self.u.clear();
+        self.u.extend((0..n).map(|_| {
+            let u0 = uniform(&mut rng);
+            if dims == 2 {
+                DVec2::new(u0, uniform(&mut rng))
+            } else {
+                DVec2::new(u0, 0.0)
+            }
+        }));
+        self.x.clear();
+        self.x.resize(n, DVec3::ZERO);
+        self.pdf.clear();
+        self.pdf.resize(n, 0.0);
+        sampler.sample_batch(&self.u, &mut self.x, &mut self.pdf);
+        let (u, x, pdf) = (&self.u, &self.x, &self.pdf);
+        (0..n)
+            .find(|&i| {
+                !(pdf[i].is_finite() && pdf[i] > 0.0)
+                    || (x[i].is_finite() && sampler.outside_support(x[i]))
+            })
+            .map(|i| PdfFailure {
+                sample: k * SAMPLER_BATCH + i as u64,
+                u: u[i],
+                pdf: pdf[i],
+                outside: (pdf[i].is_finite() && pdf[i] > 0.0).then_some(x[i]),
+            })
+    }
 }
 
 /// Per-cell quadrature tolerance of the expected counts.
@@ -264,7 +335,6 @@ pub fn warp_test<S: Sampler + ?Sized>(
     alpha: f64,
 ) -> WarpTestReport {
     let chart = sampler.chart();
-    let (points, pdf_problem) = chart_samples(sampler, &chart, samples, seed);
     let options = Chi2Options {
         alpha,
         min_expected: 5.0,
@@ -273,10 +343,11 @@ pub fn warp_test<S: Sampler + ?Sized>(
     let mut histogram = None;
     let layouts = chart.layouts(samples);
     let fine = &layouts[0].1;
+    // Bin once on the fine layout, batch by batch as the samples are drawn; every other
+    // layout's counts are sums of its cells' (their edges are a subset), as their
+    // probabilities are.
+    let (binned, pdf_problem) = binned_samples(sampler, &chart, fine, samples, seed);
     let (p_fine, sum_tol) = expected_probabilities(sampler, &chart, fine);
-    // Bin once on the fine layout; every other layout's counts are sums of its cells'
-    // (their edges are a subset), as their probabilities are.
-    let binned = chi2::bin_samples(fine, &points);
     for (name, layout) in &layouts {
         let is_fine = std::ptr::eq(layout, fine);
         let r = match &binned {
@@ -401,6 +472,70 @@ mod tests {
         fn chart(&self) -> Chi2Chart {
             Chi2Chart::Interval { a: 0.0, b: 1.0 }
         }
+    }
+
+    /// Ramp, with sample `bad` moved to `x` (outside the chart, or not finite).
+    struct Spoilt(u64, f64);
+
+    impl Sampler for Spoilt {
+        fn name(&self) -> &str {
+            "spoilt"
+        }
+        fn u_dims(&self) -> usize {
+            1
+        }
+        fn sample_batch(&self, u: &[DVec2], points: &mut [DVec3], pdfs: &mut [f64]) {
+            Ramp.sample_batch(u, points, pdfs);
+            // The inputs identify the sample: the same u as the run's sample `self.0`.
+            let mut rng = batch_rng(7, self.0 / SAMPLER_BATCH);
+            let target = (0..=self.0 % SAMPLER_BATCH)
+                .map(|_| uniform(&mut rng))
+                .last();
+            for (u, x) in u.iter().zip(points) {
+                if Some(u.x) == target {
+                    x.x = self.1;
+                }
+            }
+        }
+        fn pdf(&self, x: DVec3) -> f64 {
+            Ramp.pdf(x)
+        }
+        fn chart(&self) -> Chi2Chart {
+            Ramp.chart()
+        }
+    }
+
+    /// Binning each batch as it is drawn gives the counts, and the first bad sample, of
+    /// binning all the points at once: on a run of three batches and a part, clean and with a
+    /// bad sample in the second batch (outside the chart; not finite).
+    #[test]
+    fn batches_binned_as_drawn_are_the_points_binned_at_once() {
+        let n = 3 * SAMPLER_BATCH + 1234;
+        let samplers: [&dyn Sampler; 3] = [&Ramp, &Spoilt(70_000, 1.5), &Spoilt(70_000, f64::NAN)];
+        for (k, sampler) in samplers.into_iter().enumerate() {
+            let chart = sampler.chart();
+            let fine = chart.layouts(n).swap_remove(0).1;
+            let (points, p1) = chart_samples(sampler, &chart, n, 7);
+            let (counts, p2) = binned_samples(sampler, &chart, &fine, n, 7);
+            let at_once = chi2::bin_samples(&fine, &points);
+            assert_eq!(counts, at_once, "sampler {k}");
+            assert_eq!(p1, p2);
+            assert_eq!(counts.is_ok(), k == 0, "sampler {k}: {counts:?}");
+        }
+        let (counts, _) = binned_samples(
+            &Spoilt(70_000, 1.5),
+            &Ramp.chart(),
+            &Ramp.chart().layouts(n)[0].1,
+            n,
+            7,
+        );
+        assert!(
+            matches!(
+                counts,
+                Err(Chi2Failure::OutsideDomain { index: 70_000, .. })
+            ),
+            "{counts:?}"
+        );
     }
 
     #[test]

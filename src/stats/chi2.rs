@@ -664,6 +664,43 @@ pub fn bin_samples(layout: &Layout, samples: &[DVec2]) -> Result<Vec<u64>, Chi2F
     Ok(counts)
 }
 
+/// Locates samples in the cells of one layout, one batch at a time: what [`bin_samples`]
+/// does to each of its chunks, for a caller that produces its samples in batches and bins
+/// each as it is made (so that the samples are never all held at once).
+pub struct CellLocator<'a> {
+    binner: Option<Binner<'a>>,
+    cells: usize,
+}
+
+impl<'a> CellLocator<'a> {
+    /// A locator for `layout` (an invalid layout fails every batch with
+    /// [`Chi2Failure::TooFewCells`], as [`bin_samples`] does).
+    pub fn new(layout: &'a Layout) -> Self {
+        CellLocator {
+            binner: layout.validate().is_ok().then(|| Binner::new(layout)),
+            cells: layout.cells(),
+        }
+    }
+
+    /// The layout's cell count (the length of the counts [`CellLocator::add`] takes).
+    pub fn cells(&self) -> usize {
+        self.cells
+    }
+
+    /// Adds one sample, the run's sample number `index`, to `counts` (one per cell), or
+    /// returns the failure it causes (rules 1–2 of the module docs).
+    #[inline]
+    pub fn add(&self, index: usize, x: DVec2, counts: &mut [u64]) -> Result<(), Chi2Failure> {
+        match &self.binner {
+            Some(b) => {
+                counts[b.locate(index, x)?] += 1;
+                Ok(())
+            }
+            None => Err(Chi2Failure::TooFewCells),
+        }
+    }
+}
+
 /// Rules 3–6 of the [module docs](self) on cell `counts` already binned (by [`bin_samples`],
 /// or aggregated from a finer layout's counts), with `|Σp − 1| ≤ max(1e−6, sum_tolerance)`.
 ///
