@@ -339,10 +339,35 @@ impl DiskArea {
     #[inline]
     fn local(&self, p: DVec3) -> Option<DVec2> {
         let l = self.frame.to_local(p - self.center);
-        let inside =
-            l.z.abs() <= self.tolerance && l.x.hypot(l.y) <= self.radius + self.radial_tolerance;
+        let inside = l.z.abs() <= self.tolerance
+            && hypot_at_most(l.x, l.y, self.radius + self.radial_tolerance);
         inside.then(|| DVec2::new(l.x, l.y) / self.radius)
     }
+}
+
+/// `x.hypot(y) <= r`, the same answer without calling `hypot` unless `x² + y²` lies within
+/// `10⁻¹⁴` (relative) of `r²`.
+///
+/// Why it is the same answer: with `S = x² + y²` exact, the computed `s` is `S(1 + δ)`,
+/// `|δ| ≤ 2u + u²` (`u = 2⁻⁵³`; two products and a sum, none below `10⁻²⁹⁰` where an
+/// underflowed square could matter), and `r²·(1 ∓ 10⁻¹⁴)` carries three more roundings.
+/// `s ≤ r²(1 − 10⁻¹⁴)` as computed gives `S ≤ r²(1 − 10⁻¹⁴ + 6u)`, so
+/// `√S ≤ r(1 − 4.6·10⁻¹⁵)`; glibc's `hypot` is within one ulp (`≤ 2u` relative) of `√S`,
+/// so it returns at most `r` too. The other side is the mirror image. Outside
+/// `[10⁻²⁹⁰, 10²⁹⁰]` (overflow, underflow, NaN) `hypot` decides.
+#[inline]
+fn hypot_at_most(x: f64, y: f64, r: f64) -> bool {
+    let (s, t) = (x * x + y * y, r * r);
+    let normal = |v: f64| (1e-290..=1e290).contains(&v);
+    if normal(s) && normal(t) {
+        if s <= t * (1.0 - 1e-14) {
+            return true;
+        }
+        if s >= t * (1.0 + 1e-14) {
+            return false;
+        }
+    }
+    x.hypot(y) <= r
 }
 
 impl Warp for DiskArea {
@@ -462,6 +487,52 @@ mod tests {
     /// are in error (at most `8R/h` of them, each by at most `h²·pdf`), a strict bound of
     /// `8h/(πR) ≈ 2.8e-3`; their errors have both signs, and the tolerance chosen before the
     /// run is `2.2e-3`. The 3D disk is integrated the same way in its own plane.
+    /// `hypot_at_most` is `x.hypot(y) <= r` at points on, just inside and just outside the
+    /// circle (the band where `hypot` decides, and a few ulps either side of it), at random
+    /// points, and at extremes (zero, subnormal, huge, NaN, infinite); a version that
+    /// compares `x² + y² <= r²` alone is told apart on the circle's floats.
+    #[test]
+    fn hypot_at_most_is_hypots_answer() {
+        let mut rng = batch_rng(SEED, 7);
+        let mut points = vec![
+            (0.0, 0.0, 1.0),
+            (3.0, 4.0, 5.0),
+            (3.0, 4.0, 5.0f64.next_down()),
+            (1e-310, 0.0, 1e-310),
+            (1e300, 1e300, 1.5e300),
+            (f64::NAN, 0.0, 1.0),
+            (f64::INFINITY, 0.0, 1e308),
+            (0.0, 0.0, 0.0),
+        ];
+        let mut plain_differs = false;
+        for _ in 0..200_000 {
+            let (a, r) = (
+                std::f64::consts::TAU * uniform(&mut rng),
+                0.7 + uniform(&mut rng),
+            );
+            let scale = [1.0, 1.0 + 3e-15, 1.0 - 3e-15, 1.0 + 2e-14, 1.5, 0.5]
+                [(uniform(&mut rng) * 6.0) as usize];
+            let (x, y) = (r * scale * a.cos(), r * scale * a.sin());
+            points.push((x, y, r));
+            for k in 1..4 {
+                points.push((x, y, (0..k).fold(r, |v, _| v.next_up())));
+                points.push((x, y, (0..k).fold(r, |v, _| v.next_down())));
+            }
+        }
+        for &(x, y, r) in &points {
+            assert_eq!(
+                hypot_at_most(x, y, r),
+                x.hypot(y) <= r,
+                "({x:e}, {y:e}) r {r:e}"
+            );
+            plain_differs |= (x * x + y * y <= r * r) != (x.hypot(y) <= r);
+        }
+        assert!(
+            plain_differs,
+            "the squared comparison alone was not told apart"
+        );
+    }
+
     #[test]
     fn pdf_integrates_to_one() {
         let r = 0.7;
