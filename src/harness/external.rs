@@ -21,13 +21,13 @@
 
 use super::child::{ChildError, ChildProcess};
 use super::domain::{Domain, Precision};
+use super::float_text::push_debug;
 use super::sampler::Sampler;
 use super::user_sampler::{SamplerCheck, check_sampler};
 use super::warp_test::expected_probabilities;
 use crate::stats::chart::Chi2Chart;
 use glam::{DVec2, DVec3};
 use std::collections::{BTreeMap, HashMap};
-use std::fmt::Write as _;
 use std::sync::{Mutex, RwLock};
 use std::time::Duration;
 
@@ -264,7 +264,7 @@ impl ExternalSampler {
     /// One request: writes it, reads `n` lines of `fields` numbers.
     fn exchange(
         &self,
-        payload: String,
+        payload: Vec<u8>,
         n: usize,
         fields: usize,
         request: &'static str,
@@ -273,7 +273,7 @@ impl ExternalSampler {
             return Err(e);
         }
         let mut child = self.child.lock().unwrap_or_else(|e| e.into_inner());
-        let lines = match child.request(payload.into_bytes(), n) {
+        let lines = match child.request(payload, n) {
             Ok(l) => l,
             Err(e) => return Err(self.fail(ExternalProblem::Child(e), &child)),
         };
@@ -284,7 +284,7 @@ impl ExternalSampler {
     fn fill_table(&self, points: &[DVec3]) -> Result<(), ExternalError> {
         let d = self.domain.coords();
         for chunk in points.chunks(MAX_REQUEST) {
-            let mut payload = format!("pdf {}\n", chunk.len());
+            let mut payload = format!("pdf {}\n", chunk.len()).into_bytes();
             for x in chunk {
                 write_coords(&mut payload, *x, d);
             }
@@ -343,16 +343,17 @@ impl ExternalSampler {
     }
 }
 
-/// Appends `x`'s first `d` coordinates as one line (round-trip formatting).
-fn write_coords(out: &mut String, x: DVec3, d: usize) {
+/// Appends `x`'s first `d` coordinates as one line (round-trip formatting, the bytes of
+/// `{:?}`: [`push_debug`]).
+fn write_coords(out: &mut Vec<u8>, x: DVec3, d: usize) {
     let c = [x.x, x.y, x.z];
     for (i, v) in c[..d].iter().enumerate() {
         if i > 0 {
-            out.push(' ');
+            out.push(b' ');
         }
-        let _ = write!(out, "{v:?}");
+        push_debug(out, *v);
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
 impl Sampler for ExternalSampler {
@@ -367,13 +368,14 @@ impl Sampler for ExternalSampler {
         let coords = self.domain.coords();
         let mut done = 0;
         for chunk in u.chunks(MAX_REQUEST) {
-            let mut payload = format!("sample {dims} {}\n", chunk.len());
+            let mut payload = format!("sample {dims} {}\n", chunk.len()).into_bytes();
             for u in chunk {
-                let _ = if dims == 2 {
-                    writeln!(payload, "{:?} {:?}", u.x, u.y)
-                } else {
-                    writeln!(payload, "{:?}", u.x)
-                };
+                push_debug(&mut payload, u.x);
+                if dims == 2 {
+                    payload.push(b' ');
+                    push_debug(&mut payload, u.y);
+                }
+                payload.push(b'\n');
             }
             let values = self.exchange(payload, chunk.len(), coords + 1, "sample");
             for i in 0..chunk.len() {

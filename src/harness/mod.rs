@@ -18,7 +18,8 @@
 //!   `mclab estimate`'s verdict ([`EstimatorCheck`]);
 //! - [`properties`]: pointwise and integral properties for a user's own proptest;
 //! - [`child`] and [`external`]: a sampler in another program, behind a pipe
-//!   (`mclab warp-test --external`);
+//!   (`mclab warp-test --external`), with [`float_text`], the bytes of the numbers written
+//!   to it;
 //! - [`check_samples`]: a dump of samples and their pdf values tested by Horvitz–Thompson
 //!   (`mclab check-samples`);
 //! - [`plot`]: the chi-square histograms as SVG, beside [`views`] (the warped point cloud
@@ -30,6 +31,7 @@ pub mod compare;
 pub mod compare_map;
 pub mod domain;
 pub mod external;
+pub mod float_text;
 pub mod images;
 pub mod plot;
 pub mod properties;
