@@ -483,10 +483,6 @@ mod tests {
         assert!(e.starts_with("normal: ") && !e.contains('\n'));
     }
 
-    /// Midpoint rule on `[−1.1R, 1.1R]²`, 2000² cells of side `h`: only cells the rim cuts
-    /// are in error (at most `8R/h` of them, each by at most `h²·pdf`), a strict bound of
-    /// `8h/(πR) ≈ 2.8e-3`; their errors have both signs, and the tolerance chosen before the
-    /// run is `2.2e-3`. The 3D disk is integrated the same way in its own plane.
     /// `hypot_at_most` is `x.hypot(y) <= r` at points on, just inside and just outside the
     /// circle (the band where `hypot` decides, and a few ulps either side of it), at random
     /// points, and at extremes (zero, subnormal, huge, NaN, infinite); a version that
@@ -533,6 +529,10 @@ mod tests {
         );
     }
 
+    /// Midpoint rule on `[−1.1R, 1.1R]²`, 2000² cells of side `h`: only cells the rim cuts
+    /// are in error (at most `8R/h` of them, each by at most `h²·pdf`), a strict bound of
+    /// `8h/(πR) ≈ 2.8e-3`; their errors have both signs, and the tolerance chosen before the
+    /// run is `2.2e-3`. The 3D disk is integrated the same way in its own plane.
     #[test]
     fn pdf_integrates_to_one() {
         let r = 0.7;
