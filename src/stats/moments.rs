@@ -150,7 +150,7 @@ impl Moments {
     /// [`Moments::from_batch`] as compiled for whichever vector width calls it: [`ACC`]
     /// accumulators per sum, so every width performs the same operations in the same order.
     #[inline(always)]
-    fn from_batch_plain(xs: &[f64]) -> Self {
+    pub(crate) fn from_batch_plain(xs: &[f64]) -> Self {
         if xs.is_empty() {
             return Self::new();
         }

@@ -66,6 +66,9 @@ use glam::{DVec2, DVec3};
 /// Lanes of a wave: the pixels of a full tile.
 const L: usize = (TILE * TILE) as usize;
 
+/// Samples per pixel per batch.
+const SPP: usize = SPP_BATCH as usize;
+
 /// "No object" in a lane's nearest-hit index.
 const NONE: u32 = u32::MAX;
 
@@ -165,8 +168,10 @@ struct Lanes {
     bpdf: [f64; L],
     prev: [[f64; L]; 3],
     pb: [f64; L],
-    /// Each pixel's sample values of the batch, by sample.
-    vals: [[f64; SPP_BATCH as usize]; L],
+    /// Each pixel's sample values of the batch, by sample: `vals[j][p]`.
+    vals: [[f64; L]; SPP],
+    /// Each pixel's moments of the batch.
+    moments: [Moments; L],
 }
 
 /// A lane kernel compiled once per [`Width`], each copy its own non-inlined function taking
@@ -435,9 +440,9 @@ impl Wavefront {
         let ns = ((spp - b * SPP_BATCH).min(SPP_BATCH)) as usize;
         let image_width = scene.camera.width as u64;
         // The lanes' arrays (~100 kB) are kept per thread between calls: every value a wave
-        // reads is written earlier in the same wave, and every sample value `vals[p][j]`
-        // (`p < npix`, `j < ns`) when its path ends, before the moments read it, so what is
-        // left from the last call never matters.
+        // reads is written earlier in the same wave, and every sample value of pixel `p`
+        // (`p < npix`) and sample `j < ns` when its path ends, before the moments read it;
+        // so what is left from the last call never matters.
         let mut st = SCRATCH
             .with(|c| c.borrow_mut().take())
             .unwrap_or_else(lanes);
@@ -472,7 +477,7 @@ impl Wavefront {
                         }
                         w += 1;
                     } else {
-                        st.vals[p][j] = st.l[i];
+                        st.vals[j][p] = st.l[i];
                         for k in 0..4 {
                             rng[k][p] = st.s[k][i];
                         }
@@ -482,10 +487,8 @@ impl Wavefront {
                 depth += 1;
             }
         }
-        let out = st.vals[..npix]
-            .iter()
-            .map(|v| Moments::from_batch(&v[..ns]))
-            .collect();
+        moments_kernel(width, ns, npix, &st.vals, &mut st.moments);
+        let out = st.moments[..npix].to_vec();
         SCRATCH.with(|c| *c.borrow_mut() = Some(st));
         (out, rays)
     }
@@ -897,6 +900,31 @@ type ShadowRays<'a> = (
 );
 
 kernel! {
+    /// The moments of each pixel `p < n` of its batch's `ns` sample values `vals[..ns][p]`:
+    /// [`Moments::from_batch`] of them, the same bits. With a full batch (`ns =`
+    /// [`SPP_BATCH`]) every loop inside it has a constant trip count, so it unrolls and the
+    /// loop over the pixels vectorises (4 or 8 pixels per instruction).
+    fn moments_kernel(
+        ns: usize,
+        n: usize,
+        vals: &[[f64; L]; SPP],
+        out: &mut [Moments; L],
+    ) {
+        if ns == SPP {
+            for p in 0..n.min(L) {
+                let xs: [f64; SPP] = std::array::from_fn(|j| vals[j][p]);
+                out[p] = Moments::from_batch_plain(&xs);
+            }
+        } else {
+            for p in 0..n.min(L) {
+                let xs: [f64; SPP] = std::array::from_fn(|j| vals[j][p]);
+                out[p] = Moments::from_batch_plain(&xs[..ns.min(SPP)]);
+            }
+        }
+    }
+}
+
+kernel! {
     /// One uniform number into each of `a` and `b`, in that order, for each lane below `n`.
     fn draw2(s: &mut [[u64; L]; 4], n: usize, a: &mut [f64; L], b: &mut [f64; L]) {
         draw_all(s, n, a);
@@ -1302,7 +1330,8 @@ fn lanes() -> Box<Lanes> {
         bpdf: [0.0; L],
         prev: [[0.0; L]; 3],
         pb: [0.0; L],
-        vals: [[0.0; SPP_BATCH as usize]; L],
+        vals: [[0.0; L]; SPP],
+        moments: [Moments::new(); L],
     })
 }
 
