@@ -123,6 +123,8 @@ pub struct Wavefront {
     /// Bit `k` set when object `k` is among some object's occluders: the only objects a
     /// shadow ray is tested against (the others block no lane's ray).
     casters: u64,
+    /// Each object's emission by index (`0` past the last object).
+    emission: [f64; 64],
 }
 
 /// The per-lane state of a wave (structure of arrays).
@@ -379,7 +381,12 @@ impl Wavefront {
             });
         }
         let casters = objects.iter().fold(0u64, |m, o| m | o.occluders);
+        let mut emission = [0.0; 64];
+        for (e, o) in emission.iter_mut().zip(&objects) {
+            *e = o.emission;
+        }
         Some(Wavefront {
+            emission,
             objects,
             casters,
             light,
@@ -591,6 +598,26 @@ impl Wavefront {
         // `mis` counts emission at every vertex, weighted by the power heuristic after the
         // first (every vertex here is diffuse, none is delta).
         let mis = self.integrator.kind == IntegratorKind::Mis;
+        if !light_only && !mis && depth > self.integrator.settings.max_depth {
+            // Past `max_depth` no lane scatters: `bsdf` counts the emission it found (as at
+            // every vertex), `nee` counts emission at the camera vertex only, and every path
+            // ends here.
+            if depth == 1 || bsdf_only {
+                emission_kernel(
+                    width,
+                    n,
+                    &self.emission,
+                    &st.obj,
+                    &st.d,
+                    &st.gn,
+                    &st.beta,
+                    &mut st.l,
+                );
+            }
+            st.live[..n].fill(false);
+            st.more[..n].fill(false);
+            return 0;
+        }
         // Control: emission, shading normal, which lanes sample the light.
         for i in 0..n {
             st.live[i] = false;
@@ -1252,6 +1279,27 @@ kernel! {
             let w = power_heuristic(lpdf[i], pb);
             let c = val[i];
             l[i] = pick(c > 0.0, l[i] + beta[i] * c * w, l[i]);
+        }
+    }
+}
+
+kernel! {
+    /// The emission each lane's ray found, added to its path's value: `l + β·e` with `e`
+    /// [`emitted_toward`] the ray of the nearest object's `emission`, where the ray hit an
+    /// object (`obj ≠ NONE`).
+    fn emission_kernel(
+        n: usize,
+        emission: &[f64; 64],
+        obj: &[u32; L],
+        d: &[[f64; L]; 3],
+        gn: &[[f64; L]; 3],
+        beta: &[f64; L],
+        l: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let k = obj[i];
+            let e = emitted_toward(emission[(k as usize).min(63)], -get3(d, i), get3(gn, i));
+            l[i] = pick(k != NONE, l[i] + beta[i] * e, l[i]);
         }
     }
 }
