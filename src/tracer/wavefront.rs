@@ -465,8 +465,15 @@ impl Wavefront {
             }
         }
         let mut rays = 0u64;
+        // Whether `st.s[k][p]` is pixel `p`'s stream for every `p < npix` (then `rng` may
+        // be stale): after a wave whose every path ended at its camera vertex, in its own
+        // lane.
+        let mut in_lanes = false;
         for j in 0..ns {
-            st.s = rng;
+            if !in_lanes {
+                st.s = rng;
+            }
+            in_lanes = false;
             self.camera_rays(width, scene, &mut st, npix);
             let mut n = npix;
             let mut depth = 1u32;
@@ -474,7 +481,17 @@ impl Wavefront {
                 rays += n as u64;
                 self.trace(width, &mut st, n, self.needs_hit_points(depth));
                 rays += self.vertex(width, &mut st, n, depth);
-                // Paths that end: their result and stream go back to the pixel.
+                if depth == 1 && !st.more[..n].iter().any(|&m| m) {
+                    // Every path ends at its camera vertex, where lane `i` is pixel `i`
+                    // (`camera_kernel`): the results go to the pixels in lane order and the
+                    // streams stay in their lanes for the next wave.
+                    st.vals[j][..n].copy_from_slice(&st.l[..n]);
+                    in_lanes = true;
+                    break;
+                }
+                // Paths that end: their result and stream go back to the pixel (every
+                // pixel's path ends in some wave's compaction, so by the end of the wave
+                // `rng` holds every pixel's stream).
                 let mut w = 0;
                 for i in 0..n {
                     let p = st.pix[i] as usize;
