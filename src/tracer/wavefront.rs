@@ -66,6 +66,9 @@ use glam::{DVec2, DVec3};
 /// Lanes of a wave: the pixels of a full tile.
 const L: usize = (TILE * TILE) as usize;
 
+/// Samples per pixel per batch.
+const SPP: usize = SPP_BATCH as usize;
+
 /// "No object" in a lane's nearest-hit index.
 const NONE: u32 = u32::MAX;
 
@@ -120,6 +123,8 @@ pub struct Wavefront {
     /// Bit `k` set when object `k` is among some object's occluders: the only objects a
     /// shadow ray is tested against (the others block no lane's ray).
     casters: u64,
+    /// Each object's emission by index (`0` past the last object).
+    emission: [f64; 64],
 }
 
 /// The per-lane state of a wave (structure of arrays).
@@ -165,8 +170,10 @@ struct Lanes {
     bpdf: [f64; L],
     prev: [[f64; L]; 3],
     pb: [f64; L],
-    /// Each pixel's sample values of the batch, by sample.
-    vals: [[f64; SPP_BATCH as usize]; L],
+    /// Each pixel's sample values of the batch, by sample: `vals[j][p]`.
+    vals: [[f64; L]; SPP],
+    /// Each pixel's moments of the batch.
+    moments: [Moments; L],
 }
 
 /// A lane kernel compiled once per [`Width`], each copy its own non-inlined function taking
@@ -374,7 +381,12 @@ impl Wavefront {
             });
         }
         let casters = objects.iter().fold(0u64, |m, o| m | o.occluders);
+        let mut emission = [0.0; 64];
+        for (e, o) in emission.iter_mut().zip(&objects) {
+            *e = o.emission;
+        }
         Some(Wavefront {
+            emission,
             objects,
             casters,
             light,
@@ -435,9 +447,9 @@ impl Wavefront {
         let ns = ((spp - b * SPP_BATCH).min(SPP_BATCH)) as usize;
         let image_width = scene.camera.width as u64;
         // The lanes' arrays (~100 kB) are kept per thread between calls: every value a wave
-        // reads is written earlier in the same wave, and every sample value `vals[p][j]`
-        // (`p < npix`, `j < ns`) when its path ends, before the moments read it, so what is
-        // left from the last call never matters.
+        // reads is written earlier in the same wave, and every sample value of pixel `p`
+        // (`p < npix`) and sample `j < ns` when its path ends, before the moments read it;
+        // so what is left from the last call never matters.
         let mut st = SCRATCH
             .with(|c| c.borrow_mut().take())
             .unwrap_or_else(lanes);
@@ -453,8 +465,15 @@ impl Wavefront {
             }
         }
         let mut rays = 0u64;
+        // Whether `st.s[k][p]` is pixel `p`'s stream for every `p < npix` (then `rng` may
+        // be stale): after a wave whose every path ended at its camera vertex, in its own
+        // lane.
+        let mut in_lanes = false;
         for j in 0..ns {
-            st.s = rng;
+            if !in_lanes {
+                st.s = rng;
+            }
+            in_lanes = false;
             self.camera_rays(width, scene, &mut st, npix);
             let mut n = npix;
             let mut depth = 1u32;
@@ -462,7 +481,17 @@ impl Wavefront {
                 rays += n as u64;
                 self.trace(width, &mut st, n, self.needs_hit_points(depth));
                 rays += self.vertex(width, &mut st, n, depth);
-                // Paths that end: their result and stream go back to the pixel.
+                if depth == 1 && !st.more[..n].iter().any(|&m| m) {
+                    // Every path ends at its camera vertex, where lane `i` is pixel `i`
+                    // (`camera_kernel`): the results go to the pixels in lane order and the
+                    // streams stay in their lanes for the next wave.
+                    st.vals[j][..n].copy_from_slice(&st.l[..n]);
+                    in_lanes = true;
+                    break;
+                }
+                // Paths that end: their result and stream go back to the pixel (every
+                // pixel's path ends in some wave's compaction, so by the end of the wave
+                // `rng` holds every pixel's stream).
                 let mut w = 0;
                 for i in 0..n {
                     let p = st.pix[i] as usize;
@@ -472,7 +501,7 @@ impl Wavefront {
                         }
                         w += 1;
                     } else {
-                        st.vals[p][j] = st.l[i];
+                        st.vals[j][p] = st.l[i];
                         for k in 0..4 {
                             rng[k][p] = st.s[k][i];
                         }
@@ -482,10 +511,8 @@ impl Wavefront {
                 depth += 1;
             }
         }
-        let out = st.vals[..npix]
-            .iter()
-            .map(|v| Moments::from_batch(&v[..ns]))
-            .collect();
+        moments_kernel(width, ns, npix, &st.vals, &mut st.moments);
+        let out = st.moments[..npix].to_vec();
         SCRATCH.with(|c| *c.borrow_mut() = Some(st));
         (out, rays)
     }
@@ -588,6 +615,26 @@ impl Wavefront {
         // `mis` counts emission at every vertex, weighted by the power heuristic after the
         // first (every vertex here is diffuse, none is delta).
         let mis = self.integrator.kind == IntegratorKind::Mis;
+        if !light_only && !mis && depth > self.integrator.settings.max_depth {
+            // Past `max_depth` no lane scatters: `bsdf` counts the emission it found (as at
+            // every vertex), `nee` counts emission at the camera vertex only, and every path
+            // ends here.
+            if depth == 1 || bsdf_only {
+                emission_kernel(
+                    width,
+                    n,
+                    &self.emission,
+                    &st.obj,
+                    &st.d,
+                    &st.gn,
+                    &st.beta,
+                    &mut st.l,
+                );
+            }
+            st.live[..n].fill(false);
+            st.more[..n].fill(false);
+            return 0;
+        }
         // Control: emission, shading normal, which lanes sample the light.
         for i in 0..n {
             st.live[i] = false;
@@ -895,6 +942,31 @@ type ShadowRays<'a> = (
     &'a [f64; L],
     &'a [u64; L],
 );
+
+kernel! {
+    /// The moments of each pixel `p < n` of its batch's `ns` sample values `vals[..ns][p]`:
+    /// [`Moments::from_batch`] of them, the same bits. With a full batch (`ns =`
+    /// [`SPP_BATCH`]) every loop inside it has a constant trip count, so it unrolls and the
+    /// loop over the pixels vectorises (4 or 8 pixels per instruction).
+    fn moments_kernel(
+        ns: usize,
+        n: usize,
+        vals: &[[f64; L]; SPP],
+        out: &mut [Moments; L],
+    ) {
+        if ns == SPP {
+            for p in 0..n.min(L) {
+                let xs: [f64; SPP] = std::array::from_fn(|j| vals[j][p]);
+                out[p] = Moments::from_batch_plain(&xs);
+            }
+        } else {
+            for p in 0..n.min(L) {
+                let xs: [f64; SPP] = std::array::from_fn(|j| vals[j][p]);
+                out[p] = Moments::from_batch_plain(&xs[..ns.min(SPP)]);
+            }
+        }
+    }
+}
 
 kernel! {
     /// One uniform number into each of `a` and `b`, in that order, for each lane below `n`.
@@ -1229,6 +1301,27 @@ kernel! {
 }
 
 kernel! {
+    /// The emission each lane's ray found, added to its path's value: `l + β·e` with `e`
+    /// [`emitted_toward`] the ray of the nearest object's `emission`, where the ray hit an
+    /// object (`obj ≠ NONE`).
+    fn emission_kernel(
+        n: usize,
+        emission: &[f64; 64],
+        obj: &[u32; L],
+        d: &[[f64; L]; 3],
+        gn: &[[f64; L]; 3],
+        beta: &[f64; L],
+        l: &mut [f64; L],
+    ) {
+        for i in 0..n.min(L) {
+            let k = obj[i];
+            let e = emitted_toward(emission[(k as usize).min(63)], -get3(d, i), get3(gn, i));
+            l[i] = pick(k != NONE, l[i] + beta[i] * e, l[i]);
+        }
+    }
+}
+
+kernel! {
     /// The continuation rays: spawned off the hit point along `wi`.
     fn spawn_kernel(
         n: usize,
@@ -1302,7 +1395,8 @@ fn lanes() -> Box<Lanes> {
         bpdf: [0.0; L],
         prev: [[0.0; L]; 3],
         pb: [0.0; L],
-        vals: [[0.0; SPP_BATCH as usize]; L],
+        vals: [[0.0; L]; SPP],
+        moments: [Moments::new(); L],
     })
 }
 
