@@ -98,6 +98,14 @@ pub fn parse_pfm(bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), String> {
     Ok((w, h, data))
 }
 
+/// How [`exr_bytes`] stores an image: RLE-compressed 64 × 64 tiles, in increasing order, so
+/// that the same pixels give the same bytes (the writer compresses tiles in parallel, and
+/// in the unspecified order it writes each tile when its compression ends).
+const EXR_ENCODING: exr::prelude::Encoding = exr::prelude::Encoding {
+    line_order: exr::prelude::LineOrder::Increasing,
+    ..exr::prelude::Encoding::FAST_LOSSLESS
+};
+
 /// A single-channel (`Y`) 32-bit float OpenEXR image; `data` row-major, top row first.
 pub fn exr_bytes(width: u32, height: u32, data: &[f64]) -> Result<Vec<u8>, String> {
     use exr::prelude::*;
@@ -108,7 +116,7 @@ pub fn exr_bytes(width: u32, height: u32, data: &[f64]) -> Result<Vec<u8>, Strin
     let layer = Layer::new(
         (width as usize, height as usize),
         LayerAttributes::default(),
-        Encoding::FAST_LOSSLESS,
+        EXR_ENCODING,
         AnyChannels::sort(list),
     );
     let mut cursor = Cursor::new(Vec::new());
@@ -223,6 +231,32 @@ mod tests {
         assert_eq!(ch.name, Text::from("Y"));
         let back: Vec<f32> = ch.sample_data.values_as_f32().collect();
         assert_eq!(back, data.iter().map(|&v| v as f32).collect::<Vec<_>>());
+    }
+
+    /// The tiles are stored in increasing order, and the same pixels give the same bytes:
+    /// 16 writes of a 640 × 480 image (80 tiles compressed in parallel) are one file. The
+    /// library's default order, unspecified, is told apart by the header check.
+    #[test]
+    fn exr_bytes_are_the_same_for_the_same_pixels() {
+        let (w, h) = (640u32, 480u32);
+        let data: Vec<f64> = (0..w * h)
+            .map(|i| f64::from(i % 977) * 0.37 + f64::from(i / 640))
+            .collect();
+        let first = exr_bytes(w, h, &data).unwrap();
+        let order = |bytes: &[u8]| {
+            exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false)
+                .unwrap()
+                .headers[0]
+                .line_order
+        };
+        assert_eq!(order(&first), exr::prelude::LineOrder::Increasing);
+        for _ in 0..15 {
+            assert!(exr_bytes(w, h, &data).unwrap() == first);
+        }
+        assert_ne!(
+            exr::prelude::Encoding::FAST_LOSSLESS.line_order,
+            EXR_ENCODING.line_order
+        );
     }
 
     #[test]
