@@ -16,7 +16,9 @@
 //! Samples are embedded in `DVec3`: a direction or a point in 3D is itself, a plane point is
 //! `(x, y, 0)`, a point on the line or a category index is `(x, 0, 0)`.
 
-use crate::math::{Frame, TWO_PI, one_minus_cos_theta, safe_sqrt, spherical_phi};
+use crate::math::{
+    Frame, INV_TWO_PI, TWO_PI, one_minus_cos_theta, safe_sqrt, sin_cos_2pi, spherical_phi,
+};
 use crate::stats::chi2::{Layout, uniform_edges};
 use glam::{DVec2, DVec3};
 
@@ -406,10 +408,16 @@ pub fn aggregate(fine: &Layout, p_fine: &[f64], coarse: &Layout) -> Vec<f64> {
 }
 
 /// The unit vector at azimuth `φ` and `w = 1 − cos θ` about +z.
+///
+/// `sin φ` and `cos φ` come from the turn fraction `φ/(2π)` ([`sin_cos_2pi`], a few units
+/// in the last place, as libm's `sin_cos`): the quadrature of the expected counts calls this
+/// at every node, and libm's general `sin_cos` is a call with its own argument reduction.
+/// The product `φ·(1/2π)` rounds once, which moves the direction by at most an ulp of `φ`.
+#[inline]
 fn direction_from_phi_w(phi: f64, w: f64) -> DVec3 {
     let w = w.clamp(0.0, 2.0);
     let sin_theta = safe_sqrt(w * (2.0 - w));
-    let (sp, cp) = phi.sin_cos();
+    let (sp, cp) = sin_cos_2pi(phi * INV_TWO_PI);
     DVec3::new(sin_theta * cp, sin_theta * sp, 1.0 - w)
 }
 
