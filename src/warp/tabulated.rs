@@ -361,6 +361,8 @@ impl Warp for Tabulated2D {
         }
     }
 
+    // Inlined into the chi-square's quadrature, which evaluates it at every node.
+    #[inline]
     fn pdf(&self, p: DVec2) -> f64 {
         // Every row shares the x support and bin count, so row 0 locates the column.
         let column = &self.conditional[0];
