@@ -765,11 +765,11 @@ pub fn integrate_2d_edges(
     // somewhere, so `g(y)` has a square root inside the rectangle), along x instead, where
     // the same edge is a smooth function of the outer coordinate. The better-converged of
     // the two (by error estimate) is kept: a choice made from the integrand alone.
-    let by_y = iterated(&f, lo, hi, tol, false);
+    let by_y = iterated::<false>(&f, lo, hi, tol);
     let q = if by_y.converged {
         by_y
     } else {
-        let by_x = iterated(&f, lo, hi, tol, true);
+        let by_x = iterated::<true>(&f, lo, hi, tol);
         let evals = by_y.evals + by_x.evals;
         let best = if by_x.error < by_y.error { by_x } else { by_y };
         Quadrature { evals, ..best }
@@ -780,21 +780,20 @@ pub fn integrate_2d_edges(
     }
 }
 
-/// `∫ (∫ f dx) dy` over `[lo, hi]` (or `∫ (∫ f dy) dx` with `swap`), for
+/// `∫ (∫ f dx) dy` over `[lo, hi]` (or `∫ (∫ f dy) dx` with `SWAP`), for
 /// [`integrate_2d_edges`].
-fn iterated(
+///
+/// The order is a type parameter, not a value: the inner integrand is then one closure
+/// with `f` inlined into it (a function pointer for the coordinate swap would be a call at
+/// every evaluation, and keep `f` out of line).
+fn iterated<const SWAP: bool>(
     f: &impl Fn(DVec2) -> f64,
     lo: DVec2,
     hi: DVec2,
     tol: Tolerance,
-    swap: bool,
 ) -> Quadrature {
-    let (lo, hi, at) = if swap {
-        let flip = |p: DVec2| DVec2::new(p.y, p.x);
-        (flip(lo), flip(hi), flip as fn(DVec2) -> DVec2)
-    } else {
-        (lo, hi, (|p| p) as fn(DVec2) -> DVec2)
-    };
+    let at = |p: DVec2| if SWAP { DVec2::new(p.y, p.x) } else { p };
+    let (lo, hi) = (at(lo), at(hi));
     let inner_tol = Tolerance {
         abs: tol.abs / (10.0 * (hi.y - lo.y)),
         rel: tol.rel / 10.0,
