@@ -15,8 +15,9 @@ use mclab::stats::moments::Moments;
 
 const SEED: u64 = 0x5eed_ba7d;
 
-/// Every case the catalog builds, with a placement that reaches the horizon where one exists.
-const CONFIGS: [(&str, &[&str]); 16] = [
+/// Every case the catalog builds, with a placement that reaches the horizon where one exists,
+/// and polygons below and above the most vertices the polygon's kernel holds.
+const CONFIGS: [(&str, &[&str]); 18] = [
     ("disk", &[]),
     ("disk", &["radius=0.5", "center=0,0,1"]),
     (
@@ -27,6 +28,20 @@ const CONFIGS: [(&str, &[&str]); 16] = [
     ("sphere", &["center=2,0,0.3", "radius=0.8"]),
     ("polygon", &[]),
     ("polygon", &["vertices=-1,-1,2;1,-1,2;0,1,2.5"]),
+    // Concave, seven vertices: the polygon's kernel and ear-clipped triangles.
+    (
+        "polygon",
+        &[
+            "vertices=-0.8,1.1,1.5;-0.1,1.1,1.5;0.2,-0.1,1.5;0.5,1.1,1.5;1.2,1.1,1.5;1.2,-0.9,1.5;-0.8,-0.9,1.5",
+        ],
+    ),
+    // Nine vertices: more than the polygon's kernel holds, so its ray test runs point by point.
+    (
+        "polygon",
+        &[
+            "vertices=1,0,2;0.766,-0.643,2;0.174,-0.985,2;-0.5,-0.866,2;-0.94,-0.342,2;-0.94,0.342,2;-0.5,0.866,2;0.174,0.985,2;0.766,0.643,2",
+        ],
+    ),
     ("sky", &[]),
     ("cosine-power", &["exponent=7.5"]),
     ("power", &["a=0.5"]),

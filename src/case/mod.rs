@@ -86,8 +86,8 @@ pub trait LightCase {
     /// The case's integrand and ray test as a [`Kernel`]: a `Copy` value whose methods are
     /// branch-free and give the same bits as [`LightCase::integrand`] and
     /// [`LightCase::intersect`], for loops over a batch of directions. `None` where the case
-    /// has none (a polygon: its inside test walks the vertices); such cases run point by
-    /// point.
+    /// has none (a polygon of more than [`polygon::KERNEL_MAX_VERTICES`] vertices, whose
+    /// inside test walks them all); such cases run point by point.
     fn kernel(&self) -> Option<Kernel> {
         None
     }
@@ -126,6 +126,11 @@ pub trait LightKernel: Copy + Send + Sync {
 }
 
 /// The [`LightKernel`] of a case, one variant per kind of case that has one.
+///
+/// A kernel is made once per batch and matched once, outside the batch's loop; the
+/// polygon's, its vertices inline, is the largest by far; boxing it would make `Kernel`
+/// (and every batch loop's case value) non-`Copy`.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kernel {
     /// A disk light.
@@ -136,6 +141,8 @@ pub enum Kernel {
     Sky(sky::SkyKernel),
     /// The cosine-power integrand `cosⁿθ` about +z ([`CosinePower`]).
     CosinePower(CosinePower),
+    /// A polygon light of at most [`polygon::KERNEL_MAX_VERTICES`] vertices.
+    Polygon(polygon::PolygonKernel),
 }
 
 /// Implements [`LightCase`] by delegating to the type's inherent methods of the same names.

@@ -1,6 +1,6 @@
 //! A planar polygonal Lambertian light: Lambert's formula after clipping to the horizon.
 
-use super::{LightHit, delegate_light_case};
+use super::{Kernel, KernelHit, LightHit, LightKernel, delegate_light_case};
 use crate::error::{ParamError, direction, finite_vec3};
 use crate::math::{Frame, NeumaierSum};
 use glam::{DVec2, DVec3};
@@ -12,6 +12,12 @@ use glam::{DVec2, DVec3};
 /// estimate of `N` samples costs `O(N·k)`: `4096` keeps both within seconds, and far more
 /// vertices than a light case needs to approximate a curved outline.
 pub const MAX_POLYGON_VERTICES: usize = 4096;
+
+/// The most vertices a polygon light may have for its ray test to run as a
+/// [`PolygonKernel`]: the kernel's inside test walks this many edges for every direction (a
+/// fixed count, so a loop over a batch of directions vectorises), padding shorter polygons
+/// with edges that never cross. Larger polygons run point by point.
+pub const KERNEL_MAX_VERTICES: usize = 8;
 
 /// Relative planarity tolerance: `|m·(vᵢ − v₀)| ≤ 10⁻⁹·diameter`.
 const PLANARITY_TOLERANCE: f64 = 1e-9;
@@ -255,23 +261,18 @@ impl PolygonLight {
     }
 
     /// The ray from the origin along unit `wi` against the polygon (either side).
+    ///
+    /// The plane test ([`plane_point`], [`meets_plane`]) and each edge's crossing
+    /// ([`straddles`], [`crossing_x`]) are the leaves [`PolygonKernel::hit`] calls too, so
+    /// both give the same decision and numbers.
     pub fn intersect(&self, wi: DVec3) -> Option<LightHit> {
-        let denom = self.normal.dot(wi);
-        if denom == 0.0 {
-            return None;
-        }
-        let t = self.normal.dot(self.vertices[0]) / denom;
-        if !(t > 0.0 && t.is_finite()) {
-            return None;
-        }
-        let point = t * wi;
-        let l = self.frame.to_local(point - self.vertices[0]);
-        if !inside(&self.local, DVec2::new(l.x, l.y)) {
+        let (denom, t, p) = plane_point(self.normal, self.vertices[0], &self.frame, wi);
+        if !(meets_plane(denom, t) && inside(&self.local, p)) {
             return None;
         }
         Some(LightHit {
             distance: t,
-            point,
+            point: t * wi,
             cos_light: -denom,
         })
     }
@@ -279,14 +280,32 @@ impl PolygonLight {
     /// The radiance arriving at the origin from unit direction `wi`.
     pub fn radiance(&self, wi: DVec3) -> f64 {
         match self.intersect(wi) {
-            Some(hit) if hit.cos_light > 0.0 => self.radiance,
-            _ => 0.0,
+            Some(hit) => emitted(true, hit.cos_light, self.radiance),
+            None => 0.0,
         }
     }
 
-    /// `None`: the inside test walks the vertices, so a polygon runs point by point.
-    pub fn kernel(&self) -> Option<super::Kernel> {
-        None
+    /// The polygon's [`PolygonKernel`], as a [`Kernel`], for polygons of at most
+    /// [`KERNEL_MAX_VERTICES`] vertices; `None` for larger ones (they run point by point).
+    pub fn kernel(&self) -> Option<Kernel> {
+        let k = self.local.len();
+        (k <= KERNEL_MAX_VERTICES).then(|| Kernel::Polygon(self.kernel_of_vertices(k)))
+    }
+
+    /// The kernel of the polygon's first `count` vertices (all `k` of them, as
+    /// [`PolygonLight::kernel`] builds it; the tests plant a fault with one fewer), padded to
+    /// [`KERNEL_MAX_VERTICES`] with copies of the last.
+    pub(crate) fn kernel_of_vertices(&self, count: usize) -> PolygonKernel {
+        debug_assert!((1..=self.local.len()).contains(&count) && count <= KERNEL_MAX_VERTICES);
+        let last = count.clamp(1, self.local.len().min(KERNEL_MAX_VERTICES)) - 1;
+        PolygonKernel {
+            normal: self.normal,
+            origin: self.vertices[0],
+            frame: self.frame,
+            radiance: self.radiance,
+            receiver_normal: self.receiver_normal,
+            v: std::array::from_fn(|i| self.local[i.min(last)]),
+        }
     }
 
     /// The solid angle subtended at the origin (geometric, unclipped): the fan of
@@ -312,23 +331,122 @@ impl PolygonLight {
 
 delegate_light_case!(PolygonLight);
 
+/// The ray from the origin along unit `wi` against the plane through `origin` of unit
+/// normal `normal`: `m·wi`, the distance `t = (m·v₀)/(m·wi)` and the point `t·wi` in the
+/// plane frame about `origin` (its x and y).
+#[inline(always)]
+fn plane_point(normal: DVec3, origin: DVec3, frame: &Frame, wi: DVec3) -> (f64, f64, DVec2) {
+    let denom = normal.dot(wi);
+    let t = normal.dot(origin) / denom;
+    let l = frame.to_local(t * wi - origin);
+    (denom, t, DVec2::new(l.x, l.y))
+}
+
+/// Whether the ray meets the plane ahead of the origin: `m·wi ≠ 0` and `t` positive and
+/// finite.
+#[inline(always)]
+fn meets_plane(denom: f64, t: f64) -> bool {
+    denom != 0.0 && t > 0.0 && t.is_finite()
+}
+
+/// Whether the edge `(a, b)` straddles the horizontal line through `p` (one end strictly
+/// above it): the edges the crossing number counts. An edge with `a = b` never does.
+#[inline(always)]
+fn straddles(a: DVec2, b: DVec2, p: DVec2) -> bool {
+    (a.y > p.y) != (b.y > p.y)
+}
+
+/// The x where the line through `a` and `b` crosses the horizontal line through `p` (used
+/// where [`straddles`], so `b.y ≠ a.y`).
+#[inline(always)]
+fn crossing_x(a: DVec2, b: DVec2, p: DVec2) -> f64 {
+    a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)
+}
+
+/// `L` where the ray meets the light on its emitting side (`cos_light > 0`), else `0`.
+#[inline(always)]
+fn emitted(hit: bool, cos_light: f64, radiance: f64) -> f64 {
+    if hit && cos_light > 0.0 {
+        radiance
+    } else {
+        0.0
+    }
+}
+
 /// Whether `p` is inside the polygon `poly` (crossing number; boundary points may go either
-/// way).
+/// way): the parity of the edges `(poly[i], poly[i − 1])` that [`straddles`] finds with `p`
+/// left of their [`crossing_x`].
 fn inside(poly: &[DVec2], p: DVec2) -> bool {
     let k = poly.len();
     let mut inside = false;
     let mut j = k - 1;
     for i in 0..k {
         let (a, b) = (poly[i], poly[j]);
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if p.x < x {
-                inside = !inside;
-            }
+        if straddles(a, b, p) && p.x < crossing_x(a, b, p) {
+            inside = !inside;
         }
         j = i;
     }
     inside
+}
+
+/// A [`PolygonLight`] of at most [`KERNEL_MAX_VERTICES`] vertices: its ray test and
+/// integrand, branch-free ([`LightKernel`]).
+///
+/// # Formula
+///
+/// The ray meets the plane at `t = (m·v₀)/(m·wi)` ([`meets_plane`]); the point is inside when
+/// an odd number of edges cross the ray from it towards +x in the plane frame (the crossing
+/// number, over the fixed [`KERNEL_MAX_VERTICES`] edges `(v[i], v[i − 1])`, indices cyclic:
+/// the vertices are padded with copies of the last, so the edges are the polygon's `k`
+/// and then edges from that vertex to itself, which never straddle). Each edge's
+/// crossing is formed always and combined with a select; the parity is an exclusive or,
+/// so the order of the edges does not matter. These are the leaves
+/// [`PolygonLight::intersect`] calls, so the decision and the numbers are its bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolygonKernel {
+    normal: DVec3,
+    /// `v₀`, the plane frame's origin.
+    origin: DVec3,
+    frame: Frame,
+    radiance: f64,
+    receiver_normal: DVec3,
+    /// The vertices in the plane frame about `v₀`, padded with copies of the last.
+    v: [DVec2; KERNEL_MAX_VERTICES],
+}
+
+impl PolygonKernel {
+    /// `L` where the ray along `wi` hits the emitting side, else `0`.
+    #[inline(always)]
+    pub fn radiance(&self, wi: DVec3) -> f64 {
+        let h = self.hit(wi);
+        emitted(h.hit, h.cos_light, self.radiance)
+    }
+}
+
+impl LightKernel for PolygonKernel {
+    #[inline(always)]
+    fn integrand(&self, wi: DVec3) -> f64 {
+        self.radiance(wi) * self.receiver_normal.dot(wi).max(0.0)
+    }
+
+    #[inline(always)]
+    fn hit(&self, wi: DVec3) -> KernelHit {
+        let (denom, t, p) = plane_point(self.normal, self.origin, &self.frame, wi);
+        let mut inside = false;
+        for i in 0..KERNEL_MAX_VERTICES {
+            let (a, b) = (
+                self.v[i],
+                self.v[(i + KERNEL_MAX_VERTICES - 1) % KERNEL_MAX_VERTICES],
+            );
+            inside ^= straddles(a, b, p) & (p.x < crossing_x(a, b, p));
+        }
+        KernelHit {
+            hit: meets_plane(denom, t) & inside,
+            distance: t,
+            cos_light: -denom,
+        }
+    }
 }
 
 /// `(b − a) × (c − a)` in the plane.
@@ -408,6 +526,140 @@ mod tests {
         assert_eq!(back.radiance(DVec3::new(0.5, 0.5, 1.0).normalize()), 0.0);
         assert_eq!(p.radiance(DVec3::new(0.5, 0.5, 1.0).normalize()), 1.0);
         assert!((p.area() - 1.0).abs() < 1e-15);
+    }
+
+    /// Every polygon of at most [`KERNEL_MAX_VERTICES`] vertices has a kernel whose ray test
+    /// and integrand are the bits of `intersect` and `integrand` (decision, distance,
+    /// `cos_light`) at a grid of directions over the whole sphere and at each vertex's and
+    /// edge midpoint's direction (the inside test's boundary), for a square, a triangle, a
+    /// concave heptagon, an octagon straddling the horizon, a square `10⁻⁷` of its distance,
+    /// one seen at 89.99° from the normal and a back-facing one. The same comparison, at the
+    /// directions to 64² points of the polygon's plane around it, rejects the kernel of one
+    /// vertex fewer (an off-by-one count). A nine-vertex polygon has no kernel.
+    #[test]
+    fn kernel_is_the_scalar_ray_test() {
+        let z = DVec3::Z;
+        let square_facing = |c: DVec3, m: DVec3, half: f64| {
+            let f = Frame::from_z(m);
+            let v = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(x, y)| c + half * (x * f.x + y * f.y))
+                .to_vec();
+            PolygonLight::new(v, 1.5, z).unwrap()
+        };
+        let regular = |k: usize, c: DVec3, r: f64| {
+            let f = Frame::from_z(-c.normalize());
+            let v = (0..k)
+                .map(|i| {
+                    let (s, co) = (std::f64::consts::TAU * i as f64 / k as f64).sin_cos();
+                    c + r * (co * f.x + s * f.y)
+                })
+                .collect();
+            PolygonLight::new(v, 1.0, z).unwrap()
+        };
+        let mut heptagon: Vec<DVec3> = [
+            (-1.0, -1.0),
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (0.3, 1.0),
+            (0.0, -0.2),
+            (-0.3, 1.0),
+            (-1.0, 1.0),
+        ]
+        .map(|(x, y)| DVec3::new(x + 0.2, y + 0.1, 1.5))
+        .to_vec();
+        heptagon.reverse();
+        let e = 0.01f64.to_radians();
+        let g = 89.99f64.to_radians();
+        let mut back = square(1.0);
+        back.reverse();
+        let polygons = [
+            PolygonLight::new(square(2.0), 1.0, z).unwrap(),
+            PolygonLight::new(
+                vec![
+                    DVec3::new(-1.0, -1.0, 2.0),
+                    DVec3::new(1.0, -1.0, 2.0),
+                    DVec3::new(0.0, 1.0, 2.5),
+                ],
+                1.0,
+                DVec3::new(0.1, 0.2, 1.0).normalize(),
+            )
+            .unwrap(),
+            PolygonLight::new(heptagon, 1.0, z).unwrap(),
+            regular(8, DVec3::new(0.3, -0.2, 0.4), 1.0),
+            square_facing(z, -z, 0.5e-7),
+            square_facing(
+                2.0 * DVec3::new(e.cos(), 0.0, e.sin()),
+                DVec3::new(-1.0, 0.0, 0.0),
+                0.25,
+            ),
+            square_facing(2.0 * z, DVec3::new(0.0, g.sin(), -g.cos()), 0.5),
+            PolygonLight::new(back, 1.0, z).unwrap(),
+        ];
+        let (nz, nphi) = (181, 360);
+        let grid = (0..nz * nphi).map(|i| {
+            let cz = 1.0 - 2.0 * ((i / nphi) as f64 + 0.5) / nz as f64;
+            let phi = std::f64::consts::TAU * ((i % nphi) as f64 + 0.5) / nphi as f64;
+            let sz = (1.0 - cz * cz).sqrt();
+            DVec3::new(sz * phi.cos(), sz * phi.sin(), cz)
+        });
+        let mismatches = |p: &PolygonLight, k: &PolygonKernel, dirs: &[DVec3]| {
+            dirs.iter()
+                .filter(|&&w| {
+                    let h = k.hit(w);
+                    let same = match p.intersect(w) {
+                        Some(s) => {
+                            h.hit
+                                && h.distance.to_bits() == s.distance.to_bits()
+                                && h.cos_light.to_bits() == s.cos_light.to_bits()
+                        }
+                        None => !h.hit,
+                    };
+                    !same
+                        || k.integrand(w).to_bits()
+                            != crate::case::LightCase::integrand(p, w).to_bits()
+                })
+                .count()
+        };
+        for p in &polygons {
+            let Some(Kernel::Polygon(k)) = p.kernel() else {
+                panic!("{p:?} has a kernel");
+            };
+            let v = p.vertices();
+            // The polygon's own directions: toward its centroid, its vertices and the
+            // midpoints of its edges, and the grid.
+            let mut dirs: Vec<DVec3> = vec![(v.iter().sum::<DVec3>() / v.len() as f64).normalize()];
+            for i in 0..v.len() {
+                let j = (i + 1) % v.len();
+                dirs.push(v[i].normalize());
+                dirs.push((0.5 * (v[i] + v[j])).normalize());
+            }
+            dirs.extend(grid.clone());
+            assert_eq!(mismatches(p, &k, &dirs), 0, "{p:?}");
+            assert!(
+                dirs.iter().any(|&w| p.intersect(w).is_some()),
+                "{p:?} is met"
+            );
+            // Mutant: the kernel of one vertex fewer (its padding starts one early).
+            let fewer = p.kernel_of_vertices(v.len() - 1);
+            // Directions to a 64² grid over the polygon's bounding box in its plane,
+            // widened by half on each side.
+            let lo = p.local.iter().fold(DVec2::INFINITY, |m, q| m.min(*q));
+            let hi = p.local.iter().fold(DVec2::NEG_INFINITY, |m, q| m.max(*q));
+            let near: Vec<DVec3> = (0..64 * 64)
+                .map(|i| {
+                    let t = DVec2::new((i % 64) as f64, (i / 64) as f64) / 63.0 * 2.0 - 0.5;
+                    let q = lo + t * (hi - lo);
+                    (v[0] + q.x * p.frame.x + q.y * p.frame.y).normalize()
+                })
+                .collect();
+            let off = mismatches(p, &fewer, &near);
+            assert!(off > 10, "{p:?} one vertex fewer: {off}");
+        }
+        assert!(
+            regular(9, DVec3::new(0.0, 0.0, 2.0), 1.0)
+                .kernel()
+                .is_none()
+        );
     }
 
     #[test]

@@ -17,20 +17,37 @@
 //! `intersect` use: a batch gives the bits of the scalar path, point for point
 //! (this file's and `mis.rs`'s unit tests, value by value on every vector width for
 //! independent, stratified and Sobol points; `tests/estimator_batch.rs` through the catalog). No fused multiply-add is enabled, so every width rounds alike.
+//!
+//! Three techniques keep their warps' scalar code inside the batch loop: triangles chosen
+//! by an alias table (area sampling of a polygon that is not a parallelogram), spherical
+//! triangles chosen the same way, and the spherical rectangle. The alias table's column is
+//! a load at a per-sample index (a gather, behind a bounds check) and the spherical warps
+//! branch, so LLVM leaves those loops scalar; they run the same calls as the scalar path,
+//! so the bits are its bits, and they still choose the technique and load the case once
+//! per batch. The polygon's ray test ([`crate::case::polygon::PolygonKernel`]) is
+//! branch-free up to [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices; larger
+//! polygons have no case kernel, and the hemisphere techniques and MIS pairs on them run
+//! point by point.
 
 use super::ratio;
 use super::technique::{
     DirSample, Surface, Technique, area_estimate, area_pdf, cone_sample,
-    cosine_hemisphere_direction, cosine_hemisphere_pdf, toward_surface_point,
-    uniform_hemisphere_direction, uniform_hemisphere_pdf,
+    cosine_hemisphere_direction, cosine_hemisphere_pdf, spherical_rectangle_sample,
+    spherical_triangles_pdf, spherical_triangles_sample, toward_surface_point, triangles_draw,
+    triangles_pdf, uniform_hemisphere_direction, uniform_hemisphere_pdf,
 };
 use crate::case::{Kernel, KernelHit, LightCase, LightKernel};
 use crate::math::Frame;
 use crate::math::simd::{self, Width};
 use crate::warp::Warp;
+use crate::warp::alias::AliasTable;
 use crate::warp::disk::DiskArea;
 use crate::warp::lobe::CosinePowerLobe;
+use crate::warp::rectangle::UniformParallelogram;
 use crate::warp::sphere::{SphereArea, SphereSolidAngle};
+use crate::warp::spherical_rectangle::SphericalRectangle;
+use crate::warp::spherical_triangle::SphericalTriangle;
+use crate::warp::triangle::UniformTriangle;
 use glam::{DVec2, DVec3};
 
 /// A technique as a `Copy` value with branch-free methods: the draw, the single-technique
@@ -264,6 +281,91 @@ impl DirKernel for Cone {
     }
 }
 
+/// [`Technique::Area`] on [`Surface::Triangles`]: [`triangles_draw`] (the alias table's
+/// pick, then the chosen triangle's warp) on a case `L`.
+#[derive(Debug, Clone, Copy)]
+struct TriangleArea<'a, L> {
+    tris: &'a [UniformTriangle],
+    alias: &'a AliasTable,
+    radiance: f64,
+    receiver_normal: DVec3,
+    light: L,
+}
+
+impl<L: LightKernel> DirKernel for TriangleArea<'_, L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        let (p, pdf_a, normal) = triangles_draw(self.tris, self.alias, u);
+        toward_surface_point(p, pdf_a, normal, self.radiance, self.receiver_normal)
+    }
+    #[inline(always)]
+    fn estimate(&self, u: DVec2) -> f64 {
+        let (p, pdf_a, normal) = triangles_draw(self.tris, self.alias, u);
+        area_estimate(p, pdf_a, normal, 1.0, self.radiance, self.receiver_normal)
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        let h = self.light.hit(wi);
+        let p = area_pdf(
+            triangles_pdf(self.tris, self.alias),
+            h.distance,
+            h.cos_light,
+        );
+        if h.hit { p } else { 0.0 }
+    }
+}
+
+/// [`Technique::SphericalRectangle`] on a case `L` (the case answers the density's ray
+/// test).
+#[derive(Debug, Clone, Copy)]
+struct SphRectangle<L> {
+    rect: SphericalRectangle,
+    radiance: f64,
+    receiver_normal: DVec3,
+    light: L,
+}
+
+impl<L: LightKernel> DirKernel for SphRectangle<L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        spherical_rectangle_sample(&self.rect, self.radiance, self.receiver_normal, u)
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        let p = 1.0 / self.rect.solid_angle();
+        if self.light.hit(wi).hit { p } else { 0.0 }
+    }
+}
+
+/// [`Technique::SphericalTriangles`] on a case `L` (the case answers the density's ray
+/// test).
+#[derive(Debug, Clone, Copy)]
+struct SphTriangles<'a, L> {
+    tris: &'a [SphericalTriangle],
+    alias: &'a AliasTable,
+    radiance: f64,
+    receiver_normal: DVec3,
+    light: L,
+}
+
+impl<L: LightKernel> DirKernel for SphTriangles<'_, L> {
+    #[inline(always)]
+    fn sample(&self, u: DVec2) -> DirSample {
+        spherical_triangles_sample(
+            self.tris,
+            self.alias,
+            self.radiance,
+            self.receiver_normal,
+            u,
+        )
+    }
+    #[inline(always)]
+    fn pdf(&self, wi: DVec3) -> f64 {
+        let p = spherical_triangles_pdf(self.tris, self.alias);
+        if self.light.hit(wi).hit { p } else { 0.0 }
+    }
+}
+
 /// `out[i] = f(points[D·i .. D·i + D])` for `i` below the shorter length, compiled for
 /// `width` ([`simd::map_with_width`]), or for the baseline where this CPU cannot run it.
 #[inline(always)]
@@ -299,14 +401,16 @@ macro_rules! each_light {
             Kernel::Sphere($l) => $body,
             Kernel::Sky($l) => $body,
             Kernel::CosinePower($l) => $body,
+            Kernel::Polygon($l) => $body,
         }
     };
 }
 
 /// The single-technique batch of `t` on `light` ([`Technique::estimate`] of every point,
 /// pairs `u₀, u₁`, into `out`): `true` when `t` on `light` has a kernel and
-/// `out` was filled by its loop, `false` (nothing written) otherwise (spherical polygons,
-/// triangles chosen by an alias table, hemisphere techniques on a polygon).
+/// `out` was filled by its loop, `false` (nothing written) otherwise (the hemisphere and
+/// lobe techniques on a case without a [`Kernel`]: a polygon of more than
+/// [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices).
 pub(crate) fn single_batch<C: LightCase + ?Sized>(
     width: Width,
     t: &Technique,
@@ -344,23 +448,22 @@ pub(crate) fn single_batch<C: LightCase + ?Sized>(
                     single_loop(width, disk_area(d, radiance, n, NoLight), points, out);
                 }
                 Surface::Parallelogram(r) => {
-                    let surface = Plane {
-                        warp: *r,
-                        normal: r.normal(),
-                        inv_area: 1.0 / r.area(),
-                    };
-                    let k = Area {
-                        surface,
+                    let k = parallelogram_area(r, radiance, n, NoLight);
+                    single_loop(width, k, points, out);
+                }
+                Surface::Sphere(sp) => {
+                    single_loop(width, sphere_area(sp, radiance, n, NoLight), points, out);
+                }
+                Surface::Triangles(tris, alias) => {
+                    let k = TriangleArea {
+                        tris,
+                        alias,
                         radiance,
                         receiver_normal: n,
                         light: NoLight,
                     };
                     single_loop(width, k, points, out);
                 }
-                Surface::Sphere(sp) => {
-                    single_loop(width, sphere_area(sp, radiance, n, NoLight), points, out);
-                }
-                Surface::Triangles(..) => return false,
             }
         }
         Technique::Cone(cone, l) => {
@@ -371,9 +474,45 @@ pub(crate) fn single_batch<C: LightCase + ?Sized>(
             };
             single_loop(width, k, points, out);
         }
-        Technique::SphericalRectangle(..) | Technique::SphericalTriangles(..) => return false,
+        Technique::SphericalRectangle(rect, l) => {
+            let k = SphRectangle {
+                rect: *rect,
+                radiance: *l,
+                receiver_normal: n,
+                light: NoLight,
+            };
+            single_loop(width, k, points, out);
+        }
+        Technique::SphericalTriangles(tris, alias, l) => {
+            let k = SphTriangles {
+                tris,
+                alias,
+                radiance: *l,
+                receiver_normal: n,
+                light: NoLight,
+            };
+            single_loop(width, k, points, out);
+        }
     }
     true
+}
+
+fn parallelogram_area<L>(
+    r: &UniformParallelogram,
+    radiance: f64,
+    n: DVec3,
+    light: L,
+) -> Area<Plane<UniformParallelogram>, L> {
+    Area {
+        surface: Plane {
+            warp: *r,
+            normal: r.normal(),
+            inv_area: 1.0 / r.area(),
+        },
+        radiance,
+        receiver_normal: n,
+        light,
+    }
 }
 
 fn disk_area<L>(d: &DiskArea, radiance: f64, n: DVec3, light: L) -> Area<Plane<DiskArea>, L> {
@@ -489,15 +628,27 @@ trait PairLoop {
 }
 
 /// Runs `body` on the kernels of `a` and `b` on `light`: `true` when the pair has kernels —
-/// a hemisphere technique first and the light's area (disk, sphere) or cone second — and
+/// a hemisphere technique first and the light's own technique second: area (disk, sphere,
+/// a polygon's parallelogram or triangles), cone, spherical rectangle or spherical triangles
+/// (a polygon of at most [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices) — and
 /// `false` (nothing run) otherwise.
 #[inline(always)]
 fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
-    (a, b): (&Technique, &Technique),
+    techniques: (&Technique, &Technique),
     light: &C,
     body: P,
 ) -> bool {
-    let n = light.receiver_normal();
+    with_pair_on(techniques, light.kernel(), light.receiver_normal(), body)
+}
+
+/// [`with_pair`] on the case kernel `kernel` of a case whose receiver normal is `n`.
+#[inline(always)]
+fn with_pair_on<P: PairLoop>(
+    (a, b): (&Technique, &Technique),
+    kernel: Option<Kernel>,
+    n: DVec3,
+    body: P,
+) -> bool {
     macro_rules! with_first {
         ($l:expr, $kb:expr) => {
             match a {
@@ -513,7 +664,7 @@ fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
             }
         };
     }
-    match (light.kernel(), b) {
+    match (kernel, b) {
         (
             Some(Kernel::Disk(l)),
             Technique::Area {
@@ -541,6 +692,51 @@ fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
                 receiver_normal: n,
             };
             with_first!(l, move |_| k)
+        }
+        (
+            Some(Kernel::Polygon(l)),
+            Technique::Area {
+                surface: Surface::Parallelogram(r),
+                radiance,
+            },
+        ) => {
+            let (r, radiance) = (*r, *radiance);
+            with_first!(l, move |l| parallelogram_area(&r, radiance, n, l))
+        }
+        (
+            Some(Kernel::Polygon(l)),
+            Technique::Area {
+                surface: Surface::Triangles(tris, alias),
+                radiance,
+            },
+        ) => {
+            let radiance = *radiance;
+            with_first!(l, move |light| TriangleArea {
+                tris,
+                alias,
+                radiance,
+                receiver_normal: n,
+                light,
+            })
+        }
+        (Some(Kernel::Polygon(l)), Technique::SphericalRectangle(rect, radiance)) => {
+            let (rect, radiance) = (*rect, *radiance);
+            with_first!(l, move |light| SphRectangle {
+                rect,
+                radiance,
+                receiver_normal: n,
+                light,
+            })
+        }
+        (Some(Kernel::Polygon(l)), Technique::SphericalTriangles(tris, alias, radiance)) => {
+            let radiance = *radiance;
+            with_first!(l, move |light| SphTriangles {
+                tris,
+                alias,
+                radiance,
+                receiver_normal: n,
+                light,
+            })
         }
         _ => return false,
     }
@@ -570,9 +766,9 @@ impl<T: Fn(DirSample, f64) -> f64 + Copy> PairLoop for MisPair<'_, T> {
 }
 
 /// The batch of multi-sample MIS of `a` and `b` (`mis::MultiSample`): `out.0[i]`, `out.1[i]`
-/// the two branches' terms `term(s, p_other)` of point `i` (four coordinates), `true` when the pair has kernels — a hemisphere technique
-/// first and the light's area (disk, sphere) or cone second — and `false` (nothing written)
-/// otherwise.
+/// the two branches' terms `term(s, p_other)` of point `i` (four coordinates), `true` when
+/// the pair has kernels (a hemisphere technique first and the light's own technique second,
+/// as [`with_pair`] lists them) and `false` (nothing written) otherwise.
 pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Copy>(
     width: Width,
     techniques: (&Technique, &Technique),
@@ -657,7 +853,7 @@ pub(crate) fn one_sample_batch<C: LightCase + ?Sized>(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::case::{CosinePower, DiskLight, SphereLight};
+    use crate::case::{CosinePower, DiskLight, PolygonLight, SphereLight};
     use crate::estimator::lobe::LobeTarget;
     use crate::math::ONE_MINUS_EPSILON;
     use crate::points::{PointSet, stream::batch_rng};
@@ -715,6 +911,86 @@ pub(crate) mod tests {
             SphereLight::new(DVec3::new(0.0, 0.0, 2.0), 0.5, 1.0, DVec3::Z).unwrap(),
             SphereLight::new(DVec3::new(2.0, 0.0, 0.3), 0.8, 1.0, DVec3::Z).unwrap(),
         ]
+    }
+
+    /// Polygon lights of at most `KERNEL_MAX_VERTICES` vertices: the catalog's square, a
+    /// tilted triangle, a concave heptagon (ear-clipped triangles), an octagon straddling
+    /// the horizon, a square `10⁻⁷` of its distance, a square whose centre is 89.99° from
+    /// the normal, one seen edge-on at 89.99°, and a back-facing square.
+    pub(crate) fn polygons() -> Vec<PolygonLight> {
+        let z = DVec3::Z;
+        let facing = |c: DVec3, m: DVec3, half: f64| {
+            let f = Frame::from_z(m);
+            let v = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(x, y)| c + half * (x * f.x + y * f.y))
+                .to_vec();
+            PolygonLight::new(v, 1.5, z).unwrap()
+        };
+        let c = DVec3::new(0.3, -0.2, 0.4);
+        let f = Frame::from_z(-c.normalize());
+        let octagon = (0..8)
+            .map(|i| {
+                let (s, co) = (std::f64::consts::TAU * i as f64 / 8.0).sin_cos();
+                c + co * f.x + s * f.y
+            })
+            .collect();
+        let mut heptagon: Vec<DVec3> = [
+            (-1.0, -1.0),
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (0.3, 1.0),
+            (0.0, -0.2),
+            (-0.3, 1.0),
+            (-1.0, 1.0),
+        ]
+        .map(|(x, y)| DVec3::new(x + 0.2, y + 0.1, 1.5))
+        .to_vec();
+        heptagon.reverse();
+        let (e, g) = (0.01f64.to_radians(), 89.99f64.to_radians());
+        vec![
+            facing(2.0 * z, -z, 0.5),
+            PolygonLight::new(
+                vec![
+                    DVec3::new(0.0, 1.0, 2.5),
+                    DVec3::new(1.0, -1.0, 2.0),
+                    DVec3::new(-1.0, -1.0, 2.0),
+                ],
+                1.0,
+                DVec3::new(0.1, 0.2, 1.0).normalize(),
+            )
+            .unwrap(),
+            PolygonLight::new(heptagon, 1.0, z).unwrap(),
+            PolygonLight::new(octagon, 1.0, z).unwrap(),
+            facing(z, -z, 0.5e-7),
+            facing(2.0 * DVec3::new(e.cos(), 0.0, e.sin()), -DVec3::X, 0.25),
+            facing(2.0 * z, DVec3::new(0.0, g.sin(), -g.cos()), 0.5),
+            facing(2.0 * z, z, 0.5),
+        ]
+    }
+
+    /// Both multi-sample MIS branches of `techniques` on `poly` (as [`mis_batch`]) with the
+    /// case kernel `light` in place of the polygon's own (a planted fault's).
+    pub(crate) fn polygon_mis_with<T: Fn(DirSample, f64) -> f64 + Copy>(
+        width: Width,
+        techniques: (&Technique, &Technique),
+        poly: &PolygonLight,
+        light: crate::case::polygon::PolygonKernel,
+        term: T,
+        points: &[f64],
+        out: (&mut [f64], &mut [f64]),
+    ) -> bool {
+        let body = MisPair {
+            width,
+            term,
+            points,
+            out,
+        };
+        with_pair_on(
+            techniques,
+            Some(Kernel::Polygon(light)),
+            poly.receiver_normal(),
+            body,
+        )
     }
 
     /// Points whose batch value differs in any bit from `Technique::estimate` at `width`.
@@ -812,5 +1088,89 @@ pub(crate) mod tests {
                 }
             }
         }
+    }
+
+    /// Every single-technique kernel on a polygon light — the hemisphere techniques over the
+    /// polygon's ray test, area sampling (a parallelogram, or triangles by an alias table),
+    /// the spherical rectangle and the spherical triangles — gives `Technique::estimate`'s
+    /// bits at every point, on every width and point set, for every placement of
+    /// [`polygons`]. Planted faults the same comparison rejects at these 4096 points: the
+    /// polygon's kernel of one vertex fewer (an off-by-one count; on the square and the
+    /// heptagon, cosine sampling), and the light technique's radiance one ulp high.
+    #[test]
+    fn polygon_kernels_are_the_scalar_bits() {
+        let sets = point_sets(2);
+        let mut solid = 0;
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for (i, poly) in polygons().iter().enumerate() {
+                    assert!(poly.kernel().is_some(), "{i}");
+                    let n = poly.receiver_normal();
+                    let mut ts = vec![
+                        Technique::uniform_hemisphere(n),
+                        Technique::cosine_hemisphere(n),
+                        Technique::polygon_area(poly).unwrap(),
+                    ];
+                    if let Ok(t) = Technique::polygon_solid_angle(poly) {
+                        ts.push(t);
+                        solid += 1;
+                    }
+                    for t in &ts {
+                        assert_eq!(
+                            single_mismatches(w, t, poly, pts),
+                            0,
+                            "{w:?} {p:?} {i} {t:?}"
+                        );
+                    }
+                    // Mutant: the light technique's radiance one ulp high.
+                    for t in &ts[2..] {
+                        let bumped = match t.clone() {
+                            Technique::Area { surface, radiance } => Technique::Area {
+                                surface,
+                                radiance: f64::from_bits(radiance.to_bits() + 1),
+                            },
+                            Technique::SphericalRectangle(r, l) => {
+                                Technique::SphericalRectangle(r, f64::from_bits(l.to_bits() + 1))
+                            }
+                            Technique::SphericalTriangles(s, a, l) => {
+                                Technique::SphericalTriangles(s, a, f64::from_bits(l.to_bits() + 1))
+                            }
+                            other => unreachable!("{other:?}"),
+                        };
+                        let mut out = vec![0.0; pts.len() / 2];
+                        assert!(single_batch(w, &bumped, poly, pts, &mut out));
+                        let off = out
+                            .iter()
+                            .zip(pts.chunks_exact(2))
+                            .filter(|(y, u)| {
+                                y.to_bits() != t.estimate(poly, DVec2::new(u[0], u[1])).to_bits()
+                            })
+                            .count();
+                        // The back-facing square carries nothing to any technique.
+                        if i != 7 {
+                            assert!(off > 100, "{w:?} {p:?} {i} {t:?} one ulp: {off}");
+                        }
+                    }
+                }
+                // Mutant: the polygon's kernel of one vertex fewer.
+                for i in [0, 2] {
+                    let poly = &polygons()[i];
+                    let frame = Frame::from_z(poly.receiver_normal());
+                    let mut out = vec![0.0; pts.len() / 2];
+                    let light = poly.kernel_of_vertices(poly.vertices().len() - 1);
+                    single_loop(w, Cosine { frame, light }, pts, &mut out);
+                    let t = Technique::cosine_hemisphere(poly.receiver_normal());
+                    let off = out
+                        .iter()
+                        .zip(pts.chunks_exact(2))
+                        .filter(|(y, u)| {
+                            y.to_bits() != t.estimate(poly, DVec2::new(u[0], u[1])).to_bits()
+                        })
+                        .count();
+                    assert!(off > 10, "{w:?} {p:?} {i} one vertex fewer: {off}");
+                }
+            }
+        }
+        assert!(solid >= 6 * 3, "solid-angle techniques built: {solid}");
     }
 }

@@ -385,7 +385,7 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimator::kernel::tests::{disks, point_sets, spheres};
+    use crate::estimator::kernel::tests::{disks, point_sets, polygons, spheres};
     use crate::estimator::kernel::{mis_batch, one_sample_batch};
     use crate::math::simd::Width;
 
@@ -417,7 +417,8 @@ mod tests {
     }
 
     /// Both MIS branches' kernels give `eval_counting`'s value and hits at every point, for
-    /// both heuristics, on every width and point set; a MIS run with the other heuristic is
+    /// both heuristics, on every width and point set (disks, spheres, and the polygons of
+    /// `kernel::tests::polygons` with area and solid-angle sampling); a MIS run with the other heuristic is
     /// caught at these 4096 points.
     #[test]
     fn mis_kernels_are_the_scalar_bits() {
@@ -451,6 +452,14 @@ mod tests {
                             assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
                         }
                     }
+                    for poly in polygons() {
+                        let n = poly.receiver_normal();
+                        for b in polygon_techniques(&poly) {
+                            let a = Technique::cosine_hemisphere(n);
+                            let e = MultiSample::new(poly.clone(), a, b, h);
+                            assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?} {poly:?}");
+                        }
+                    }
                 }
                 // Mutant: the batch computed with the power heuristic, checked against balance.
                 let d = &disks()[0];
@@ -474,6 +483,56 @@ mod tests {
                     })
                     .count();
                 assert!(off > 1000, "{w:?} {p:?} other heuristic: {off}");
+            }
+        }
+    }
+
+    /// The light techniques of a polygon: area sampling, and solid-angle sampling where the
+    /// polygon's plane misses the origin.
+    fn polygon_techniques(poly: &crate::case::PolygonLight) -> Vec<Technique> {
+        let mut ts = vec![Technique::polygon_area(poly).unwrap()];
+        ts.extend(Technique::polygon_solid_angle(poly).ok());
+        ts
+    }
+
+    /// Both MIS kernels on the polygons of `kernel::tests::polygons` give `eval_counting`'s
+    /// bits with the polygon's ray test of its kernel in the second technique's density;
+    /// the same comparison rejects the kernel of one vertex fewer (the catalog's square
+    /// with its spherical rectangle, and the heptagon with its spherical triangles).
+    #[test]
+    fn polygon_mis_rejects_a_vertex_fewer() {
+        let sets = point_sets(4);
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for i in [0, 2] {
+                    let poly = &polygons()[i];
+                    let e = MultiSample::new(
+                        poly.clone(),
+                        Technique::cosine_hemisphere(poly.receiver_normal()),
+                        Technique::polygon_solid_angle(poly).unwrap(),
+                        Heuristic::Balance,
+                    );
+                    assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {i}");
+                    let fewer = poly.kernel_of_vertices(poly.vertices().len() - 1);
+                    let n = pts.len() / 4;
+                    let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
+                    let term = move |s, p| mis_term(Heuristic::Balance, s, p);
+                    assert!(crate::estimator::kernel::tests::polygon_mis_with(
+                        w,
+                        (&e.a, &e.b),
+                        poly,
+                        fewer,
+                        term,
+                        pts,
+                        (&mut ya, &mut yb),
+                    ));
+                    let off = (0..n)
+                        .filter(|&j| {
+                            (ya[j] + yb[j]).to_bits() != e.eval(&pts[4 * j..4 * j + 4]).to_bits()
+                        })
+                        .count();
+                    assert!(off > 10, "{w:?} {p:?} {i} one vertex fewer: {off}");
+                }
             }
         }
     }
@@ -502,7 +561,8 @@ mod tests {
     }
 
     /// The one-sample kernels give `eval_counting`'s value and hits at every point, on every
-    /// width and point set (disks with their area, spheres with area and cone). Planted
+    /// width and point set (disks with their area, spheres with area and cone, the polygons
+    /// of `kernel::tests::polygons` with area and solid-angle sampling). Planted
     /// faults the same comparison rejects at these 4096 points: uniform-hemisphere sampling
     /// run where cosine is asked, and the light technique's radiance one ulp high.
     #[test]
@@ -543,6 +603,13 @@ mod tests {
                         Technique::sphere_cone(&s).unwrap(),
                     ] {
                         let e = OneSample::new(s.clone(), Technique::cosine_hemisphere(n), b);
+                        assert_eq!(one_sample_mismatches(w, &e, &e, pts), 0, "{w:?} {p:?}");
+                    }
+                }
+                for poly in polygons() {
+                    let n = poly.receiver_normal();
+                    for b in polygon_techniques(&poly) {
+                        let e = OneSample::new(poly.clone(), Technique::cosine_hemisphere(n), b);
                         assert_eq!(one_sample_mismatches(w, &e, &e, pts), 0, "{w:?} {p:?}");
                     }
                 }

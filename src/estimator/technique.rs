@@ -220,32 +220,16 @@ impl Technique {
                         let s = r.sample(u);
                         (s.x, s.pdf, r.normal())
                     }
-                    Surface::Triangles(tris, alias) => {
-                        let (i, pmf, ux) = alias.sample_remapped(u.x);
-                        let t = &tris[i];
-                        let s = t.sample(DVec2::new(ux, u.y));
-                        (s.x, s.pdf * pmf, t.normal())
-                    }
+                    Surface::Triangles(tris, alias) => triangles_draw(tris, alias, u),
                 };
                 toward_surface_point(p, pdf_a, normal, *radiance, light.receiver_normal())
             }
             Technique::Cone(cone, l) => cone_sample(cone, *l, light.receiver_normal(), u),
             Technique::SphericalRectangle(rect, l) => {
-                let s = rect.sample(u);
-                DirSample {
-                    wi: s.x,
-                    pdf: s.pdf,
-                    value: *l * light.receiver_normal().dot(s.x).max(0.0),
-                }
+                spherical_rectangle_sample(rect, *l, light.receiver_normal(), u)
             }
             Technique::SphericalTriangles(tris, alias, l) => {
-                let (i, pmf, ux) = alias.sample_remapped(u.x);
-                let s = tris[i].sample(DVec2::new(ux, u.y));
-                DirSample {
-                    wi: s.x,
-                    pdf: s.pdf * pmf,
-                    value: *l * light.receiver_normal().dot(s.x).max(0.0),
-                }
+                spherical_triangles_sample(tris, alias, *l, light.receiver_normal(), u)
             }
         }
     }
@@ -273,12 +257,7 @@ impl Technique {
                     let s = r.sample(u);
                     (s.x, s.pdf, r.normal())
                 }
-                Surface::Triangles(tris, alias) => {
-                    let (i, pmf, ux) = alias.sample_remapped(u.x);
-                    let t = &tris[i];
-                    let s = t.sample(DVec2::new(ux, u.y));
-                    (s.x, s.pdf * pmf, t.normal())
-                }
+                Surface::Triangles(tris, alias) => triangles_draw(tris, alias, u),
             };
             // The sphere's normal is left unnormalised (p − c): its length R divides.
             let normal_len = match surface {
@@ -314,7 +293,7 @@ impl Technique {
                     Surface::Disk(d) => 1.0 / d.area(),
                     Surface::Sphere(s) => 1.0 / s.area(),
                     Surface::Parallelogram(r) => 1.0 / r.area(),
-                    Surface::Triangles(tris, alias) => 1.0 / (tris[0].area() / alias.pmf()[0]),
+                    Surface::Triangles(tris, alias) => triangles_pdf(tris, alias),
                 };
                 area_pdf(pdf_a, hit.distance, hit.cos_light)
             }
@@ -328,7 +307,7 @@ impl Technique {
             }
             Technique::SphericalTriangles(tris, alias, _) => {
                 if light.intersect(wi).is_some() {
-                    1.0 / (tris[0].solid_angle() / alias.pmf()[0])
+                    spherical_triangles_pdf(tris, alias)
                 } else {
                     0.0
                 }
@@ -440,6 +419,70 @@ pub(crate) fn cosine_hemisphere_pdf(frame: &Frame, wi: DVec3) -> f64 {
 #[inline(always)]
 pub(crate) fn area_pdf(pdf_a: f64, distance: f64, cos_light: f64) -> f64 {
     finite_or_zero(pdf_a * distance * distance / cos_light.abs())
+}
+
+/// A point uniform by area on triangles chosen by an alias table of their areas: the
+/// point, its area density `pmf_i/A_i` and the chosen triangle's normal. The alias table
+/// picks triangle `i` from `u.x` and remaps `u.x` within its column for the triangle's warp.
+#[inline(always)]
+pub(crate) fn triangles_draw(
+    tris: &[UniformTriangle],
+    alias: &AliasTable,
+    u: DVec2,
+) -> (DVec3, f64, DVec3) {
+    let (i, pmf, ux) = alias.sample_remapped(u.x);
+    let t = &tris[i];
+    let s = t.sample(DVec2::new(ux, u.y));
+    (s.x, s.pdf * pmf, t.normal())
+}
+
+/// The area density of [`triangles_draw`], `1/A_total`, formed as `1/(A₀/pmf₀)` (triangles
+/// chosen in proportion to their areas).
+#[inline(always)]
+pub(crate) fn triangles_pdf(tris: &[UniformTriangle], alias: &AliasTable) -> f64 {
+    1.0 / (tris[0].area() / alias.pmf()[0])
+}
+
+/// A draw of a spherical rectangle, with the integrand `L·max(0, n·wi)` there.
+#[inline(always)]
+pub(crate) fn spherical_rectangle_sample(
+    rect: &SphericalRectangle,
+    l: f64,
+    n: DVec3,
+    u: DVec2,
+) -> DirSample {
+    let s = rect.sample(u);
+    DirSample {
+        wi: s.x,
+        pdf: s.pdf,
+        value: l * n.dot(s.x).max(0.0),
+    }
+}
+
+/// A draw of spherical triangles chosen by an alias table of their solid angles (as
+/// [`triangles_draw`]), density `pmf_i/Ω_i`, with the integrand `L·max(0, n·wi)` there.
+#[inline(always)]
+pub(crate) fn spherical_triangles_sample(
+    tris: &[SphericalTriangle],
+    alias: &AliasTable,
+    l: f64,
+    n: DVec3,
+    u: DVec2,
+) -> DirSample {
+    let (i, pmf, ux) = alias.sample_remapped(u.x);
+    let s = tris[i].sample(DVec2::new(ux, u.y));
+    DirSample {
+        wi: s.x,
+        pdf: s.pdf * pmf,
+        value: l * n.dot(s.x).max(0.0),
+    }
+}
+
+/// The solid-angle density of [`spherical_triangles_sample`] where a direction meets the
+/// polygon, `1/Ω_total`, formed as `1/(Ω₀/pmf₀)`.
+#[inline(always)]
+pub(crate) fn spherical_triangles_pdf(tris: &[SphericalTriangle], alias: &AliasTable) -> f64 {
+    1.0 / (tris[0].solid_angle() / alias.pmf()[0])
 }
 
 /// A draw of the cone a sphere subtends, with the integrand `L·max(0, n·wi)` there.
