@@ -54,6 +54,10 @@ use glam::{DVec2, DVec3};
 /// estimate and the density, with the bits of [`Technique::sample`], [`Technique::estimate`]
 /// and [`Technique::pdf`].
 pub(crate) trait DirKernel: Copy {
+    /// Whether the methods are branch-free, so that a loop over them vectorises: `false`
+    /// for the kernels that run their warps' scalar code, where a one-sample loop draws
+    /// only the technique `u₀` picks instead of both.
+    const SELECTS: bool = true;
     /// [`Technique::sample`].
     fn sample(&self, u: DVec2) -> DirSample;
     /// [`Technique::estimate`].
@@ -293,6 +297,7 @@ struct TriangleArea<'a, L> {
 }
 
 impl<L: LightKernel> DirKernel for TriangleArea<'_, L> {
+    const SELECTS: bool = false;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         let (p, pdf_a, normal) = triangles_draw(self.tris, self.alias, u);
@@ -326,6 +331,7 @@ struct SphRectangle<L> {
 }
 
 impl<L: LightKernel> DirKernel for SphRectangle<L> {
+    const SELECTS: bool = false;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         spherical_rectangle_sample(&self.rect, self.radiance, self.receiver_normal, u)
@@ -349,6 +355,7 @@ struct SphTriangles<'a, L> {
 }
 
 impl<L: LightKernel> DirKernel for SphTriangles<'_, L> {
+    const SELECTS: bool = false;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         spherical_triangles_sample(
@@ -789,7 +796,8 @@ pub(crate) fn mis_batch<C: LightCase + ?Sized, T: Fn(DirSample, f64) -> f64 + Co
 /// One-sample MIS with the balance heuristic of every point (three coordinates): `out[i]`
 /// is `mis::OneSample::eval_counting`'s value at point `i`. Both techniques draw from
 /// `u₁, u₂` and each draw's density under the other technique is formed; `u₀ < ½` selects
-/// `a`'s, and `Y = f/(½(p_s + p_o))` (`p_o` taken as `0` where `f = 0`, `Y = 0` where
+/// `a`'s (where a kernel runs scalar warp code, [`DirKernel::SELECTS`], only the picked
+/// technique draws, as on the scalar path), and `Y = f/(½(p_s + p_o))` (`p_o` taken as `0` where `f = 0`, `Y = 0` where
 /// `p_s ≤ 0`) of the selected draw, by the same operations as the scalar path.
 #[inline(never)]
 fn one_sample_loop<L: Copy, P: MakePair<L>>(
@@ -807,6 +815,19 @@ fn one_sample_loop<L: Copy, P: MakePair<L>>(
         move |u| {
             let (a, b) = (pair.first(light), pair.second(light));
             let v = DVec2::new(u[1], u[2]);
+            if !(P::First::SELECTS && P::Second::SELECTS) {
+                // The picked technique's draw alone, as the scalar path.
+                let (s, other) = if u[0] < 0.5 {
+                    let s = a.sample(v);
+                    (s, b.pdf(s.wi))
+                } else {
+                    let s = b.sample(v);
+                    (s, a.pdf(s.wi))
+                };
+                let other = if s.value == 0.0 { 0.0 } else { other };
+                let y = ratio(s.value, 0.5 * (s.pdf + other));
+                return if s.pdf <= 0.0 { 0.0 } else { y };
+            }
             let sa = a.sample(v);
             let pa_other = b.pdf(sa.wi);
             let sb = b.sample(v);
