@@ -262,8 +262,8 @@ impl PolygonLight {
 
     /// The ray from the origin along unit `wi` against the polygon (either side).
     ///
-    /// The plane test ([`plane_point`], [`meets_plane`]) and each edge's crossing
-    /// ([`straddles`], [`crossing_x`]) are the leaves [`PolygonKernel::hit`] calls too, so
+    /// The plane test (`plane_point`, `meets_plane`) and each edge's crossing
+    /// (`straddles`, `crossing_x`) are the leaves [`PolygonKernel::hit`] calls too, so
     /// both give the same decision and numbers.
     pub fn intersect(&self, wi: DVec3) -> Option<LightHit> {
         let (denom, t, p) = plane_point(self.normal, self.vertices[0], &self.frame, wi);
@@ -357,7 +357,7 @@ fn straddles(a: DVec2, b: DVec2, p: DVec2) -> bool {
 }
 
 /// The x where the line through `a` and `b` crosses the horizontal line through `p` (used
-/// where [`straddles`], so `b.y ≠ a.y`).
+/// where `straddles`, so `b.y ≠ a.y`).
 #[inline(always)]
 fn crossing_x(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x)
@@ -374,8 +374,8 @@ fn emitted(hit: bool, cos_light: f64, radiance: f64) -> f64 {
 }
 
 /// Whether `p` is inside the polygon `poly` (crossing number; boundary points may go either
-/// way): the parity of the edges `(poly[i], poly[i − 1])` that [`straddles`] finds with `p`
-/// left of their [`crossing_x`].
+/// way): the parity of the edges `(poly[i], poly[i − 1])` that `straddles` finds with `p`
+/// left of their `crossing_x`.
 fn inside(poly: &[DVec2], p: DVec2) -> bool {
     let k = poly.len();
     let mut inside = false;
@@ -395,7 +395,7 @@ fn inside(poly: &[DVec2], p: DVec2) -> bool {
 ///
 /// # Formula
 ///
-/// The ray meets the plane at `t = (m·v₀)/(m·wi)` ([`meets_plane`]); the point is inside when
+/// The ray meets the plane at `t = (m·v₀)/(m·wi)` (`meets_plane`); the point is inside when
 /// an odd number of edges cross the ray from it towards +x in the plane frame (the crossing
 /// number, over the fixed [`KERNEL_MAX_VERTICES`] edges `(v[i], v[i − 1])`, indices cyclic:
 /// the vertices are padded with copies of the last, so the edges are the polygon's `k`
