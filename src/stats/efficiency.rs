@@ -771,6 +771,31 @@ mod tests {
         assert_eq!(p.seconds_per_sample_ci(0.95), None);
     }
 
+    /// A timing interval whose lower end is exactly zero is none too: five pieces that took
+    /// no measurable time (0 s for 10 samples each) give `t̂ = 0` with a zero spread, so the
+    /// interval would be `[0, 0]`, with no positive lower end. One piece of `10⁻⁹` s among
+    /// them leaves the lower end negative (also none); five equal pieces of `10⁻⁹` s give
+    /// the one-point interval at `10⁻¹⁰` s a sample.
+    #[test]
+    fn timing_interval_of_zero_time_is_none() {
+        let pieces = |s: [f64; 5]| {
+            let mut p = TimePieces::default();
+            for (i, s) in s.into_iter().enumerate() {
+                p.add(i, s, 10);
+            }
+            p.seconds_per_sample_ci(0.95)
+        };
+        assert_eq!(pieces([0.0; 5]), None);
+        assert_eq!(pieces([0.0, 0.0, 0.0, 0.0, 1e-9]), None);
+        assert_eq!(
+            pieces([1e-9; 5]),
+            Some(Interval {
+                lo: 1e-10,
+                hi: 1e-10
+            })
+        );
+    }
+
     /// The timed efficiency interval by hand: `V ∈ [0.5, 2]`, `t ∈ [0.25, 1]` give
     /// `ε ∈ [1/(2·1), 1/(0.5·0.25)] = [0.5, 8]`; a variance bound of `f64::MAX` leaves the
     /// lower end `0`.
