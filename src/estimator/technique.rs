@@ -452,11 +452,7 @@ pub(crate) fn spherical_rectangle_sample(
     u: DVec2,
 ) -> DirSample {
     let s = rect.sample(u);
-    DirSample {
-        wi: s.x,
-        pdf: s.pdf,
-        value: l * n.dot(s.x).max(0.0),
-    }
+    lit_direction(s.x, s.pdf, l, n)
 }
 
 /// A draw of spherical triangles chosen by an alias table of their solid angles (as
@@ -471,11 +467,7 @@ pub(crate) fn spherical_triangles_sample(
 ) -> DirSample {
     let (i, pmf, ux) = alias.sample_remapped(u.x);
     let s = tris[i].sample(DVec2::new(ux, u.y));
-    DirSample {
-        wi: s.x,
-        pdf: s.pdf * pmf,
-        value: l * n.dot(s.x).max(0.0),
-    }
+    lit_direction(s.x, s.pdf * pmf, l, n)
 }
 
 /// The solid-angle density of [`spherical_triangles_sample`] where a direction meets the
@@ -489,10 +481,17 @@ pub(crate) fn spherical_triangles_pdf(tris: &[SphericalTriangle], alias: &AliasT
 #[inline(always)]
 pub(crate) fn cone_sample(cone: &SphereSolidAngle, l: f64, n: DVec3, u: DVec2) -> DirSample {
     let s = cone.sample(u);
+    lit_direction(s.x, s.pdf, l, n)
+}
+
+/// A solid-angle draw `wi` of density `pdf` toward a light of radiance `l`, with the
+/// integrand `L·max(0, n·wi)` of a receiver of normal `n` there.
+#[inline(always)]
+fn lit_direction(wi: DVec3, pdf: f64, l: f64, n: DVec3) -> DirSample {
     DirSample {
-        wi: s.x,
-        pdf: s.pdf,
-        value: l * n.dot(s.x).max(0.0),
+        wi,
+        pdf,
+        value: l * n.dot(wi).max(0.0),
     }
 }
 
