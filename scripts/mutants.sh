@@ -80,12 +80,15 @@ case $group in
     re=(--re '^src/estimator/|^src/points/spanning\.rs:.*variance_factor')
     ;;
   estimator)
-    # Techniques, single-technique and MIS estimators, lines and lobes.
+    # Techniques, single-technique and MIS estimators, their batch kernels, lines and
+    # lobes. The kernels' unit tests compare each batch with the scalar path bit for bit;
+    # estimator_batch does it through the catalog.
     files=(src/estimator/mod.rs src/estimator/technique.rs src/estimator/single.rs
-      src/estimator/mis.rs src/estimator/line.rs src/estimator/lobe.rs)
+      src/estimator/mis.rs src/estimator/kernel.rs src/estimator/line.rs
+      src/estimator/lobe.rs)
     filter=estimator::
     tests=(estimator_unbiased estimator_variance estimator_extremes estimator_techniques
-      replicates cases_exact)
+      estimator_batch replicates cases_exact)
     ;;
   warp-pdf)
     # The densities of the warps: functions whose name contains `pdf`.
