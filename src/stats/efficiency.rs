@@ -718,6 +718,36 @@ mod tests {
         }
     }
 
+    /// The replicate interval's spread is the sum of squared deviations from the mean, with
+    /// no cancellation: replicates `10⁹ + y` (a common offset ten orders above their spread
+    /// `y = 0.1 … 0.5`, as times per sample agree to many digits) give the half-width of
+    /// `y` themselves. `x − 10⁹` is exact here (Sterbenz), and the offset mean's rounding
+    /// `δ` (under an ulp of `5·10⁹` over 5, `2·10⁻⁷`) moves the sum of squares by
+    /// `n·δ² < 10⁻¹²`. The ends are stored at the offset's magnitude, half an ulp of `10⁹`
+    /// (`6·10⁻⁸`) each, so the half-widths differ by at most that; the test allows
+    /// `2·10⁹·ε` (`4.4·10⁻⁷`). The one-pass form
+    /// `Σ(x² − m²) = Σ(x − m)² + 2·n·m·(x̄ − m)` carries the mean's rounding times `2·n·m`,
+    /// hundreds here against a sum of squares of `0.1`.
+    #[test]
+    fn mean_ci_is_shift_invariant_far_from_zero() {
+        let offset = 1e9;
+        let xs: Vec<f64> = [0.1, 0.2, 0.3, 0.4, 0.5]
+            .iter()
+            .map(|y| offset + y)
+            .collect();
+        let ys: Vec<f64> = xs.iter().map(|x| x - offset).collect();
+        let (_, shifted) = mean_ci(&xs, 0.95).unwrap();
+        let (_, near_zero) = mean_ci(&ys, 0.95).unwrap();
+        let (h_shifted, h_near) = (
+            0.5 * (shifted.hi - shifted.lo),
+            0.5 * (near_zero.hi - near_zero.lo),
+        );
+        assert!(
+            (h_shifted - h_near).abs() <= 2.0 * offset * f64::EPSILON,
+            "half-width {h_shifted} at offset {offset}, {h_near} near zero"
+        );
+    }
+
     /// The ratio interval is `[a_lo/b_hi, a_hi/b_lo]`: `[2, 6]/[0.5, 4]` is `[0.5, 12]`; a
     /// denominator interval reaching `0` gives none.
     #[test]
