@@ -112,42 +112,16 @@ impl Line1D {
     }
 
     /// The integrand at `x`; `0` outside the domain. For `power` with `a < 0` the singular
-    /// endpoint `x = 0` (a null set) evaluates to `0`, never `∞`.
+    /// endpoint `x = 0` (a null set) evaluates to `0`, never `∞`. The variant's
+    /// [`LineIntegrand`] computes it.
+    #[inline]
     pub fn eval(&self, x: f64) -> f64 {
-        let (lo, hi) = self.domain();
-        if !(x >= lo && x <= hi) {
-            return 0.0;
-        }
-        match *self {
-            Line1D::Power { a } => {
-                if x == 0.0 && a < 0.0 {
-                    0.0
-                } else {
-                    x.powf(a)
-                }
-            }
-            Line1D::Sine => x.sin().max(0.0),
-            Line1D::Bump { sigma } => (-(x - 0.5) * (x - 0.5) / (2.0 * sigma * sigma)).exp(),
-            Line1D::Exp => (-x).exp(),
-            Line1D::Step => {
-                if x < 0.5 {
-                    1.0
-                } else {
-                    0.25
-                }
-            }
-            Line1D::Square => x * x,
-        }
+        each_integrand!(*self, f => f.eval(x))
     }
 
     /// The domain `(a, b)`; `b = ∞` for `exp`.
     pub fn domain(&self) -> (f64, f64) {
-        match self {
-            Line1D::Sine => (0.0, PI),
-            Line1D::Exp => (0.0, f64::INFINITY),
-            Line1D::Square => (0.0, 2.0),
-            _ => (0.0, 1.0),
-        }
+        each_integrand!(*self, f => f.domain())
     }
 
     /// The exact integral over the domain.
@@ -176,6 +150,147 @@ impl Line1D {
         }
     }
 }
+
+/// One variant of [`Line1D`] as a `Copy` value: its integrand on its domain, `0` outside,
+/// written with selects (no early return), so that a loop over a batch of points runs it
+/// with the variant chosen once. [`Line1D::eval`] and [`Line1D::domain`] call these: they
+/// are the one definition of each integrand.
+pub trait LineIntegrand: Copy + Send + Sync {
+    /// The domain `(a, b)`.
+    const DOMAIN: (f64, f64);
+    /// The integrand where `x` is in the domain (any value, even NaN, elsewhere: [`eval`]
+    /// selects `0` there).
+    ///
+    /// [`eval`]: LineIntegrand::eval
+    fn inside(&self, x: f64) -> f64;
+    /// The domain, [`LineIntegrand::DOMAIN`].
+    #[inline(always)]
+    fn domain(&self) -> (f64, f64) {
+        Self::DOMAIN
+    }
+    /// The integrand at `x`: [`LineIntegrand::inside`] where `a ≤ x ≤ b`, else `0` (NaN
+    /// included).
+    #[inline(always)]
+    fn eval(&self, x: f64) -> f64 {
+        let (lo, hi) = Self::DOMAIN;
+        let v = self.inside(x);
+        if x >= lo && x <= hi { v } else { 0.0 }
+    }
+}
+
+/// `xᵃ` on `[0, 1]`, `0` at the singular end `x = 0` when `a < 0`.
+#[derive(Debug, Clone, Copy)]
+pub struct PowerIntegrand {
+    /// The exponent `a > −1`.
+    pub a: f64,
+}
+
+impl LineIntegrand for PowerIntegrand {
+    const DOMAIN: (f64, f64) = (0.0, 1.0);
+    #[inline(always)]
+    fn inside(&self, x: f64) -> f64 {
+        let v = x.powf(self.a);
+        if x == 0.0 && self.a < 0.0 { 0.0 } else { v }
+    }
+}
+
+/// `max(0, sin x)` on `[0, π]`.
+#[derive(Debug, Clone, Copy)]
+pub struct SineIntegrand;
+
+impl LineIntegrand for SineIntegrand {
+    const DOMAIN: (f64, f64) = (0.0, PI);
+    #[inline(always)]
+    fn inside(&self, x: f64) -> f64 {
+        x.sin().max(0.0)
+    }
+}
+
+/// `exp(−(x−½)²/(2σ²))` on `[0, 1]`.
+#[derive(Debug, Clone, Copy)]
+pub struct BumpIntegrand {
+    /// The width `σ > 0`.
+    pub sigma: f64,
+}
+
+impl LineIntegrand for BumpIntegrand {
+    const DOMAIN: (f64, f64) = (0.0, 1.0);
+    #[inline(always)]
+    fn inside(&self, x: f64) -> f64 {
+        let sigma = self.sigma;
+        (-(x - 0.5) * (x - 0.5) / (2.0 * sigma * sigma)).exp()
+    }
+}
+
+/// `e⁻ˣ` on `[0, ∞)`.
+#[derive(Debug, Clone, Copy)]
+pub struct ExpIntegrand;
+
+impl LineIntegrand for ExpIntegrand {
+    const DOMAIN: (f64, f64) = (0.0, f64::INFINITY);
+    #[inline(always)]
+    fn inside(&self, x: f64) -> f64 {
+        (-x).exp()
+    }
+}
+
+/// `1` on `[0, ½)`, `¼` on `[½, 1]`.
+#[derive(Debug, Clone, Copy)]
+pub struct StepIntegrand;
+
+impl LineIntegrand for StepIntegrand {
+    const DOMAIN: (f64, f64) = (0.0, 1.0);
+    #[inline(always)]
+    fn inside(&self, x: f64) -> f64 {
+        if x < 0.5 { 1.0 } else { 0.25 }
+    }
+}
+
+/// `x²` on `[0, 2]`.
+#[derive(Debug, Clone, Copy)]
+pub struct SquareIntegrand;
+
+impl LineIntegrand for SquareIntegrand {
+    const DOMAIN: (f64, f64) = (0.0, 2.0);
+    #[inline(always)]
+    fn inside(&self, x: f64) -> f64 {
+        x * x
+    }
+}
+
+/// Runs `$body` with `$f` bound to the [`LineIntegrand`] of the variant of the [`Line1D`]
+/// value `$case`.
+macro_rules! each_integrand {
+    ($case:expr, $f:ident => $body:expr) => {
+        match $case {
+            $crate::case::Line1D::Power { a } => {
+                let $f = $crate::case::line::PowerIntegrand { a };
+                $body
+            }
+            $crate::case::Line1D::Sine => {
+                let $f = $crate::case::line::SineIntegrand;
+                $body
+            }
+            $crate::case::Line1D::Bump { sigma } => {
+                let $f = $crate::case::line::BumpIntegrand { sigma };
+                $body
+            }
+            $crate::case::Line1D::Exp => {
+                let $f = $crate::case::line::ExpIntegrand;
+                $body
+            }
+            $crate::case::Line1D::Step => {
+                let $f = $crate::case::line::StepIntegrand;
+                $body
+            }
+            $crate::case::Line1D::Square => {
+                let $f = $crate::case::line::SquareIntegrand;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use each_integrand;
 
 #[cfg(test)]
 mod tests {
