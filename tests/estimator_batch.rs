@@ -1,5 +1,6 @@
-//! The batch loops (`Estimator::accumulate`: one vectorised loop per technique or MIS branch
-//! where the case and technique have kernels, point by point otherwise) give the bits of
+//! The batch loops (`Estimator::accumulate`: one loop per technique, MIS branch or 1D
+//! sampler, vectorised where its kernels are branch-free, point by point where a pair has no
+//! kernels) give the bits of
 //! `eval_counting` point by point, for every estimator of every case on independent,
 //! stratified and Sobol points; and a run's result depends on its seed, not on the number of
 //! threads, for the five disk estimators of the speed budget.
@@ -35,7 +36,8 @@ const CONFIGS: [(&str, &[&str]); 18] = [
             "vertices=-0.8,1.1,1.5;-0.1,1.1,1.5;0.2,-0.1,1.5;0.5,1.1,1.5;1.2,1.1,1.5;1.2,-0.9,1.5;-0.8,-0.9,1.5",
         ],
     ),
-    // Nine vertices: more than the polygon's kernel holds, so its ray test runs point by point.
+    // Nine vertices: more than the polygon's branch-free kernel holds, so its ray test walks
+    // the edges in the batch loop.
     (
         "polygon",
         &[

@@ -273,7 +273,7 @@ impl DiskLight {
     }
 
     /// The disk's [`DiskKernel`], as a [`Kernel`].
-    pub fn kernel(&self) -> Option<Kernel> {
+    pub fn kernel(&self) -> Option<Kernel<'_>> {
         Some(Kernel::Disk(self.kernel_value()))
     }
 

@@ -83,12 +83,12 @@ pub trait LightCase {
     fn integrand(&self, wi: DVec3) -> f64 {
         self.radiance(wi) * self.receiver_normal().dot(wi).max(0.0)
     }
-    /// The case's integrand and ray test as a [`Kernel`]: a `Copy` value whose methods are
-    /// branch-free and give the same bits as [`LightCase::integrand`] and
-    /// [`LightCase::intersect`], for loops over a batch of directions. `None` where the case
-    /// has none (a polygon of more than [`polygon::KERNEL_MAX_VERTICES`] vertices, whose
-    /// inside test walks them all); such cases run point by point.
-    fn kernel(&self) -> Option<Kernel> {
+    /// The case's integrand and ray test as a [`Kernel`]: a `Copy` value whose methods give
+    /// the same bits as [`LightCase::integrand`] and [`LightCase::intersect`], for loops over
+    /// a batch of directions (branch-free where [`LightKernel::SELECTS`]; a polygon of more
+    /// than [`polygon::KERNEL_MAX_VERTICES`] vertices walks its edges). `None` where the case
+    /// has none; such cases run point by point.
+    fn kernel(&self) -> Option<Kernel<'_>> {
         None
     }
 }
@@ -114,9 +114,13 @@ impl KernelHit {
 }
 
 /// A light case's geometry as a `Copy` value with branch-free methods (selects, no early
-/// returns), so that a loop over a batch of directions vectorises; each is the one
-/// definition its case's scalar methods call too.
+/// returns), so that a loop over a batch of directions vectorises, or, where
+/// [`LightKernel::SELECTS`] is `false`, the case's scalar code; each is the one definition
+/// its case's scalar methods call too.
 pub trait LightKernel: Copy + Send + Sync {
+    /// Whether the methods are branch-free, so that a loop over them vectorises: `false` for
+    /// a kernel that walks a variable number of edges ([`polygon::PolygonEdges`]).
+    const SELECTS: bool = true;
     /// The integrand `L(ω)·max(0, n·ω)` at unit direction `wi`, the bits of
     /// [`LightCase::integrand`].
     fn integrand(&self, wi: DVec3) -> f64;
@@ -132,7 +136,7 @@ pub trait LightKernel: Copy + Send + Sync {
 /// (and every batch loop's case value) non-`Copy`.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Kernel {
+pub enum Kernel<'a> {
     /// A disk light.
     Disk(disk::DiskKernel),
     /// A sphere light.
@@ -143,6 +147,8 @@ pub enum Kernel {
     CosinePower(CosinePower),
     /// A polygon light of at most [`polygon::KERNEL_MAX_VERTICES`] vertices.
     Polygon(polygon::PolygonKernel),
+    /// A polygon light of more vertices: the walk over its edges.
+    Edges(polygon::PolygonEdges<'a>),
 }
 
 /// Implements [`LightCase`] by delegating to the type's inherent methods of the same names.
@@ -167,7 +173,7 @@ macro_rules! delegate_light_case {
             fn radiance_value(&self) -> f64 {
                 <$t>::radiance_value(self)
             }
-            fn kernel(&self) -> Option<$crate::case::Kernel> {
+            fn kernel(&self) -> Option<$crate::case::Kernel<'_>> {
                 <$t>::kernel(self)
             }
         }

@@ -16,7 +16,8 @@ pub const MAX_POLYGON_VERTICES: usize = 4096;
 /// The most vertices a polygon light may have for its ray test to run as a
 /// [`PolygonKernel`]: the kernel's inside test walks this many edges for every direction (a
 /// fixed count, so a loop over a batch of directions vectorises), padding shorter polygons
-/// with edges that never cross. Larger polygons run point by point.
+/// with edges that never cross. Larger polygons' kernel is a [`PolygonEdges`], the scalar
+/// walk over their edges.
 pub const KERNEL_MAX_VERTICES: usize = 8;
 
 /// Relative planarity tolerance: `|m·(vᵢ − v₀)| ≤ 10⁻⁹·diameter`.
@@ -260,20 +261,14 @@ impl PolygonLight {
         (0.5 * self.radiance * sum.value()).max(0.0)
     }
 
-    /// The ray from the origin along unit `wi` against the polygon (either side).
-    ///
-    /// The plane test (`plane_point`, `meets_plane`) and each edge's crossing
-    /// (`straddles`, `crossing_x`) are the leaves [`PolygonKernel::hit`] calls too, so
-    /// both give the same decision and numbers.
+    /// The ray from the origin along unit `wi` against the polygon (either side): the
+    /// ray test of [`PolygonLight::edges`], which [`PolygonKernel::hit`] gives the bits of.
     pub fn intersect(&self, wi: DVec3) -> Option<LightHit> {
-        let (denom, t, p) = plane_point(self.normal, self.vertices[0], &self.frame, wi);
-        if !(meets_plane(denom, t) && inside(&self.local, p)) {
-            return None;
-        }
-        Some(LightHit {
-            distance: t,
-            point: t * wi,
-            cos_light: -denom,
+        let h = self.edges().hit(wi);
+        h.hit.then(|| LightHit {
+            distance: h.distance,
+            point: h.distance * wi,
+            cos_light: h.cos_light,
         })
     }
 
@@ -285,11 +280,36 @@ impl PolygonLight {
         }
     }
 
-    /// The polygon's [`PolygonKernel`], as a [`Kernel`], for polygons of at most
-    /// [`KERNEL_MAX_VERTICES`] vertices; `None` for larger ones (they run point by point).
-    pub fn kernel(&self) -> Option<Kernel> {
+    /// The polygon's case kernel: its [`PolygonKernel`] (branch-free) for polygons of at
+    /// most [`KERNEL_MAX_VERTICES`] vertices, its [`PolygonEdges`] (the scalar walk over its
+    /// edges) for larger ones.
+    pub fn kernel(&self) -> Option<Kernel<'_>> {
         let k = self.local.len();
-        (k <= KERNEL_MAX_VERTICES).then(|| Kernel::Polygon(self.kernel_of_vertices(k)))
+        Some(if k <= KERNEL_MAX_VERTICES {
+            Kernel::Polygon(self.kernel_of_vertices(k))
+        } else {
+            Kernel::Edges(self.edges())
+        })
+    }
+
+    /// The polygon's ray test and integrand walking its edges ([`PolygonEdges`]): the
+    /// definition [`PolygonLight::intersect`] calls.
+    pub fn edges(&self) -> PolygonEdges<'_> {
+        self.edges_walking(self.local.len())
+    }
+
+    /// The [`PolygonEdges`] that walks the first `edges` of the polygon's edges (all `k`, as
+    /// [`PolygonLight::edges`] builds it; the tests plant a fault that drops the last).
+    pub(crate) fn edges_walking(&self, edges: usize) -> PolygonEdges<'_> {
+        PolygonEdges {
+            normal: self.normal,
+            origin: self.vertices[0],
+            frame: self.frame,
+            radiance: self.radiance,
+            receiver_normal: self.receiver_normal,
+            v: &self.local,
+            edges,
+        }
     }
 
     /// The kernel of the polygon's first `count` vertices (all `k` of them, as
@@ -305,6 +325,7 @@ impl PolygonLight {
             radiance: self.radiance,
             receiver_normal: self.receiver_normal,
             v: std::array::from_fn(|i| self.local[i.min(last)]),
+            count: last + 1,
         }
     }
 
@@ -374,13 +395,15 @@ fn emitted(hit: bool, cos_light: f64, radiance: f64) -> f64 {
 }
 
 /// Whether `p` is inside the polygon `poly` (crossing number; boundary points may go either
-/// way): the parity of the edges `(poly[i], poly[i − 1])` that `straddles` finds with `p`
-/// left of their `crossing_x`.
-fn inside(poly: &[DVec2], p: DVec2) -> bool {
+/// way): the parity of the edges `(poly[i], poly[i − 1])` (indices cyclic, `i < edges`;
+/// `edges = poly.len()` walks them all) that `straddles` finds with `p` left of their
+/// `crossing_x`.
+#[inline(always)]
+fn inside(poly: &[DVec2], edges: usize, p: DVec2) -> bool {
     let k = poly.len();
     let mut inside = false;
     let mut j = k - 1;
-    for i in 0..k {
+    for i in 0..edges.min(k) {
         let (a, b) = (poly[i], poly[j]);
         if straddles(a, b, p) && p.x < crossing_x(a, b, p) {
             inside = !inside;
@@ -413,9 +436,27 @@ pub struct PolygonKernel {
     receiver_normal: DVec3,
     /// The vertices in the plane frame about `v₀`, padded with copies of the last.
     v: [DVec2; KERNEL_MAX_VERTICES],
+    /// How many of `v` are the polygon's (the rest are the padding).
+    count: usize,
 }
 
 impl PolygonKernel {
+    /// The same ray test walking the polygon's own edges only ([`PolygonEdges`]), for
+    /// loops that run scalar code: the padded edges never straddle and the parity is an
+    /// exclusive or, so the decision and the numbers are [`PolygonKernel::hit`]'s.
+    #[inline(always)]
+    pub fn real_edges(&self) -> PolygonEdges<'_> {
+        PolygonEdges {
+            normal: self.normal,
+            origin: self.origin,
+            frame: self.frame,
+            radiance: self.radiance,
+            receiver_normal: self.receiver_normal,
+            v: &self.v[..self.count],
+            edges: self.count,
+        }
+    }
+
     /// `L` where the ray along `wi` hits the emitting side, else `0`.
     #[inline(always)]
     pub fn radiance(&self, wi: DVec3) -> f64 {
@@ -443,6 +484,52 @@ impl LightKernel for PolygonKernel {
         }
         KernelHit {
             hit: meets_plane(denom, t) & inside,
+            distance: t,
+            cos_light: -denom,
+        }
+    }
+}
+
+/// A [`PolygonLight`]'s ray test and integrand walking its edges, for any number of
+/// vertices: the definition [`PolygonLight::intersect`] calls, and the case kernel of
+/// polygons of more than [`KERNEL_MAX_VERTICES`] vertices ([`LightKernel::SELECTS`] is
+/// `false`: it branches, so loops over it stay scalar).
+///
+/// # Formula
+///
+/// The ray meets the plane at `t = (m·v₀)/(m·wi)` (`meets_plane`); the point is inside when
+/// an odd number of the edges `(v[i], v[i − 1])` (indices cyclic) cross the ray from it
+/// towards +x in the plane frame (the crossing number: `straddles`, then `crossing_x` only
+/// for the edges that straddle), the same leaves as [`PolygonKernel::hit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolygonEdges<'a> {
+    normal: DVec3,
+    /// `v₀`, the plane frame's origin.
+    origin: DVec3,
+    frame: Frame,
+    radiance: f64,
+    receiver_normal: DVec3,
+    /// The vertices in the plane frame about `v₀`.
+    v: &'a [DVec2],
+    /// How many of the edges `(v[i], v[i − 1])`, `i = 0, 1, …`, the walk visits: all of
+    /// them, `v.len()` (a planted fault drops the last).
+    edges: usize,
+}
+
+impl LightKernel for PolygonEdges<'_> {
+    const SELECTS: bool = false;
+
+    #[inline(always)]
+    fn integrand(&self, wi: DVec3) -> f64 {
+        let h = self.hit(wi);
+        emitted(h.hit, h.cos_light, self.radiance) * self.receiver_normal.dot(wi).max(0.0)
+    }
+
+    #[inline(always)]
+    fn hit(&self, wi: DVec3) -> KernelHit {
+        let (denom, t, p) = plane_point(self.normal, self.origin, &self.frame, wi);
+        KernelHit {
+            hit: meets_plane(denom, t) && inside(self.v, self.edges, p),
             distance: t,
             cos_light: -denom,
         }
@@ -535,7 +622,7 @@ mod tests {
     /// concave heptagon, an octagon straddling the horizon, a square `10⁻⁷` of its distance,
     /// one seen at 89.99° from the normal and a back-facing one. The same comparison, at the
     /// directions to 64² points of the polygon's plane around it, rejects the kernel of one
-    /// vertex fewer (an off-by-one count). A nine-vertex polygon has no kernel.
+    /// vertex fewer (an off-by-one count), and so it does for the walk of the real edges.
     #[test]
     fn kernel_is_the_scalar_ray_test() {
         let z = DVec3::Z;
@@ -602,7 +689,7 @@ mod tests {
             let sz = (1.0 - cz * cz).sqrt();
             DVec3::new(sz * phi.cos(), sz * phi.sin(), cz)
         });
-        let mismatches = |p: &PolygonLight, k: &PolygonKernel, dirs: &[DVec3]| {
+        fn mismatches<K: LightKernel>(p: &PolygonLight, k: &K, dirs: &[DVec3]) -> usize {
             dirs.iter()
                 .filter(|&&w| {
                     let h = k.hit(w);
@@ -619,7 +706,7 @@ mod tests {
                             != crate::case::LightCase::integrand(p, w).to_bits()
                 })
                 .count()
-        };
+        }
         for p in &polygons {
             let Some(Kernel::Polygon(k)) = p.kernel() else {
                 panic!("{p:?} has a kernel");
@@ -635,6 +722,7 @@ mod tests {
             }
             dirs.extend(grid.clone());
             assert_eq!(mismatches(p, &k, &dirs), 0, "{p:?}");
+            assert_eq!(mismatches(p, &k.real_edges(), &dirs), 0, "{p:?} real edges");
             assert!(
                 dirs.iter().any(|&w| p.intersect(w).is_some()),
                 "{p:?} is met"
@@ -654,12 +742,33 @@ mod tests {
                 .collect();
             let off = mismatches(p, &fewer, &near);
             assert!(off > 10, "{p:?} one vertex fewer: {off}");
+            let off = mismatches(p, &fewer.real_edges(), &near);
+            assert!(off > 10, "{p:?} one vertex fewer, real edges: {off}");
         }
-        assert!(
-            regular(9, DVec3::new(0.0, 0.0, 2.0), 1.0)
-                .kernel()
-                .is_none()
-        );
+        // Polygons of more vertices walk their edges: a regular 9-gon and a 40-gon, their
+        // walk the bits of `intersect` (the same definition), and the walk that drops the
+        // last edge rejected at the directions to a 64² grid around each.
+        for k in [9, 40] {
+            let p = regular(k, DVec3::new(0.1, -0.2, 2.0), 1.0);
+            let Some(Kernel::Edges(e)) = p.kernel() else {
+                panic!("{k} vertices walk their edges");
+            };
+            let v = p.vertices();
+            let mut dirs: Vec<DVec3> = v.iter().map(|w| w.normalize()).collect();
+            dirs.extend(grid.clone());
+            assert_eq!(mismatches(&p, &e, &dirs), 0, "{k}");
+            let lo = p.local.iter().fold(DVec2::INFINITY, |m, q| m.min(*q));
+            let hi = p.local.iter().fold(DVec2::NEG_INFINITY, |m, q| m.max(*q));
+            let near: Vec<DVec3> = (0..64 * 64)
+                .map(|i| {
+                    let t = DVec2::new((i % 64) as f64, (i / 64) as f64) / 63.0 * 2.0 - 0.5;
+                    let q = lo + t * (hi - lo);
+                    (v[0] + q.x * p.frame.x + q.y * p.frame.y).normalize()
+                })
+                .collect();
+            let off = mismatches(&p, &p.edges_walking(k - 1), &near);
+            assert!(off > 10, "{k} last edge dropped: {off}");
+        }
     }
 
     #[test]

@@ -71,7 +71,7 @@ impl Sky {
     }
 
     /// The sky's [`SkyKernel`], as a [`super::Kernel`].
-    pub fn kernel(&self) -> Option<super::Kernel> {
+    pub fn kernel(&self) -> Option<super::Kernel<'_>> {
         Some(super::Kernel::Sky(SkyKernel {
             radiance: self.radiance,
             receiver_normal: self.receiver_normal,

@@ -147,7 +147,7 @@ impl SphereLight {
     }
 
     /// The sphere's [`SphereKernel`], as a [`Kernel`].
-    pub fn kernel(&self) -> Option<Kernel> {
+    pub fn kernel(&self) -> Option<Kernel<'_>> {
         Some(Kernel::Sphere(self.kernel_value()))
     }
 

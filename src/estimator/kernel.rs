@@ -25,9 +25,19 @@
 //! branch, so LLVM leaves those loops scalar; they run the same calls as the scalar path,
 //! so the bits are its bits, and they still choose the technique and load the case once
 //! per batch. The polygon's ray test ([`crate::case::polygon::PolygonKernel`]) is
-//! branch-free up to [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices; larger
-//! polygons have no case kernel, and the hemisphere techniques and MIS pairs on them run
-//! point by point.
+//! branch-free up to [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices, over that
+//! many edges (the polygon's, then padding that never straddles); larger polygons' case
+//! kernel is the walk over their edges ([`crate::case::polygon::PolygonEdges`], the
+//! definition `PolygonLight::intersect` calls, [`LightKernel::SELECTS`] `false`), so the
+//! hemisphere techniques and MIS pairs on them run the same batch loops, scalar. The
+//! spherical rectangle's kernels are made once per batch ([`DirKernel::BUILT_ONCE`]: made
+//! in the loop's body, the rectangle would be copied at every sample for its warp's
+//! out-of-line call); in its one-sample loop, scalar, the polygon's ray test walks the
+//! polygon's own edges only ([`crate::case::polygon::PolygonKernel::real_edges`]): the same
+//! decision and numbers without the padding's divisions.
+//!
+//! The 1D estimators have their own batch loop over the same kind of `Copy` values, one
+//! per sampler and integrand variant (`line::line_batch`).
 
 use super::ratio;
 use super::technique::{
@@ -58,6 +68,10 @@ pub(crate) trait DirKernel: Copy {
     /// for the kernels that run their warps' scalar code, where a one-sample loop draws
     /// only the technique `u₀` picks instead of both.
     const SELECTS: bool = true;
+    /// Whether a pair's loops make this kernel once per batch instead of in the loop's
+    /// body: `true` for a kernel that holds its warp by value and calls it out of line (the
+    /// spherical rectangle), which, made in the body, is copied whole at every sample.
+    const BUILT_ONCE: bool = false;
     /// [`Technique::sample`].
     fn sample(&self, u: DVec2) -> DirSample;
     /// [`Technique::estimate`].
@@ -94,6 +108,7 @@ struct Uniform<L> {
 }
 
 impl<L: LightKernel> DirKernel for Uniform<L> {
+    const SELECTS: bool = L::SELECTS;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         let (wi, pdf) = uniform_hemisphere_direction(&self.frame, u);
@@ -117,6 +132,7 @@ struct Cosine<L> {
 }
 
 impl<L: LightKernel> DirKernel for Cosine<L> {
+    const SELECTS: bool = L::SELECTS;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         let (wi, pdf) = cosine_hemisphere_direction(&self.frame, u);
@@ -140,6 +156,7 @@ struct Lobe<L> {
 }
 
 impl<L: LightKernel> DirKernel for Lobe<L> {
+    const SELECTS: bool = L::SELECTS;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         let s = self.lobe.sample(u);
@@ -234,6 +251,7 @@ struct Area<S, L> {
 }
 
 impl<S: AreaSurface, L: LightKernel> DirKernel for Area<S, L> {
+    const SELECTS: bool = L::SELECTS;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         let (p, pdf_a) = self.surface.draw(u);
@@ -332,6 +350,7 @@ struct SphRectangle<L> {
 
 impl<L: LightKernel> DirKernel for SphRectangle<L> {
     const SELECTS: bool = false;
+    const BUILT_ONCE: bool = true;
     #[inline(always)]
     fn sample(&self, u: DVec2) -> DirSample {
         spherical_rectangle_sample(&self.rect, self.radiance, self.receiver_normal, u)
@@ -409,6 +428,7 @@ macro_rules! each_light {
             Kernel::Sky($l) => $body,
             Kernel::CosinePower($l) => $body,
             Kernel::Polygon($l) => $body,
+            Kernel::Edges($l) => $body,
         }
     };
 }
@@ -416,8 +436,7 @@ macro_rules! each_light {
 /// The single-technique batch of `t` on `light` ([`Technique::estimate`] of every point,
 /// pairs `u₀, u₁`, into `out`): `true` when `t` on `light` has a kernel and
 /// `out` was filled by its loop, `false` (nothing written) otherwise (the hemisphere and
-/// lobe techniques on a case without a [`Kernel`]: a polygon of more than
-/// [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices).
+/// lobe techniques on a case without a [`Kernel`]).
 pub(crate) fn single_batch<C: LightCase + ?Sized>(
     width: Width,
     t: &Technique,
@@ -553,7 +572,8 @@ fn sphere_area<L>(sp: &SphereArea, radiance: f64, n: DVec3, light: L) -> Area<Ba
 ///
 /// Both kernels are made inside the loop's body from the one case kernel `light`, so the
 /// ray test of the draw's integrand and the one of the other technique's density are the
-/// same expression of the same values, computed once.
+/// same expression of the same values, computed once; where the drawing kernel is
+/// [`DirKernel::BUILT_ONCE`] they are made once per batch instead.
 #[inline(never)]
 fn mis_loop<const O: usize, L: Copy, P: MakePair<L>, T: Fn(DirSample, f64) -> f64 + Copy>(
     width: Width,
@@ -563,14 +583,21 @@ fn mis_loop<const O: usize, L: Copy, P: MakePair<L>, T: Fn(DirSample, f64) -> f6
     points: &[f64],
     out: &mut [f64],
 ) {
+    // Kernels of `BUILT_ONCE` drawing are made once, outside the loop.
+    let (ka, kb) = (pair.first(light), pair.second(light));
     map_points::<4, _>(
         width,
         points,
         out,
         #[inline(always)]
         move |u| {
+            let v = DVec2::new(u[O], u[O + 1]);
+            if P::First::BUILT_ONCE {
+                let s = ka.sample(v);
+                return term(s, kb.pdf(s.wi));
+            }
             let (a, b) = (pair.first(light), pair.second(light));
-            let s = a.sample(DVec2::new(u[O], u[O + 1]));
+            let s = a.sample(v);
             term(s, b.pdf(s.wi))
         },
     );
@@ -630,6 +657,11 @@ impl<L, P: MakePair<L>> MakePair<L> for Swapped<P> {
 /// technique) of one case kernel: a loop generic in them, which [`with_pair`] monomorphises
 /// for the pair it finds.
 trait PairLoop {
+    /// Whether the loop draws only the technique each sample picks when a kernel runs scalar
+    /// code ([`DirKernel::SELECTS`] `false`), so that its loop is scalar and, with kernels
+    /// made once per batch ([`DirKernel::BUILT_ONCE`]), a polygon's ray test is best walked
+    /// over the polygon's own edges ([`crate::case::polygon::PolygonKernel::real_edges`]).
+    const PICKS: bool = false;
     /// The loop over the batch with the kernels `pair` makes from `light`.
     fn run<L: Copy, P: MakePair<L>>(self, light: L, pair: P);
 }
@@ -637,7 +669,8 @@ trait PairLoop {
 /// Runs `body` on the kernels of `a` and `b` on `light`: `true` when the pair has kernels —
 /// a hemisphere technique first and the light's own technique second: area (disk, sphere,
 /// a polygon's parallelogram or triangles), cone, spherical rectangle or spherical triangles
-/// (a polygon of at most [`crate::case::polygon::KERNEL_MAX_VERTICES`] vertices) — and
+/// (the first two on polygons of at most [`crate::case::polygon::KERNEL_MAX_VERTICES`]
+/// vertices, the last on any) — and
 /// `false` (nothing run) otherwise.
 #[inline(always)]
 fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
@@ -652,7 +685,7 @@ fn with_pair<C: LightCase + ?Sized, P: PairLoop>(
 #[inline(always)]
 fn with_pair_on<P: PairLoop>(
     (a, b): (&Technique, &Technique),
-    kernel: Option<Kernel>,
+    kernel: Option<Kernel<'_>>,
     n: DVec3,
     body: P,
 ) -> bool {
@@ -668,6 +701,23 @@ fn with_pair_on<P: PairLoop>(
                     body.run($l, Pair(move |light| Cosine { frame, light }, $kb))
                 }
                 _ => return false,
+            }
+        };
+    }
+    // The spherical rectangle on a polygon's kernel `$l`: where the loop draws only the
+    // picked technique (one-sample MIS, a scalar loop whose kernels are made once per
+    // batch, `BUILT_ONCE`, so the draw's integrand and the other density each run their
+    // own ray test), both walk the polygon's own edges; elsewhere the hemisphere
+    // technique's draw keeps the branch-free test over the padded edges, which the two
+    // share. Kernels made in the loop's body (triangles, spherical triangles) share the
+    // padded test too, computed once, and keep it.
+    macro_rules! scalar_polygon {
+        ($l:expr, $kb:expr) => {
+            if P::PICKS {
+                let edges = $l.real_edges();
+                with_first!(edges, $kb)
+            } else {
+                with_first!($l, $kb)
             }
         };
     }
@@ -726,9 +776,25 @@ fn with_pair_on<P: PairLoop>(
                 light,
             })
         }
+        (
+            Some(Kernel::Edges(l)),
+            Technique::Area {
+                surface: Surface::Triangles(tris, alias),
+                radiance,
+            },
+        ) => {
+            let radiance = *radiance;
+            with_first!(l, move |light| TriangleArea {
+                tris,
+                alias,
+                radiance,
+                receiver_normal: n,
+                light,
+            })
+        }
         (Some(Kernel::Polygon(l)), Technique::SphericalRectangle(rect, radiance)) => {
             let (rect, radiance) = (*rect, *radiance);
-            with_first!(l, move |light| SphRectangle {
+            scalar_polygon!(l, move |light| SphRectangle {
                 rect,
                 radiance,
                 receiver_normal: n,
@@ -736,6 +802,16 @@ fn with_pair_on<P: PairLoop>(
             })
         }
         (Some(Kernel::Polygon(l)), Technique::SphericalTriangles(tris, alias, radiance)) => {
+            let radiance = *radiance;
+            with_first!(l, move |light| SphTriangles {
+                tris,
+                alias,
+                radiance,
+                receiver_normal: n,
+                light,
+            })
+        }
+        (Some(Kernel::Edges(l)), Technique::SphericalTriangles(tris, alias, radiance)) => {
             let radiance = *radiance;
             with_first!(l, move |light| SphTriangles {
                 tris,
@@ -807,27 +883,24 @@ fn one_sample_loop<L: Copy, P: MakePair<L>>(
     points: &[f64],
     out: &mut [f64],
 ) {
+    let (ka, kb) = (pair.first(light), pair.second(light));
     map_points::<3, _>(
         width,
         points,
         out,
         #[inline(always)]
         move |u| {
-            let (a, b) = (pair.first(light), pair.second(light));
             let v = DVec2::new(u[1], u[2]);
             if !(P::First::SELECTS && P::Second::SELECTS) {
-                // The picked technique's draw alone, as the scalar path.
-                let (s, other) = if u[0] < 0.5 {
-                    let s = a.sample(v);
-                    (s, b.pdf(s.wi))
+                // The picked technique's draw alone, as the scalar path, with the kernels
+                // made once outside the loop where one is `BUILT_ONCE` (as in `mis_loop`).
+                return if P::First::BUILT_ONCE || P::Second::BUILT_ONCE {
+                    one_sample_picked(&ka, &kb, u[0], v)
                 } else {
-                    let s = b.sample(v);
-                    (s, a.pdf(s.wi))
+                    one_sample_picked(&pair.first(light), &pair.second(light), u[0], v)
                 };
-                let other = if s.value == 0.0 { 0.0 } else { other };
-                let y = ratio(s.value, 0.5 * (s.pdf + other));
-                return if s.pdf <= 0.0 { 0.0 } else { y };
             }
+            let (a, b) = (pair.first(light), pair.second(light));
             let sa = a.sample(v);
             let pa_other = b.pdf(sa.wi);
             let sb = b.sample(v);
@@ -844,6 +917,22 @@ fn one_sample_loop<L: Copy, P: MakePair<L>>(
     );
 }
 
+/// One-sample MIS of `a` and `b` at one point drawing only the technique `u₀` picks (`a`
+/// where `u₀ < ½`), by the operations of the scalar path.
+#[inline(always)]
+fn one_sample_picked<A: DirKernel, B: DirKernel>(a: &A, b: &B, u0: f64, v: DVec2) -> f64 {
+    let (s, other) = if u0 < 0.5 {
+        let s = a.sample(v);
+        (s, b.pdf(s.wi))
+    } else {
+        let s = b.sample(v);
+        (s, a.pdf(s.wi))
+    };
+    let other = if s.value == 0.0 { 0.0 } else { other };
+    let y = ratio(s.value, 0.5 * (s.pdf + other));
+    if s.pdf <= 0.0 { 0.0 } else { y }
+}
+
 /// [`one_sample_loop`] as a [`PairLoop`].
 struct OnePair<'a> {
     width: Width,
@@ -852,6 +941,7 @@ struct OnePair<'a> {
 }
 
 impl PairLoop for OnePair<'_> {
+    const PICKS: bool = true;
     #[inline(always)]
     fn run<L: Copy, P: MakePair<L>>(self, light: L, pair: P) {
         one_sample_loop(self.width, light, pair, self.points, self.out);
@@ -989,13 +1079,52 @@ pub(crate) mod tests {
         ]
     }
 
+    /// Polygon lights of more than `KERNEL_MAX_VERTICES` vertices (their kernel walks the
+    /// edges): a regular 9-gon facing the origin, a 12-gon straddling the horizon, a concave
+    /// 10-vertex star (ear-clipped triangles), a 12-gon `10⁻⁷` of its distance, a 9-gon
+    /// whose centre is 89.99° from the normal, one seen edge-on at 89.99°, and a back-facing
+    /// 9-gon.
+    pub(crate) fn large_polygons() -> Vec<PolygonLight> {
+        let z = DVec3::Z;
+        // `k` vertices about `c` in the plane of emitting normal `m`, counter-clockwise
+        // about `m`, at radius `r` (odd vertices at `inner·r`).
+        let ngon = |k: usize, c: DVec3, m: DVec3, r: f64, inner: f64| {
+            let f = Frame::from_z(m);
+            let v = (0..k)
+                .map(|i| {
+                    let (s, co) = (std::f64::consts::TAU * i as f64 / k as f64).sin_cos();
+                    let ri = if i % 2 == 1 { inner * r } else { r };
+                    c + ri * (co * f.x + s * f.y)
+                })
+                .collect();
+            PolygonLight::new(v, 1.5, z).unwrap()
+        };
+        let c = DVec3::new(0.3, -0.2, 0.4);
+        let (e, g) = (0.01f64.to_radians(), 89.99f64.to_radians());
+        vec![
+            ngon(9, 2.0 * z, -z, 1.0, 1.0),
+            ngon(12, c, -c.normalize(), 1.0, 1.0),
+            ngon(10, DVec3::new(0.2, 0.1, 1.5), -z, 1.0, 0.5),
+            ngon(12, z, -z, 0.5e-7, 1.0),
+            ngon(
+                9,
+                2.0 * DVec3::new(e.cos(), 0.0, e.sin()),
+                -DVec3::X,
+                0.25,
+                1.0,
+            ),
+            ngon(9, 2.0 * z, DVec3::new(0.0, g.sin(), -g.cos()), 0.5, 1.0),
+            ngon(9, 2.0 * z, z, 0.5, 1.0),
+        ]
+    }
+
     /// Both multi-sample MIS branches of `techniques` on `poly` (as [`mis_batch`]) with the
     /// case kernel `light` in place of the polygon's own (a planted fault's).
     pub(crate) fn polygon_mis_with<T: Fn(DirSample, f64) -> f64 + Copy>(
         width: Width,
         techniques: (&Technique, &Technique),
         poly: &PolygonLight,
-        light: crate::case::polygon::PolygonKernel,
+        light: Kernel<'_>,
         term: T,
         points: &[f64],
         out: (&mut [f64], &mut [f64]),
@@ -1006,12 +1135,21 @@ pub(crate) mod tests {
             points,
             out,
         };
-        with_pair_on(
-            techniques,
-            Some(Kernel::Polygon(light)),
-            poly.receiver_normal(),
-            body,
-        )
+        with_pair_on(techniques, Some(light), poly.receiver_normal(), body)
+    }
+
+    /// One-sample MIS of `techniques` on `poly` (as [`one_sample_batch`]) with the case
+    /// kernel `light` in place of the polygon's own (a planted fault's).
+    pub(crate) fn polygon_one_sample_with(
+        width: Width,
+        techniques: (&Technique, &Technique),
+        poly: &PolygonLight,
+        light: Kernel<'_>,
+        points: &[f64],
+        out: &mut [f64],
+    ) -> bool {
+        let body = OnePair { width, points, out };
+        with_pair_on(techniques, Some(light), poly.receiver_normal(), body)
     }
 
     /// Points whose batch value differs in any bit from `Technique::estimate` at `width`.
@@ -1193,5 +1331,64 @@ pub(crate) mod tests {
             }
         }
         assert!(solid >= 6 * 3, "solid-angle techniques built: {solid}");
+    }
+
+    /// Every single-technique kernel on a polygon of more than `KERNEL_MAX_VERTICES`
+    /// vertices — the hemisphere techniques over the walk of its edges, area sampling of its
+    /// triangles, its spherical triangles — gives `Technique::estimate`'s bits at every
+    /// point, on every width and point set, for every placement of [`large_polygons`]. The
+    /// same comparison rejects the walk that drops the polygon's last edge (cosine
+    /// sampling) at these 4101 points on the 9-gon, the 12-gon across the horizon and the
+    /// star; not asked of the others, which cosine sampling barely reaches or which carry
+    /// nothing (`10⁻⁷` of the distance: none of these points; 89.99° from the normal: none
+    /// at one width and point set; edge-on; back-facing).
+    #[test]
+    fn large_polygon_kernels_are_the_scalar_bits() {
+        let sets = point_sets(2);
+        let mut solid = 0;
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for (i, poly) in large_polygons().iter().enumerate() {
+                    assert!(
+                        matches!(poly.kernel(), Some(Kernel::Edges(_))),
+                        "{i} walks its edges"
+                    );
+                    let n = poly.receiver_normal();
+                    let mut ts = vec![
+                        Technique::uniform_hemisphere(n),
+                        Technique::cosine_hemisphere(n),
+                        Technique::polygon_area(poly).unwrap(),
+                    ];
+                    if let Ok(t) = Technique::polygon_solid_angle(poly) {
+                        ts.push(t);
+                        solid += 1;
+                    }
+                    for t in &ts {
+                        assert_eq!(
+                            single_mismatches(w, t, poly, pts),
+                            0,
+                            "{w:?} {p:?} {i} {t:?}"
+                        );
+                    }
+                    // Mutant: the walk that drops the last edge.
+                    let frame = Frame::from_z(n);
+                    let mut out = vec![0.0; pts.len() / 2];
+                    let light = poly.edges_walking(poly.vertices().len() - 1);
+                    single_loop(w, Cosine { frame, light }, pts, &mut out);
+                    let t = Technique::cosine_hemisphere(n);
+                    let off = out
+                        .iter()
+                        .zip(pts.chunks_exact(2))
+                        .filter(|(y, u)| {
+                            y.to_bits() != t.estimate(poly, DVec2::new(u[0], u[1])).to_bits()
+                        })
+                        .count();
+                    if i <= 2 {
+                        assert!(off > 10, "{w:?} {p:?} {i} last edge dropped: {off}");
+                    }
+                }
+            }
+        }
+        assert!(solid >= 5 * 3, "solid-angle techniques built: {solid}");
     }
 }

@@ -50,7 +50,7 @@ impl LightCase for LobeTarget {
     fn integrand(&self, wi: DVec3) -> f64 {
         self.0.eval(wi)
     }
-    fn kernel(&self) -> Option<crate::case::Kernel> {
+    fn kernel(&self) -> Option<crate::case::Kernel<'_>> {
         Some(crate::case::Kernel::CosinePower(self.0))
     }
 }

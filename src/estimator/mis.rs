@@ -385,7 +385,7 @@ impl<C: LightCase + Send + Sync> Estimator for OneSample<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimator::kernel::tests::{disks, point_sets, polygons, spheres};
+    use crate::estimator::kernel::tests::{disks, large_polygons, point_sets, polygons, spheres};
     use crate::estimator::kernel::{mis_batch, one_sample_batch};
     use crate::math::simd::Width;
 
@@ -452,7 +452,7 @@ mod tests {
                             assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {h:?}");
                         }
                     }
-                    for poly in polygons() {
+                    for poly in polygons().into_iter().chain(large_polygons()) {
                         let n = poly.receiver_normal();
                         for b in polygon_techniques(&poly) {
                             let a = Technique::cosine_hemisphere(n);
@@ -495,17 +495,42 @@ mod tests {
         ts
     }
 
-    /// Both MIS kernels on the polygons of `kernel::tests::polygons` give `eval_counting`'s
-    /// bits with the polygon's ray test of its kernel in the second technique's density;
-    /// the same comparison rejects the kernel of one vertex fewer (the catalog's square
-    /// with its spherical rectangle, and the heptagon with its spherical triangles).
+    /// The polygons whose ray test a planted fault changes: the catalog's square (spherical
+    /// rectangle), the heptagon (spherical triangles), the 9-gon and the 10-vertex star
+    /// (spherical triangles, walking their edges).
+    fn fault_polygons() -> Vec<crate::case::PolygonLight> {
+        let (small, large) = (polygons(), large_polygons());
+        vec![
+            small[0].clone(),
+            small[2].clone(),
+            large[0].clone(),
+            large[2].clone(),
+        ]
+    }
+
+    /// The polygon's case kernel with an off-by-one count: the padded kernel of one vertex
+    /// fewer for at most `KERNEL_MAX_VERTICES` vertices, the walk that drops the last edge
+    /// for more.
+    fn fewer(poly: &crate::case::PolygonLight) -> crate::case::Kernel<'_> {
+        let k = poly.vertices().len() - 1;
+        match poly.kernel() {
+            Some(crate::case::Kernel::Polygon(_)) => {
+                crate::case::Kernel::Polygon(poly.kernel_of_vertices(k))
+            }
+            _ => crate::case::Kernel::Edges(poly.edges_walking(k)),
+        }
+    }
+
+    /// Both MIS kernels on [`fault_polygons`] give `eval_counting`'s bits with the
+    /// polygon's ray test of its kernel in the second technique's density; the same
+    /// comparison rejects the kernel with an off-by-one count ([`fewer`]) at these 4113
+    /// points.
     #[test]
     fn polygon_mis_rejects_a_vertex_fewer() {
         let sets = point_sets(4);
         for w in Width::ALL.into_iter().filter(|w| w.available()) {
             for (p, pts) in &sets {
-                for i in [0, 2] {
-                    let poly = &polygons()[i];
+                for (i, poly) in fault_polygons().iter().enumerate() {
                     let e = MultiSample::new(
                         poly.clone(),
                         Technique::cosine_hemisphere(poly.receiver_normal()),
@@ -513,7 +538,6 @@ mod tests {
                         Heuristic::Balance,
                     );
                     assert_eq!(mis_mismatches(w, &e, pts), 0, "{w:?} {p:?} {i}");
-                    let fewer = poly.kernel_of_vertices(poly.vertices().len() - 1);
                     let n = pts.len() / 4;
                     let (mut ya, mut yb) = (vec![0.0; n], vec![0.0; n]);
                     let term = move |s, p| mis_term(Heuristic::Balance, s, p);
@@ -521,7 +545,7 @@ mod tests {
                         w,
                         (&e.a, &e.b),
                         poly,
-                        fewer,
+                        fewer(poly),
                         term,
                         pts,
                         (&mut ya, &mut yb),
@@ -532,6 +556,48 @@ mod tests {
                         })
                         .count();
                     assert!(off > 10, "{w:?} {p:?} {i} one vertex fewer: {off}");
+                }
+            }
+        }
+    }
+
+    /// One-sample MIS on [`fault_polygons`] with their solid-angle and area techniques: the
+    /// loop walks the polygon's own edges (the padded kernel's first `count`, or the large
+    /// polygon's all), and the kernel with an off-by-one count ([`fewer`]) in its place is
+    /// rejected by the comparison with `eval` at these 4105 points.
+    #[test]
+    fn polygon_one_sample_rejects_a_vertex_fewer() {
+        let sets = point_sets(3);
+        for w in Width::ALL.into_iter().filter(|w| w.available()) {
+            for (p, pts) in &sets {
+                for (i, poly) in fault_polygons().iter().enumerate() {
+                    for b in polygon_techniques(poly) {
+                        let e = OneSample::new(
+                            poly.clone(),
+                            Technique::cosine_hemisphere(poly.receiver_normal()),
+                            b,
+                        );
+                        assert_eq!(one_sample_mismatches(w, &e, &e, pts), 0, "{w:?} {p:?} {i}");
+                        let mut ys = vec![0.0; pts.len() / 3];
+                        assert!(crate::estimator::kernel::tests::polygon_one_sample_with(
+                            w,
+                            (&e.a, &e.b),
+                            poly,
+                            fewer(poly),
+                            pts,
+                            &mut ys,
+                        ));
+                        let off = ys
+                            .iter()
+                            .zip(pts.chunks_exact(3))
+                            .filter(|(y, u)| y.to_bits() != e.eval(u).to_bits())
+                            .count();
+                        assert!(
+                            off > 10,
+                            "{w:?} {p:?} {i} {:?} one vertex fewer: {off}",
+                            e.b
+                        );
+                    }
                 }
             }
         }
@@ -606,7 +672,7 @@ mod tests {
                         assert_eq!(one_sample_mismatches(w, &e, &e, pts), 0, "{w:?} {p:?}");
                     }
                 }
-                for poly in polygons() {
+                for poly in polygons().into_iter().chain(large_polygons()) {
                     let n = poly.receiver_normal();
                     for b in polygon_techniques(&poly) {
                         let e = OneSample::new(poly.clone(), Technique::cosine_hemisphere(n), b);
