@@ -4,7 +4,9 @@
 //! center=0,0,1`), the whole sample loop included (points, estimator, moments), each on 1 and
 //! 2 threads: one group row per estimator and thread count. The peer is
 //! `benches/peers/numpy_estimators.py` (the same five in NumPy). Before the groups, every
-//! estimator's CPU time per sample on a one-thread pool. Run:
+//! estimator's CPU time per sample on a one-thread pool. Beside them, one thread each: the
+//! groups `line-square` (1D estimators) and `polygon-9` (a polygon of more vertices than the
+//! branch-free polygon kernel holds). Run:
 //! `cargo bench --bench estimators -- --warm-up-time 1 --measurement-time 3`
 //! (results, machine and date in docs/performance.md).
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -84,5 +86,41 @@ fn benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(estimator_benches, benches);
+/// The 9-gon of `tests/estimator_batch.rs` (more vertices than the polygon's branch-free
+/// kernel holds: its case kernel walks the edges).
+const NONAGON: &str = "1,0,2;0.766,-0.643,2;0.174,-0.985,2;-0.5,-0.866,2;-0.94,-0.342,2;\
+                       -0.94,0.342,2;-0.5,0.866,2;0.174,0.985,2;0.766,0.643,2";
+
+/// Batch loops beside the disk's, one thread: a 1D estimator (`uniform` on `square`, a
+/// loop that vectorises; `ideal` on `square`, one calling `cbrt`) and two estimators on the
+/// 9-gon (`cosine-hemisphere`, `mis-one-sample`).
+fn batch_loop_benches(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut bench = |group: &str, case: &str, pairs: &[(&str, &str)], names: &[&str]| {
+        let params = Params::from_pairs(pairs.iter().copied());
+        let case = cases::build(case, &params).unwrap();
+        let mut g = c.benchmark_group(group);
+        g.throughput(Throughput::Elements(SAMPLES));
+        g.sample_size(10);
+        for name in names {
+            let e = estimators::build(&case, name, &params).unwrap();
+            g.bench_function(format!("{name}/1t"), |b| {
+                b.iter(|| pool.install(|| black_box(run(&e, PointSet::Independent, SAMPLES, SEED))))
+            });
+        }
+        g.finish();
+    };
+    bench("line-square", "square", &[], &["uniform", "ideal"]);
+    bench(
+        "polygon-9",
+        "polygon",
+        &[("vertices", NONAGON)],
+        &["cosine-hemisphere", "mis-one-sample"],
+    );
+}
+
+criterion_group!(estimator_benches, benches, batch_loop_benches);
 criterion_main!(estimator_benches);
