@@ -292,4 +292,25 @@ mod tests {
         assert_eq!(ks_two_sample(&[], &[0.5]), nothing);
         assert_eq!(ks_two_sample(&[0.5], &[]), nothing);
     }
+
+    /// The two-sample p-value is Kolmogorov's limit series at the effective size
+    /// `nₑ = n·m/(n + m)` with Stephens' correction, `Q(D·(√nₑ + 0.12 + 0.11/√nₑ))`,
+    /// `Q(λ) = 2 Σₖ (−1)^(k−1) e^(−2k²λ²)`. Sizes that differ (60 and 40, so `nₑ = 24`, not
+    /// `n/2`): the 60 midpoints of `[0, 1]` against the 40 midpoints of `[0, 0.8]`, whose
+    /// largest gap of the two distributions is `D = 13/60` (at `x = 0.79`:
+    /// `47/60 − 40/40`), so `λ = 1.0923105140007383` and `p = 0.18379843551546857` (the
+    /// series by hand to 100 terms; terms beyond the third are below `10⁻²⁰`).
+    #[test]
+    fn two_sample_p_value_is_stephens_at_the_effective_size() {
+        let a: Vec<f64> = (0..60).map(|i| (i as f64 + 0.5) / 60.0).collect();
+        let b: Vec<f64> = (0..40).map(|j| 0.8 * (j as f64 + 0.5) / 40.0).collect();
+        let r = ks_two_sample(&a, &b);
+        assert!((r.statistic - 13.0 / 60.0).abs() < 1e-15, "{}", r.statistic);
+        let p = 0.18379843551546857;
+        assert!(
+            (r.p_value / p - 1.0).abs() < 1e-12,
+            "{} against {p}",
+            r.p_value
+        );
+    }
 }
