@@ -299,7 +299,7 @@ mod tests {
     /// `n/2`): the 60 midpoints of `[0, 1]` against the 40 midpoints of `[0, 0.8]`, whose
     /// largest gap of the two distributions is `D = 13/60` (at `x = 0.79`:
     /// `47/60 − 40/40`), so `λ = 1.0923105140007383` and `p = 0.18379843551546857` (the
-    /// series by hand to 100 terms; terms beyond the third are below `10⁻²⁰`).
+    /// series by hand to 100 terms; terms beyond the fourth are below `10⁻²⁵`).
     #[test]
     fn two_sample_p_value_is_stephens_at_the_effective_size() {
         let a: Vec<f64> = (0..60).map(|i| (i as f64 + 0.5) / 60.0).collect();
